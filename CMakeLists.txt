@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.16)
+project(radsearch VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release by default)" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RADSEARCH_NATIVE "Optimise for the building machine's CPU (-march=native). Turn off for binaries that must run on other x86-64 machines." ON)
+option(RADSEARCH_BUILD_TESTS "Build the unit tests and benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics headers when
+  # Eigen is inlined with -march=native (a known false positive in avx512fintrin.h).
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
+if(RADSEARCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(absl REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Shipped area layouts (paper test areas) used by tools and tests by name.
+set(RADSEARCH_LAYOUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models/layouts")
+
+add_subdirectory(proto)
+add_subdirectory(models)
+add_subdirectory(server)
+add_subdirectory(client)
+
+if(RADSEARCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

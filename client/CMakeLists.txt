@@ -1,0 +1,1 @@
+# The radsearch CLI client and the PlannerClient / TrainerClient libraries land here.

@@ -1,0 +1,51 @@
+#include "models/eval/search_json.h"
+
+#include <cmath>
+
+namespace radsearch {
+namespace {
+
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+}  // namespace
+
+nlohmann::json EstimateToJson(const std::optional<SourceEstimate>& estimate) {
+  if (!estimate || !estimate->has_signal) return nullptr;
+  return {{"x", estimate->position.x},
+          {"y", estimate->position.y},
+          {"intensity", estimate->intensity_cps},
+          {"sigma_x", Finite(estimate->sigma_x)},
+          {"sigma_y", Finite(estimate->sigma_y)},
+          {"sigma_intensity", Finite(estimate->sigma_intensity)}};
+}
+
+nlohmann::json SearchRecordToJson(const SearchRecord& record) {
+  nlohmann::json path = nlohmann::json::array();
+  for (const Measurement& m : record.path) {
+    path.push_back({{"x", m.position.x}, {"y", m.position.y}, {"counts", m.counts}});
+  }
+  return {{"policy", record.policy},
+          {"found", record.found},
+          {"steps", record.steps},
+          {"path", std::move(path)},
+          {"estimate", EstimateToJson(record.estimate)}};
+}
+
+nlohmann::json EvaluationToJson(const EvaluationSummary& s) {
+  nlohmann::json j = {{"episodes", s.episodes},
+                      {"found", s.found},
+                      {"failure_rate", s.failure_rate},
+                      {"mean_steps", s.mean_steps},
+                      {"mean_steps_found", s.mean_steps_found},
+                      {"mean_oracle_steps", s.mean_oracle_steps},
+                      {"mean_reward", s.mean_reward}};
+  if (s.estimates > 0) {
+    j["estimate_error"] = {{"with_signal", s.estimates_with_signal},
+                           {"x", s.mean_error_x},
+                           {"y", s.mean_error_y},
+                           {"intensity", s.mean_error_intensity}};
+  }
+  return j;
+}
+
+}  // namespace radsearch

@@ -1,0 +1,52 @@
+// The navigator interface: given what a search has measured, where to move next.
+#ifndef RADSEARCH_MODELS_POLICY_POLICY_H_
+#define RADSEARCH_MODELS_POLICY_POLICY_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "models/sim/area.h"
+#include "models/sim/geometry.h"
+#include "models/sim/search_state.h"
+
+namespace radsearch {
+
+// What a policy may know about a search before its first measurement.
+struct SearchSetup {
+  Cell start;
+  // The true source: set only in simulation, and used only by the `oracle` policy
+  // (a lower bound for evaluation); a live session never has it.
+  std::optional<Point> true_source;
+  // Seeds the policy's own random choices (e.g. the gradient search's softmax draws).
+  std::uint64_t seed = 0;
+};
+
+// A navigator. A policy never knows whether its measurements came from the simulator
+// or from a real detector: it sees only the SearchState. One instance serves one search
+// at a time and is not thread-safe; Reset() starts the next search.
+class Policy {
+ public:
+  virtual ~Policy() = default;
+
+  // The name it is registered under.
+  virtual std::string name() const = 0;
+
+  // Prepares for a new search on `area`. Fails when the policy cannot search this area
+  // (too large for a network, an oracle without the true source, ...).
+  virtual absl::Status Reset(const Area& area, const SearchSetup& setup) = 0;
+
+  // The next move given the state after the latest measurement (state.started() holds),
+  // or nullopt when the policy has nothing more to do (a fixed scan that has finished).
+  // A returned move may run into a wall only if the policy says so in its comment.
+  virtual std::optional<Move> NextMove(const SearchState& state) = 0;
+
+  // True when a search ends on reaching the source's node; false for fixed patterns that
+  // always run to their end.
+  virtual bool StopsAtSource() const { return true; }
+};
+
+}  // namespace radsearch
+
+#endif  // RADSEARCH_MODELS_POLICY_POLICY_H_

@@ -1,0 +1,73 @@
+#include "models/policy/policy_registry.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "models/policy/gradient_policy.h"
+#include "models/policy/oracle_policy.h"
+#include "models/policy/uniform_policy.h"
+
+namespace radsearch {
+namespace {
+
+PolicyRegistry MakeBuiltins() {
+  PolicyRegistry r;
+  r.Register({"gradient",
+              "the paper's gradient search: softmax of the 4 directional gradients of the "
+              "mean counts over temperature q (0.16 without walls, 0.35 with)"},
+             [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
+               GradientPolicy::Options go;
+               go.q = o.q;
+               if (o.q && !(*o.q > 0.0)) {
+                 return absl::InvalidArgumentError("q must be > 0");
+               }
+               return std::unique_ptr<Policy>(std::make_unique<GradientPolicy>(go));
+             });
+  for (int level = 1; level <= 3; ++level) {
+    const UniformScanPolicy::Options so = UniformScanPolicy::PaperScan(level);
+    r.Register({absl::StrCat("uniform", level),
+                absl::StrCat("zig-zag scan, lanes ", so.lane_spacing,
+                             " m apart (28, 37, 54 moves on the empty 10 x 10 area)")},
+               [level](const PolicyOptions&) -> absl::StatusOr<std::unique_ptr<Policy>> {
+                 return std::unique_ptr<Policy>(std::make_unique<UniformScanPolicy>(
+                     absl::StrCat("uniform", level), UniformScanPolicy::PaperScan(level)));
+               });
+  }
+  r.Register({"oracle", "walks a shortest path to the true source's node (evaluation only)",
+              /*evaluation_only=*/true},
+             [](const PolicyOptions&) -> absl::StatusOr<std::unique_ptr<Policy>> {
+               return std::unique_ptr<Policy>(std::make_unique<OraclePolicy>());
+             });
+  return r;
+}
+
+}  // namespace
+
+const PolicyRegistry& PolicyRegistry::Global() {
+  static const PolicyRegistry* registry = new PolicyRegistry(MakeBuiltins());
+  return *registry;
+}
+
+void PolicyRegistry::Register(PolicyInfo info, PolicyFactory factory) {
+  std::string name = info.name;
+  entries_[name] = Entry{std::move(info), std::move(factory)};
+}
+
+absl::StatusOr<std::unique_ptr<Policy>> PolicyRegistry::Create(const std::string& name,
+                                                               const PolicyOptions& options) const {
+  auto it = entries_.find(name);
+  if (it == entries_.end()) {
+    std::vector<std::string> names;
+    for (const auto& [n, e] : entries_) names.push_back(n);
+    return absl::NotFoundError(
+        absl::StrCat("unknown policy '", name, "'; known: ", absl::StrJoin(names, ", ")));
+  }
+  return it->second.factory(options);
+}
+
+std::vector<PolicyInfo> PolicyRegistry::List() const {
+  std::vector<PolicyInfo> out;
+  for (const auto& [n, e] : entries_) out.push_back(e.info);
+  return out;
+}
+
+}  // namespace radsearch

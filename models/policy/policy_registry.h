@@ -1,0 +1,56 @@
+// Policies registered by name, as the API and the tools name them.
+#ifndef RADSEARCH_MODELS_POLICY_POLICY_REGISTRY_H_
+#define RADSEARCH_MODELS_POLICY_POLICY_REGISTRY_H_
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/policy/policy.h"
+
+namespace radsearch {
+
+// Construction parameters a policy may use; each ignores what it does not need.
+struct PolicyOptions {
+  // Softmax temperature of the gradient search; unset = the paper's per-area default.
+  std::optional<double> q;
+};
+
+using PolicyFactory = std::function<absl::StatusOr<std::unique_ptr<Policy>>(const PolicyOptions&)>;
+
+struct PolicyInfo {
+  std::string name;
+  std::string description;
+  bool evaluation_only = false;  // Needs the true source (never served to live sessions).
+};
+
+// Thread-safe after start-up: registration happens in Global()'s first call.
+class PolicyRegistry {
+ public:
+  // The registry with every built-in policy.
+  static const PolicyRegistry& Global();
+
+  // Creates a fresh instance; NOT_FOUND names the known policies.
+  absl::StatusOr<std::unique_ptr<Policy>> Create(const std::string& name,
+                                                 const PolicyOptions& options = {}) const;
+
+  std::vector<PolicyInfo> List() const;
+  bool Contains(const std::string& name) const { return entries_.count(name) > 0; }
+
+  void Register(PolicyInfo info, PolicyFactory factory);
+
+ private:
+  struct Entry {
+    PolicyInfo info;
+    PolicyFactory factory;
+  };
+  std::map<std::string, Entry> entries_;
+};
+
+}  // namespace radsearch
+
+#endif  // RADSEARCH_MODELS_POLICY_POLICY_REGISTRY_H_

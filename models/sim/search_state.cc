@@ -1,0 +1,110 @@
+#include "models/sim/search_state.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace radsearch {
+
+SearchState::SearchState(Area area)
+    : area_(std::move(area)),
+      sum_counts_(static_cast<size_t>(area_.num_nodes()), 0.0),
+      sum_dwell_(static_cast<size_t>(area_.num_nodes()), 0.0),
+      num_measurements_(static_cast<size_t>(area_.num_nodes()), 0) {}
+
+absl::Status SearchState::Validate(const Measurement& m) const {
+  const Cell p = m.position;
+  if (!area_.InBounds(p)) {
+    return absl::InvalidArgumentError(absl::StrCat("position (", p.x, ", ", p.y, ") lies off the ",
+                                                   area_.width(), " x ", area_.height(), " area"));
+  }
+  if (area_.IsWall(p)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("position (", p.x, ", ", p.y, ") is a wall node"));
+  }
+  if (started() && ManhattanDistance(p, position()) > 1) {
+    const Cell c = position();
+    return absl::InvalidArgumentError(absl::StrCat("position (", p.x, ", ", p.y,
+                                                   ") is not reachable in one move from (", c.x,
+                                                   ", ", c.y, ")"));
+  }
+  if (!std::isfinite(m.dwell_seconds) || m.dwell_seconds <= 0.0 ||
+      m.dwell_seconds > kMaxDwellSeconds) {
+    return absl::InvalidArgumentError(absl::StrCat("dwell must be in (0, ", kMaxDwellSeconds,
+                                                   "] seconds, got ", m.dwell_seconds));
+  }
+  if (!std::isfinite(m.counts) || m.counts < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("counts must be a finite number >= 0, got ", m.counts));
+  }
+  if (m.counts / m.dwell_seconds > kMaxCountRateCps) {
+    return absl::InvalidArgumentError(absl::StrCat("count rate ", m.counts / m.dwell_seconds,
+                                                   " cps is beyond any detector (limit ",
+                                                   kMaxCountRateCps, " cps)"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SearchState::Observe(const Measurement& m) {
+  if (absl::Status s = Validate(m); !s.ok()) return s;
+  const int i = NodeIndex(m.position);
+  sum_counts_[i] += m.counts;
+  sum_dwell_[i] += m.dwell_seconds;
+  num_measurements_[i] += 1;
+  history_.push_back(m);
+  // The maxima only grow except at a node whose mean falls; recompute in that case.
+  const double mean = sum_counts_[i] / sum_dwell_[i];
+  if (mean >= max_mean_rate_) {
+    max_mean_rate_ = mean;
+  } else {
+    max_mean_rate_ = 0.0;
+    for (int j = 0; j < area_.num_nodes(); ++j) {
+      if (num_measurements_[j] > 0) {
+        max_mean_rate_ = std::max(max_mean_rate_, sum_counts_[j] / sum_dwell_[j]);
+      }
+    }
+  }
+  max_measurements_ = std::max(max_measurements_, num_measurements_[i]);
+  return absl::OkStatus();
+}
+
+double SearchState::MeanRate(Cell c) const {
+  if (!area_.InBounds(c)) return 0.0;
+  const int i = NodeIndex(c);
+  return num_measurements_[i] > 0 ? sum_counts_[i] / sum_dwell_[i] : 0.0;
+}
+
+int SearchState::MeasurementCount(Cell c) const {
+  return area_.InBounds(c) ? num_measurements_[NodeIndex(c)] : 0;
+}
+
+void SearchState::WriteNetworkInput(float* out) const {
+  const int pw = plane_width();
+  const int ps = plane_size();
+  float* map = out;
+  float* mean = out + ps;
+  float* count = out + 2 * ps;
+  std::fill(out, out + kNumPlanes * ps, 0.0f);
+  for (int py = 0; py < plane_height(); ++py) {
+    for (int px = 0; px < pw; ++px) {
+      const Cell c{px - 1, py - 1};
+      map[py * pw + px] = area_.IsFree(c) ? kFreeValue : kWallValue;
+    }
+  }
+  const double mean_scale = max_mean_rate_ > 0.0 ? 1.0 / max_mean_rate_ : 0.0;
+  const double count_scale = max_measurements_ > 0 ? 1.0 / max_measurements_ : 0.0;
+  for (int i = 0; i < area_.num_nodes(); ++i) {
+    if (num_measurements_[i] == 0) continue;
+    const Cell c = area_.CellAt(i);
+    const int pi = (c.y + 1) * pw + (c.x + 1);
+    mean[pi] = static_cast<float>(sum_counts_[i] / sum_dwell_[i] * mean_scale);
+    count[pi] = static_cast<float>(num_measurements_[i] * count_scale);
+  }
+  if (started()) {
+    const Cell p = position();
+    map[(p.y + 1) * pw + (p.x + 1)] = kDetectorValue;
+  }
+}
+
+}  // namespace radsearch

@@ -1,0 +1,6 @@
+add_library(radsearch_tools_args lab_args.cc)
+target_link_libraries(radsearch_tools_args PUBLIC radsearch_sim absl::strings absl::status absl::statusor)
+
+add_executable(radsearch-lab radsearch_lab.cc)
+target_compile_definitions(radsearch-lab PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
+target_link_libraries(radsearch-lab PRIVATE radsearch_tools_args radsearch_eval CLI11::CLI11)

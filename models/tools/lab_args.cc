@@ -1,0 +1,66 @@
+#include "models/tools/lab_args.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+
+namespace radsearch {
+namespace {
+
+absl::Status PairError(const std::string& text, const char* what) {
+  return absl::InvalidArgumentError(
+      absl::StrCat("expected ", what, " as X,Y (for example 2,3), got '", text, "'"));
+}
+
+}  // namespace
+
+absl::StatusOr<Point> ParsePoint(const std::string& text) {
+  std::vector<std::string> parts = absl::StrSplit(text, ',');
+  Point p;
+  if (parts.size() != 2 || !absl::SimpleAtod(absl::StripAsciiWhitespace(parts[0]), &p.x) ||
+      !absl::SimpleAtod(absl::StripAsciiWhitespace(parts[1]), &p.y) || !std::isfinite(p.x) ||
+      !std::isfinite(p.y)) {
+    return PairError(text, "a position in metres");
+  }
+  return p;
+}
+
+absl::StatusOr<Cell> ParseCell(const std::string& text) {
+  std::vector<std::string> parts = absl::StrSplit(text, ',');
+  Cell c;
+  if (parts.size() != 2 || !absl::SimpleAtoi(absl::StripAsciiWhitespace(parts[0]), &c.x) ||
+      !absl::SimpleAtoi(absl::StripAsciiWhitespace(parts[1]), &c.y)) {
+    return PairError(text, "a grid node");
+  }
+  return c;
+}
+
+std::vector<std::string> ShippedLayouts(const std::string& layout_dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(layout_dir, ec)) {
+    if (entry.path().extension() == ".txt") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(spec, ec)) return Area::FromLayoutFile(spec);
+  const std::string shipped = (std::filesystem::path(layout_dir) / (spec + ".txt")).string();
+  if (spec.find('/') == std::string::npos && std::filesystem::is_regular_file(shipped, ec)) {
+    return Area::FromLayoutFile(shipped);
+  }
+  return absl::NotFoundError(absl::StrCat("no layout file '", spec, "' (shipped layouts: ",
+                                          absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
+}
+
+}  // namespace radsearch

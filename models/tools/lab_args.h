@@ -1,0 +1,29 @@
+// Argument parsing shared by the radsearch command-line tools.
+#ifndef RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
+#define RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/sim/area.h"
+#include "models/sim/geometry.h"
+
+namespace radsearch {
+
+// "X,Y" with real coordinates (negative allowed, e.g. "-0.3,4").
+absl::StatusOr<Point> ParsePoint(const std::string& text);
+
+// "X,Y" with integer node coordinates.
+absl::StatusOr<Cell> ParseCell(const std::string& text);
+
+// The names of the layouts shipped in `layout_dir` (file stems of *.txt), sorted.
+std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
+
+// Loads `spec` as a layout file path, or else as the name of a shipped layout in
+// `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
+absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
+
+}  // namespace radsearch
+
+#endif  // RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_

@@ -1,0 +1,388 @@
+// radsearch-lab: offline simulation and evaluation of search policies.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "models/eval/evaluator.h"
+#include "models/eval/search_json.h"
+#include "models/eval/search_runner.h"
+#include "models/eval/text_map.h"
+#include "models/policy/gradient_policy.h"
+#include "models/policy/policy_registry.h"
+#include "models/sim/scenarios.h"
+#include "models/tools/lab_args.h"
+
+#ifndef RADSEARCH_LAYOUT_DIR
+#define RADSEARCH_LAYOUT_DIR "models/layouts"
+#endif
+
+namespace radsearch {
+namespace {
+
+// Flags shared by the commands that run searches.
+struct CommonFlags {
+  std::string layout;
+  std::string start = "0,0";
+  double intensity = 1000.0;
+  std::string policy = "gradient";
+  double q = 0.0;  // 0 = the policy's default.
+  std::uint64_t seed = 1;
+  int max_steps = 100;
+  double background = 25.0;
+  double dwell = 1.0;
+  bool json = false;
+};
+
+void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
+  cmd->add_option("--layout", f->layout,
+                  "Area layout file, or the name of a shipped layout (empty, one-wall, "
+                  "trap1-{0,2,4,6,8}m, trap2)")
+      ->required();
+  cmd->add_option("--start", f->start, "Detector start node X,Y")->capture_default_str();
+  cmd->add_option("--intensity", f->intensity, "Source intensity I in cps (lambda = b + I/d^2)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  if (with_policy) {
+    cmd->add_option(
+           "--policy", f->policy,
+           "Navigator: " + absl::StrJoin(
+                               [] {
+                                 std::vector<std::string> n;
+                                 for (const PolicyInfo& p : PolicyRegistry::Global().List())
+                                   n.push_back(p.name);
+                                 return n;
+                               }(),
+                               ", "))
+        ->capture_default_str();
+  }
+  cmd->add_option("--q", f->q,
+                  "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", f->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--max-steps", f->max_steps, "Step limit T")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--background", f->background, "Background rate b in cps")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--dwell", f->dwell, "Seconds per measurement")
+      ->check(CLI::Range(1e-3, 3600.0))
+      ->capture_default_str();
+  cmd->add_flag("--json", f->json, "Print one JSON object instead of text");
+}
+
+PolicyOptions ToPolicyOptions(const CommonFlags& f) {
+  PolicyOptions o;
+  if (f.q > 0.0) o.q = f.q;
+  return o;
+}
+
+SearchEnvOptions ToEnvOptions(const CommonFlags& f) {
+  SearchEnvOptions o;
+  o.background_cps = f.background;
+  o.dwell_seconds = f.dwell;
+  o.max_steps = f.max_steps;
+  return o;
+}
+
+// A one-line error and exit code 1.
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "radsearch-lab: %s\n", std::string(status.message()).c_str());
+  return 1;
+}
+
+// Redraws one progress line on a terminal; prints nothing when stderr is not one.
+class Progress {
+ public:
+  explicit Progress(std::string label) : label_(std::move(label)), tty_(isatty(2) != 0) {}
+  void operator()(int done, int total) {
+    if (!tty_) return;
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count();
+    const double rate = secs > 0 ? done / secs : 0.0;
+    const double eta = rate > 0 ? (total - done) / rate : 0.0;
+    std::fprintf(stderr, "\r%s %d/%d episodes  %.0f/s  ETA %.0fs   ", label_.c_str(), done, total,
+                 rate, eta);
+    if (done == total) std::fprintf(stderr, "\r%*s\r", 70, "");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  std::chrono::steady_clock::time_point begin_ = std::chrono::steady_clock::now();
+};
+
+struct Loaded {
+  Area area;
+  Cell start;
+};
+
+absl::StatusOr<Loaded> LoadAreaAndStart(const CommonFlags& f) {
+  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  if (!area.ok()) return area.status();
+  absl::StatusOr<Cell> start = ParseCell(f.start);
+  if (!start.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--start: ", start.status().message()));
+  if (!area->IsFree(*start)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--start ", f.start, " is ", area->InBounds(*start) ? "a wall node" : "off the area"));
+  }
+  return Loaded{*std::move(area), *start};
+}
+
+int RunSimulate(const CommonFlags& f, const std::string& source_text) {
+  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  if (!loaded.ok()) return Fail(loaded.status());
+  absl::StatusOr<Point> source = ParsePoint(source_text);
+  if (!source.ok())
+    return Fail(absl::InvalidArgumentError(absl::StrCat("--source: ", source.status().message())));
+  absl::StatusOr<std::unique_ptr<Policy>> policy =
+      PolicyRegistry::Global().Create(f.policy, ToPolicyOptions(f));
+  if (!policy.ok()) return Fail(policy.status());
+  EpisodeSpec spec{loaded->start, *source, f.intensity, DeriveSeed(f.seed, 1)};
+  SearchOptions options;
+  options.env = ToEnvOptions(f);
+  absl::StatusOr<SearchRecord> record =
+      RunSearch(loaded->area, spec, **policy, DeriveSeed(f.seed, 2), options);
+  if (!record.ok()) return Fail(record.status());
+  if (f.json) {
+    std::cout << SearchRecordToJson(*record).dump() << "\n";
+    return 0;
+  }
+  std::cout << DrawSearchMap(loaded->area, {record->path, *source, record->estimate});
+  std::cout << absl::StrFormat("policy %s: %s after %d moves (shortest path %d), reward %.1f\n",
+                               record->policy,
+                               record->found ? "found the source" : "did not find the source",
+                               record->steps, record->oracle_steps, record->total_reward);
+  std::cout << absl::StrFormat("source   (%.2f, %.2f)  %.0f cps\n", source->x, source->y,
+                               f.intensity);
+  const auto& est = record->estimate;
+  if (est && est->has_signal) {
+    std::cout << absl::StrFormat(
+        "estimate (%.2f, %.2f)  %.0f cps   +- (%.2f, %.2f) m, %.0f cps   [log-likelihood ratio "
+        "%.1f]\n",
+        est->position.x, est->position.y, est->intensity_cps, est->sigma_x, est->sigma_y,
+        est->sigma_intensity, est->log_likelihood_ratio);
+  } else {
+    std::cout << "estimate none: the measurements hold no source signal\n";
+  }
+  return 0;
+}
+
+// What `evaluate` runs beyond the common flags.
+struct EvalFlags {
+  int episodes = 200;
+  int threads = 2;
+  std::string source;     // Empty: sources drawn uniformly over the free area.
+  bool estimate = false;  // Estimate the source after every search.
+};
+
+absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Loaded& loaded,
+                                                const EvalFlags& e, std::optional<double> q) {
+  std::optional<TestScenarios> scenarios;
+  if (e.source.empty()) {
+    scenarios.emplace(loaded.area, loaded.start, f.intensity);
+  } else {
+    absl::StatusOr<Point> source = ParsePoint(e.source);
+    if (!source.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--source: ", source.status().message()));
+    }
+    scenarios.emplace(loaded.area, loaded.start, f.intensity, *source);
+  }
+  EvaluationOptions options;
+  options.policy = f.policy;
+  options.policy_options = ToPolicyOptions(f);
+  if (q) options.policy_options.q = q;
+  options.episodes = e.episodes;
+  options.seed = f.seed;
+  options.threads = e.threads;
+  options.search.env = ToEnvOptions(f);
+  options.search.estimate = e.estimate;
+  options.progress = Progress(absl::StrCat(f.policy, q ? absl::StrFormat(" q=%.2f", *q) : ""));
+  return Evaluate(*scenarios, options);
+}
+
+int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
+  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  if (!loaded.ok()) return Fail(loaded.status());
+  absl::StatusOr<EvaluationSummary> s = EvaluateFlags(f, *loaded, e, std::nullopt);
+  if (!s.ok()) return Fail(s.status());
+  if (f.json) {
+    nlohmann::json j = EvaluationToJson(*s);
+    j["policy"] = f.policy;
+    j["intensity"] = f.intensity;
+    j["seed"] = f.seed;
+    j["layout"] = f.layout;
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << absl::StrFormat(
+      "%s on %s, %.0f cps, %d searches from (%s), seed %d\n"
+      "  found %d (failure rate %.1f %%)\n"
+      "  mean search time %.2f moves (failures at the limit of %d), %.2f over found\n"
+      "  mean shortest path %.2f moves  (ratio %.2fx)\n",
+      f.policy, f.layout, f.intensity, s->episodes, f.start, f.seed, s->found,
+      100.0 * s->failure_rate, s->mean_steps, f.max_steps, s->mean_steps_found,
+      s->mean_oracle_steps, s->mean_oracle_steps > 0 ? s->mean_steps / s->mean_oracle_steps : 0.0);
+  if (s->estimates > 0) {
+    std::cout << absl::StrFormat(
+        "  estimate: a signal in %d of %d searches; mean error x %.3f m, y %.3f m, intensity %.1f "
+        "%%\n",
+        s->estimates_with_signal, s->estimates, s->mean_error_x, s->mean_error_y,
+        100.0 * s->mean_error_intensity);
+  }
+  return 0;
+}
+
+int RunTuneGradient(CommonFlags f, const EvalFlags& e, const std::vector<double>& qs) {
+  f.policy = "gradient";
+  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  if (!loaded.ok()) return Fail(loaded.status());
+  nlohmann::json rows = nlohmann::json::array();
+  double best_q = 0.0;
+  double best_steps = 1e300;
+  if (!f.json) {
+    std::cout << absl::StrFormat("gradient search on %s, %.0f cps, %d searches per q, seed %d\n",
+                                 f.layout, f.intensity, e.episodes, f.seed);
+    std::cout << "     q   mean moves   failure %   found within 20 / 40 / 60 moves\n";
+  }
+  for (double q : qs) {
+    absl::StatusOr<EvaluationSummary> s = EvaluateFlags(f, *loaded, e, q);
+    if (!s.ok()) return Fail(s.status());
+    int within[3] = {0, 0, 0};
+    for (const EpisodeOutcome& o : s->outcomes) {
+      for (int k = 0; k < 3; ++k) within[k] += (o.found && o.steps <= 20 * (k + 1)) ? 1 : 0;
+    }
+    const double n = s->episodes;
+    if (f.json) {
+      nlohmann::json row = EvaluationToJson(*s);
+      row["q"] = q;
+      row["found_within"] = {{"20", within[0] / n}, {"40", within[1] / n}, {"60", within[2] / n}};
+      rows.push_back(row);
+    } else {
+      std::cout << absl::StrFormat("%6.2f   %10.2f   %9.1f   %5.2f / %5.2f / %5.2f\n", q,
+                                   s->mean_steps, 100.0 * s->failure_rate, within[0] / n,
+                                   within[1] / n, within[2] / n);
+    }
+    if (s->mean_steps < best_steps) {
+      best_steps = s->mean_steps;
+      best_q = q;
+    }
+  }
+  if (f.json) {
+    std::cout << nlohmann::json{{"layout", f.layout},     {"intensity", f.intensity},
+                                {"episodes", e.episodes}, {"seed", f.seed},
+                                {"results", rows},        {"best_q", best_q}}
+                     .dump()
+              << "\n";
+  } else {
+    std::cout << absl::StrFormat("best q = %.2f (lowest mean search time, %.2f moves)\n", best_q,
+                                 best_steps);
+  }
+  return 0;
+}
+
+int RunPolicies(bool json) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
+    if (json) {
+      list.push_back({{"name", p.name},
+                      {"description", p.description},
+                      {"evaluation_only", p.evaluation_only}});
+    } else {
+      std::cout << absl::StrFormat("%-10s %s\n", p.name, p.description);
+    }
+  }
+  if (json) std::cout << list.dump() << "\n";
+  return 0;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "radsearch-lab: simulate radiation source searches offline and evaluate search policies.\n"
+      "Physics: Poisson counts with mean dwell * (b + I/d^2), b alone when a wall blocks the\n"
+      "line of sight; 1 m moves on the area's grid; a search ends on the source's node."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "radsearch-lab 0.1.0");
+
+  CommonFlags sim_flags;
+  std::string source;
+  CLI::App* sim = app.add_subcommand("simulate", "Run one search and show its path and estimate");
+  AddCommonFlags(sim, &sim_flags, true);
+  sim->add_option("--source", source, "True source position X,Y in metres (may be negative)")
+      ->required();
+
+  CommonFlags eval_flags;
+  EvalFlags eval_extra;
+  CLI::App* eval = app.add_subcommand(
+      "evaluate", "Run many searches with sources drawn uniformly over the free area (paper 2.3)");
+  AddCommonFlags(eval, &eval_flags, true);
+  eval->add_option("--episodes", eval_extra.episodes, "Number of searches")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  eval->add_option("--threads", eval_extra.threads, "Worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  eval->add_option("--source", eval_extra.source,
+                   "Fix the source at X,Y metres (only the noise differs between searches)");
+  eval->add_flag("--estimate", eval_extra.estimate,
+                 "Estimate the source after every search and report the mean errors");
+
+  CommonFlags tune_flags;
+  EvalFlags tune_extra;
+  std::vector<double> qs = {0.03, 0.07, 0.16, 0.35, 0.80, 1.78};
+  CLI::App* tune = app.add_subcommand(
+      "tune-gradient", "Tune the gradient search's q by the paper's protocol (appendix C.1)");
+  AddCommonFlags(tune, &tune_flags, false);
+  tune->add_option("--episodes", tune_extra.episodes, "Searches per q")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  tune->add_option("--threads", tune_extra.threads, "Worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  tune->add_option("--q-values", qs, "Temperatures to try")->delimiter(',')->capture_default_str();
+
+  bool policies_json = false;
+  CLI::App* pol = app.add_subcommand("policies", "List the navigators");
+  pol->add_flag("--json", policies_json, "Print JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "radsearch-lab: %s (see --help)\n", e.what());
+    return 2;
+  }
+  if (sim->parsed()) return RunSimulate(sim_flags, source);
+  if (eval->parsed()) return RunEvaluate(eval_flags, eval_extra);
+  if (tune->parsed()) return RunTuneGradient(tune_flags, tune_extra, qs);
+  if (pol->parsed()) return RunPolicies(policies_json);
+  return 2;
+}
+
+}  // namespace
+}  // namespace radsearch
+
+int main(int argc, char** argv) {
+  try {
+    return radsearch::Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "radsearch-lab: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,29 @@
+set(RADSEARCH_TEST_DEFS RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
+
+foreach(t geometry area radiation_field shortest_paths search_state search_env scenarios)
+  radsearch_test(sim_${t}_test SOURCES sim/${t}_test.cc LIBS radsearch_sim)
+  target_compile_definitions(sim_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
+endforeach()
+
+radsearch_test(estimate_ml_estimator_test SOURCES estimate/ml_estimator_test.cc
+               LIBS radsearch_estimate)
+target_compile_definitions(estimate_ml_estimator_test PRIVATE ${RADSEARCH_TEST_DEFS})
+
+foreach(t gradient_policy uniform_policy oracle_policy policy_registry)
+  radsearch_test(policy_${t}_test SOURCES policy/${t}_test.cc LIBS radsearch_policy radsearch_eval)
+  target_compile_definitions(policy_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
+endforeach()
+
+foreach(t search_runner evaluator text_map search_json)
+  radsearch_test(eval_${t}_test SOURCES eval/${t}_test.cc LIBS radsearch_eval)
+  target_compile_definitions(eval_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
+endforeach()
+
+radsearch_test(tools_lab_args_test SOURCES tools/lab_args_test.cc LIBS radsearch_tools_args)
+target_compile_definitions(tools_lab_args_test PRIVATE ${RADSEARCH_TEST_DEFS})
+
+radsearch_test(tools_radsearch_lab_test SOURCES tools/radsearch_lab_test.cc
+               LIBS nlohmann_json::nlohmann_json)
+add_dependencies(tools_radsearch_lab_test radsearch-lab)
+target_compile_definitions(tools_radsearch_lab_test PRIVATE
+  RADSEARCH_LAB_BIN="$<TARGET_FILE:radsearch-lab>" ${RADSEARCH_TEST_DEFS})

@@ -1,0 +1,38 @@
+#include "models/policy/policy_registry.h"
+
+#include <gtest/gtest.h>
+
+namespace radsearch {
+namespace {
+
+TEST(PolicyRegistryTest, BuiltinsAreRegisteredByName) {
+  const PolicyRegistry& r = PolicyRegistry::Global();
+  for (const char* name : {"gradient", "uniform1", "uniform2", "uniform3", "oracle"}) {
+    absl::StatusOr<std::unique_ptr<Policy>> p = r.Create(name);
+    ASSERT_TRUE(p.ok()) << name << ": " << p.status();
+    EXPECT_EQ((*p)->name(), name);
+  }
+  bool oracle_is_evaluation_only = false;
+  for (const PolicyInfo& i : r.List()) {
+    if (i.name == "oracle") oracle_is_evaluation_only = i.evaluation_only;
+    EXPECT_FALSE(i.description.empty());
+  }
+  EXPECT_TRUE(oracle_is_evaluation_only);
+}
+
+TEST(PolicyRegistryTest, UnknownNameListsTheKnownOnes) {
+  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("astar");
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(p.status().message().find("gradient"), std::string::npos);
+}
+
+TEST(PolicyRegistryTest, RejectsBadOptions) {
+  PolicyOptions o;
+  o.q = -1.0;
+  EXPECT_EQ(PolicyRegistry::Global().Create("gradient", o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace radsearch

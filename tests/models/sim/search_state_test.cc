@@ -1,0 +1,92 @@
+#include "models/sim/search_state.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace radsearch {
+namespace {
+
+class SearchStateTest : public ::testing::Test {
+ protected:
+  Area area_ = *Area::FromLayoutText("...\n.#.\n...\n");
+};
+
+TEST_F(SearchStateTest, PlanesArePaddedWithWalls) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 10, 1}).ok());
+  EXPECT_EQ(s.plane_width(), 5);
+  EXPECT_EQ(s.plane_height(), 5);
+  std::vector<float> in(3 * s.plane_size());
+  s.WriteNetworkInput(in.data());
+  auto map = [&](int x, int y) { return in[(y + 1) * 5 + (x + 1)]; };
+  EXPECT_EQ(map(-1, -1), SearchState::kWallValue);
+  EXPECT_EQ(map(3, 1), SearchState::kWallValue);
+  EXPECT_EQ(map(1, 1), SearchState::kWallValue);
+  EXPECT_EQ(map(2, 2), SearchState::kFreeValue);
+  EXPECT_EQ(map(0, 0), SearchState::kDetectorValue);
+}
+
+TEST_F(SearchStateTest, MeanIsCountsPerSecondAcrossDwells) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 30, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{0, 0}, 90, 2.0}).ok());  // 120 counts in 3 s.
+  EXPECT_DOUBLE_EQ(s.MeanRate({0, 0}), 40.0);
+  EXPECT_EQ(s.MeasurementCount({0, 0}), 2);
+  EXPECT_EQ(s.steps(), 1);
+  ASSERT_TRUE(s.Observe({{1, 0}, 20, 0.5}).ok());
+  EXPECT_DOUBLE_EQ(s.MeanRate({1, 0}), 40.0);
+  EXPECT_DOUBLE_EQ(s.MaxMeanRate(), 40.0);
+  EXPECT_EQ(s.position(), (Cell{1, 0}));
+}
+
+TEST_F(SearchStateTest, NetworkInputNormalisesEachMeasurementPlane) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 50, 1}).ok());
+  ASSERT_TRUE(s.Observe({{1, 0}, 100, 1}).ok());
+  ASSERT_TRUE(s.Observe({{0, 0}, 50, 1}).ok());
+  std::vector<float> in(3 * s.plane_size());
+  s.WriteNetworkInput(in.data());
+  const int ps = s.plane_size();
+  auto at = [&](int plane, int x, int y) { return in[plane * ps + (y + 1) * 5 + (x + 1)]; };
+  EXPECT_FLOAT_EQ(at(1, 0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(at(1, 1, 0), 1.0f);
+  EXPECT_FLOAT_EQ(at(1, 2, 2), 0.0f);
+  EXPECT_FLOAT_EQ(at(2, 0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(at(2, 1, 0), 0.5f);
+  EXPECT_FLOAT_EQ(at(0, 0, 0), SearchState::kDetectorValue);
+  EXPECT_FLOAT_EQ(at(0, 1, 0), SearchState::kFreeValue);
+}
+
+TEST_F(SearchStateTest, MaxFollowsAFallingMean) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 100, 1}).ok());
+  ASSERT_TRUE(s.Observe({{1, 0}, 50, 1}).ok());
+  ASSERT_TRUE(s.Observe({{0, 0}, 0, 1}).ok());  // Mean at (0,0) drops to 50.
+  EXPECT_DOUBLE_EQ(s.MaxMeanRate(), 50.0);
+}
+
+TEST_F(SearchStateTest, RefusesBadMeasurementsAndChangesNothing) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 10, 1}).ok());
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const Measurement kBad[] = {
+      {{5, 0}, 10, 1},    {{1, 1}, 10, 1}, {{2, 0}, 10, 1},   {{0, 1}, -1, 1},
+      {{0, 1}, kNaN, 1},  {{0, 1}, 10, 0}, {{0, 1}, 10, -1},  {{0, 1}, 1e12, 1},
+      {{0, 1}, 10, kNaN}, {{1, 1}, 0, 1},  {{0, 1}, 10, 1e6},
+  };
+  for (const Measurement& m : kBad) {
+    const absl::Status st = s.Observe(m);
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument)
+        << m.position.x << "," << m.position.y << " " << m.counts << " " << m.dwell_seconds;
+  }
+  EXPECT_EQ(s.steps(), 0);
+  EXPECT_EQ(s.history().size(), 1u);
+  EXPECT_TRUE(s.Observe({{0, 0}, 10, 1}).ok());  // A failed move: same node.
+  EXPECT_TRUE(s.Observe({{0, 1}, 10, 1}).ok());
+}
+
+}  // namespace
+}  // namespace radsearch

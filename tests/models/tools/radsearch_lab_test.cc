@@ -1,0 +1,119 @@
+// Runs the radsearch-lab binary as a user would and checks its output contract.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout and, with merge_stderr, stderr.
+};
+
+RunResult RunLab(const std::string& args, bool merge_stderr = false) {
+  const std::string cmd =
+      std::string(RADSEARCH_LAB_BIN) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(RadsearchLabTest, SimulateJsonContract) {
+  const RunResult r = RunLab(
+      "simulate --layout one-wall --start 0,0 --source 7.2,8.1 --intensity 2000 "
+      "--policy oracle --seed 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["policy"], "oracle");
+  EXPECT_EQ(j["found"], true);
+  EXPECT_EQ(j["steps"], 15);
+  ASSERT_EQ(j["path"].size(), 16u);
+  EXPECT_EQ(j["path"][0]["x"], 0);
+  EXPECT_EQ(j["path"][0]["y"], 0);
+  EXPECT_TRUE(j["path"][0]["counts"].is_number());
+  ASSERT_TRUE(j["estimate"].is_object());
+  for (const char* k : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
+    EXPECT_TRUE(j["estimate"].contains(k)) << k;
+  }
+}
+
+TEST(RadsearchLabTest, SimulateAcceptsEqualsFormAndNegativeCoordinates) {
+  const RunResult r = RunLab(
+      "simulate --layout=empty --source=-0.3,4 --intensity=800 --policy=gradient "
+      "--max-steps=30 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_LE(j["steps"].get<int>(), 30);
+  const RunResult spaced = RunLab("simulate --layout empty --source -0.3,4 --intensity 800 --json");
+  EXPECT_EQ(spaced.exit_code, 0) << spaced.out;
+}
+
+TEST(RadsearchLabTest, SimulateDrawsAMapWithoutJson) {
+  const RunResult r =
+      RunLab("simulate --layout one-wall --source 8.2,1.3 --intensity 1000 --policy uniform1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("  0 S"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("#"), std::string::npos);
+  EXPECT_NE(r.out.find("estimate"), std::string::npos);
+}
+
+TEST(RadsearchLabTest, EvaluateJsonContractAndPairedSeeds) {
+  const std::string common =
+      "evaluate --layout empty --start 0,0 --intensity 1000 --episodes 30 --seed 5 --json";
+  const RunResult g = RunLab(common + " --policy gradient");
+  const RunResult o = RunLab(common + " --policy oracle");
+  ASSERT_EQ(g.exit_code, 0) << g.out;
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const nlohmann::json jg = nlohmann::json::parse(g.out);
+  const nlohmann::json jo = nlohmann::json::parse(o.out);
+  for (const char* k : {"episodes", "found", "failure_rate", "mean_steps", "mean_steps_found",
+                        "mean_oracle_steps"}) {
+    EXPECT_TRUE(jg.contains(k)) << k;
+  }
+  EXPECT_EQ(jg["episodes"], 30);
+  EXPECT_EQ(jg["mean_oracle_steps"], jo["mean_oracle_steps"]);
+  EXPECT_EQ(jo["mean_steps"], jo["mean_oracle_steps"]);
+}
+
+TEST(RadsearchLabTest, BadInputFailsWithOneLine) {
+  const char* kBad[] = {
+      "simulate --layout nowhere --source 1,1 --intensity 100",
+      "simulate --layout empty --source 1 --intensity 100",
+      "simulate --layout empty --source 12,1 --intensity 100",
+      "simulate --layout empty --source 1,1 --intensity -5",
+      "simulate --layout empty --source 1,1 --intensity abc",
+      "simulate --layout empty --source 1,1 --intensity 100 --policy astar",
+      "simulate --layout empty --source 1,1 --intensity 100 --bogus",
+      "simulate --layout empty --start 20,0 --source 1,1 --intensity 100",
+      "evaluate --layout empty --intensity 100 --episodes 0",
+      "frobnicate",
+  };
+  for (const char* args : kBad) {
+    const RunResult r = RunLab(args, /*merge_stderr=*/true);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_GT(r.exit_code, 0) << args << " crashed";
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << ":\n" << r.out;
+  }
+}
+
+TEST(RadsearchLabTest, HelpExplainsEveryCommand) {
+  const RunResult r = RunLab("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* cmd : {"simulate", "evaluate", "tune-gradient", "policies"}) {
+    EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
+  }
+  const RunResult s = RunLab("simulate --help");
+  EXPECT_NE(s.out.find("--source"), std::string::npos);
+}
+
+}  // namespace
