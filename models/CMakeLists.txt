@@ -1,5 +1,6 @@
 # Everything that is not networking: plain C++ libraries on Eigen, spdlog and abseil.
 add_subdirectory(sim)
+add_subdirectory(nn)
 add_subdirectory(estimate)
 add_subdirectory(policy)
 add_subdirectory(eval)

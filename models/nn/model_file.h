@@ -1,0 +1,37 @@
+// The Q-network model file: a versioned, checksummed binary format.
+//
+//   "RSQN"                    4-byte magic
+//   u32 format version        (kModelFormatVersion)
+//   u32 input channels, height, width
+//   u32 #convs, then per conv: u32 filters, u32 activation, u32 pool
+//   u32 #dense, then per dense: u32 units, u32 activation
+//   u32 num_actions
+//   u64 #params, then that many little-endian float32 parameters
+//   u64 FNV-1a 64 checksum of every byte before it
+#ifndef RADSEARCH_MODELS_NN_MODEL_FILE_H_
+#define RADSEARCH_MODELS_NN_MODEL_FILE_H_
+
+#include <string>
+#include <string_view>
+
+#include "absl/status/statusor.h"
+#include "models/nn/q_network.h"
+
+namespace radsearch::nn {
+
+inline constexpr std::uint32_t kModelFormatVersion = 1;
+
+std::string SerializeModel(const QNetwork& net);
+
+// Refuses a wrong magic, an unknown version, a bad architecture, a parameter count that
+// does not match it, truncation, trailing bytes, or a checksum mismatch, with a message
+// that says which. `name` labels the errors (usually the path).
+absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& name);
+
+// Writes atomically (temporary file, fsync, rename).
+absl::Status SaveModel(const QNetwork& net, const std::string& path);
+absl::StatusOr<QNetwork> LoadModel(const std::string& path);
+
+}  // namespace radsearch::nn
+
+#endif  // RADSEARCH_MODELS_NN_MODEL_FILE_H_

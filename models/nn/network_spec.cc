@@ -1,0 +1,67 @@
+#include "models/nn/network_spec.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace radsearch::nn {
+namespace {
+
+const char* ActivationCode(Activation a) {
+  switch (a) {
+    case Activation::kRelu:
+      return "r";
+    case Activation::kSigmoid:
+      return "s";
+    case Activation::kLinear:
+      return "";
+  }
+  return "?";
+}
+
+bool ValidActivation(Activation a) {
+  return a == Activation::kLinear || a == Activation::kRelu || a == Activation::kSigmoid;
+}
+
+}  // namespace
+
+absl::Status NetworkSpec::Validate() const {
+  if (input_channels < 1 || input_channels > 64 || input_height < 2 || input_height > 130 ||
+      input_width < 2 || input_width > 130) {
+    return absl::InvalidArgumentError(absl::StrCat("network input ", input_height, "x", input_width,
+                                                   "x", input_channels, " is out of range"));
+  }
+  int h = input_height;
+  int w = input_width;
+  for (const ConvSpec& c : convs) {
+    if (c.filters < 1 || c.filters > 1024 || !ValidActivation(c.activation)) {
+      return absl::InvalidArgumentError("a convolution has a bad filter count or activation");
+    }
+    if (c.pool) {
+      if (h < 2 || w < 2) return absl::InvalidArgumentError("pooling below 2 x 2");
+      h /= 2;
+      w /= 2;
+    }
+  }
+  for (const DenseSpec& d : dense) {
+    if (d.units < 1 || d.units > 4096 || !ValidActivation(d.activation)) {
+      return absl::InvalidArgumentError("a dense layer has a bad unit count or activation");
+    }
+  }
+  if (num_actions < 1 || num_actions > 64) {
+    return absl::InvalidArgumentError("num_actions must be 1..64");
+  }
+  return absl::OkStatus();
+}
+
+std::string NetworkSpec::ToString() const {
+  std::string s = absl::StrCat(input_height, "x", input_width, "x", input_channels);
+  for (const ConvSpec& c : convs) {
+    absl::StrAppend(&s, " c", c.filters, ActivationCode(c.activation), c.pool ? " p" : "");
+  }
+  for (const DenseSpec& d : dense) absl::StrAppend(&s, " d", d.units, ActivationCode(d.activation));
+  absl::StrAppend(&s, " d", num_actions);
+  return s;
+}
+
+bool operator==(const NetworkSpec& a, const NetworkSpec& b) { return a.ToString() == b.ToString(); }
+
+}  // namespace radsearch::nn

@@ -1,0 +1,47 @@
+// The architecture of a Q-network, as stored in its model file.
+#ifndef RADSEARCH_MODELS_NN_NETWORK_SPEC_H_
+#define RADSEARCH_MODELS_NN_NETWORK_SPEC_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace radsearch::nn {
+
+enum class Activation : int { kLinear = 0, kRelu = 1, kSigmoid = 2 };
+
+struct ConvSpec {
+  int filters = 8;  // 3 x 3 kernels, same padding.
+  Activation activation = Activation::kRelu;
+  bool pool = false;  // 2 x 2 max pool after the activation.
+};
+
+struct DenseSpec {
+  int units = 16;
+  Activation activation = Activation::kSigmoid;
+};
+
+// Defaults are the authors' network: 12 x 12 x 3 -> conv 8 + ReLU -> pool -> conv 16 + ReLU
+// -> dense 16 sigmoid -> dense 8 sigmoid -> dense 4 linear.
+struct NetworkSpec {
+  int input_channels = 3;
+  int input_height = 12;  // The planes: area height + 2 (border).
+  int input_width = 12;
+  std::vector<ConvSpec> convs = {{8, Activation::kRelu, true}, {16, Activation::kRelu, false}};
+  std::vector<DenseSpec> dense = {{16, Activation::kSigmoid}, {8, Activation::kSigmoid}};
+  int num_actions = 4;  // Final linear layer.
+
+  int input_size() const { return input_channels * input_height * input_width; }
+  // Sizes in range (1..1024 channels/units, 2..130 input side, a 2 x 2 pool only on an
+  // even-sized input).
+  absl::Status Validate() const;
+  // A one-line description such as "12x12x3 c8r p c16r d16s d8s d4".
+  std::string ToString() const;
+
+  friend bool operator==(const NetworkSpec& a, const NetworkSpec& b);
+};
+
+}  // namespace radsearch::nn
+
+#endif  // RADSEARCH_MODELS_NN_NETWORK_SPEC_H_

@@ -1,0 +1,127 @@
+#include "models/nn/q_network.h"
+
+#include <algorithm>
+#include <random>
+
+#include "models/nn/activation.h"
+#include "models/nn/conv2d.h"
+#include "models/nn/dense.h"
+#include "models/nn/max_pool.h"
+
+namespace radsearch::nn {
+namespace {
+
+void AddActivation(Activation a, Shape shape, std::vector<std::unique_ptr<Layer>>* layers) {
+  if (a == Activation::kRelu) layers->push_back(std::make_unique<Relu>(shape));
+  if (a == Activation::kSigmoid) layers->push_back(std::make_unique<Sigmoid>(shape));
+}
+
+}  // namespace
+
+absl::StatusOr<QNetwork> QNetwork::Create(const NetworkSpec& spec) {
+  if (absl::Status s = spec.Validate(); !s.ok()) return s;
+  auto arch = std::make_shared<Arch>();
+  Shape shape{spec.input_height, spec.input_width, spec.input_channels};
+  for (const ConvSpec& c : spec.convs) {
+    arch->layers.push_back(std::make_unique<Conv2d>(shape, c.filters));
+    shape = arch->layers.back()->output_shape();
+    AddActivation(c.activation, shape, &arch->layers);
+    if (c.pool) {
+      arch->layers.push_back(std::make_unique<MaxPool2x2>(shape));
+      shape = arch->layers.back()->output_shape();
+    }
+  }
+  for (const DenseSpec& d : spec.dense) {
+    arch->layers.push_back(std::make_unique<Dense>(shape, d.units));
+    shape = arch->layers.back()->output_shape();
+    AddActivation(d.activation, shape, &arch->layers);
+  }
+  arch->layers.push_back(std::make_unique<Dense>(shape, spec.num_actions));
+  int total = 0;
+  for (const auto& layer : arch->layers) {
+    arch->offsets.push_back(total);
+    total += layer->param_count();
+  }
+  return QNetwork(std::make_shared<const NetworkSpec>(spec), std::move(arch), total);
+}
+
+void QNetwork::Init(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
+  const std::function<float()> uniform = [&]() { return dist(rng); };
+  for (size_t i = 0; i < arch_->layers.size(); ++i) {
+    arch_->layers[i]->Init(params_.data() + arch_->offsets[i], uniform);
+  }
+}
+
+void QNetwork::Prepare(int batch, Workspace* ws) const {
+  if (ws->batch == batch && ws->activations.size() == arch_->layers.size() + 1) return;
+  ws->batch = batch;
+  const auto& layers = arch_->layers;
+  ws->activations.resize(layers.size() + 1);
+  ws->scratch.resize(layers.size());
+  size_t widest = static_cast<size_t>(layers.front()->input_shape().size());
+  ws->activations[0].assign(widest * batch, 0.0f);
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const size_t n = static_cast<size_t>(layers[i]->output_shape().size());
+    widest = std::max(widest, n);
+    ws->activations[i + 1].assign(n * batch, 0.0f);
+  }
+  ws->grad_a.assign(widest * batch, 0.0f);
+  ws->grad_b.assign(widest * batch, 0.0f);
+}
+
+const float* QNetwork::Forward(const float* input, int batch, Workspace* ws) const {
+  Prepare(batch, ws);
+  // Planes (c, y, x) to channels-last (y, x, c).
+  const int c = spec_->input_channels;
+  const int hw = spec_->input_height * spec_->input_width;
+  float* x0 = ws->activations[0].data();
+  for (int s = 0; s < batch; ++s) {
+    const float* in = input + static_cast<size_t>(s) * c * hw;
+    float* out = x0 + static_cast<size_t>(s) * c * hw;
+    for (int ch = 0; ch < c; ++ch) {
+      for (int p = 0; p < hw; ++p) out[p * c + ch] = in[ch * hw + p];
+    }
+  }
+  const auto& layers = arch_->layers;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    layers[i]->Forward(params_.data() + arch_->offsets[i], ws->activations[i].data(),
+                       ws->activations[i + 1].data(), batch, &ws->scratch[i]);
+  }
+  return ws->activations.back().data();
+}
+
+void QNetwork::Backward(const float* dq, Workspace* ws, float* grads) const {
+  const auto& layers = arch_->layers;
+  const int batch = ws->batch;
+  const float* dy = dq;
+  for (size_t k = layers.size(); k-- > 0;) {
+    float* dx =
+        (k == 0) ? nullptr : (dy == ws->grad_a.data() ? ws->grad_b.data() : ws->grad_a.data());
+    layers[k]->Backward(params_.data() + arch_->offsets[k], ws->activations[k].data(),
+                        ws->activations[k + 1].data(), dy, dx, grads + arch_->offsets[k], batch,
+                        &ws->scratch[k]);
+    dy = dx;
+  }
+}
+
+double QNetwork::L2Loss() const {
+  double sum = 0.0;
+  for (size_t i = 0; i < arch_->layers.size(); ++i) {
+    const float* w = params_.data() + arch_->offsets[i];
+    for (int j = 0; j < arch_->layers[i]->l2_count(); ++j) sum += double(w[j]) * w[j];
+  }
+  return 0.5 * sum;
+}
+
+void QNetwork::AddL2Gradient(float scale, float* grads) const {
+  if (scale == 0.0f) return;
+  for (size_t i = 0; i < arch_->layers.size(); ++i) {
+    const int off = arch_->offsets[i];
+    for (int j = 0; j < arch_->layers[i]->l2_count(); ++j)
+      grads[off + j] += scale * params_[off + j];
+  }
+}
+
+}  // namespace radsearch::nn

@@ -1,0 +1,74 @@
+// A convolutional Q-network on Eigen: Q(s, .) for the 4 moves from the search planes.
+#ifndef RADSEARCH_MODELS_NN_Q_NETWORK_H_
+#define RADSEARCH_MODELS_NN_Q_NETWORK_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/nn/layer.h"
+#include "models/nn/network_spec.h"
+
+namespace radsearch::nn {
+
+// The network's architecture (shared, immutable) and its parameters (owned, one flat
+// float vector). Copying a QNetwork copies the parameters and shares the layers, which
+// is how the target network is made. Forward/Backward are const and thread-safe as long
+// as each thread brings its own Workspace.
+class QNetwork {
+ public:
+  // Buffers for one batch size; reused across calls.
+  struct Workspace {
+    int batch = 0;
+    std::vector<std::vector<float>> activations;  // Input (NHWC) and every layer's output.
+    std::vector<LayerScratch> scratch;
+    std::vector<float> grad_a;
+    std::vector<float> grad_b;
+  };
+
+  // Fails on an invalid spec. The parameters start at zero; call Init().
+  static absl::StatusOr<QNetwork> Create(const NetworkSpec& spec);
+
+  const NetworkSpec& spec() const { return *spec_; }
+  int input_size() const { return spec_->input_size(); }
+  int num_actions() const { return spec_->num_actions; }
+  int param_count() const { return static_cast<int>(params_.size()); }
+
+  std::vector<float>& params() { return params_; }
+  const std::vector<float>& params() const { return params_; }
+
+  // Glorot-uniform weights and zero biases from a seeded generator.
+  void Init(std::uint64_t seed);
+
+  // Q-values for `batch` inputs, each input_size() floats in plane order (channel, row,
+  // column), as SearchState::WriteNetworkInput writes them. Returns num_actions() x batch
+  // values (sample after sample) that live in `ws` until its next use.
+  const float* Forward(const float* input, int batch, Workspace* ws) const;
+
+  // Back-propagates dL/dQ (num_actions() x batch, for the batch of the latest Forward on
+  // `ws`) and adds dL/dparams into `grads` (param_count() floats).
+  void Backward(const float* dq, Workspace* ws, float* grads) const;
+
+  // sum of squares of the weights that take the L2 penalty / 2, and its gradient times
+  // `scale` added into `grads` (TensorFlow's l2_regularizer(scale)).
+  double L2Loss() const;
+  void AddL2Gradient(float scale, float* grads) const;
+
+ private:
+  struct Arch {
+    std::vector<std::unique_ptr<Layer>> layers;
+    std::vector<int> offsets;  // Each layer's first parameter.
+  };
+  QNetwork(std::shared_ptr<const NetworkSpec> spec, std::shared_ptr<const Arch> arch, int params)
+      : spec_(std::move(spec)), arch_(std::move(arch)), params_(params, 0.0f) {}
+  void Prepare(int batch, Workspace* ws) const;
+
+  std::shared_ptr<const NetworkSpec> spec_;
+  std::shared_ptr<const Arch> arch_;
+  std::vector<float> params_;
+};
+
+}  // namespace radsearch::nn
+
+#endif  // RADSEARCH_MODELS_NN_Q_NETWORK_H_

@@ -1,0 +1,26 @@
+#include "models/nn/max_pool.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/models/nn/gradient_check.h"
+
+namespace radsearch::nn {
+namespace {
+
+TEST(MaxPoolTest, TakesTheWindowMaximum) {
+  const MaxPool2x2 pool({2, 4, 1});
+  const std::vector<float> x = {1, 5, 2, 0, 3, 4, -1, 7};
+  std::vector<float> y(2);
+  LayerScratch s;
+  pool.Forward(nullptr, x.data(), y.data(), 1, &s);
+  EXPECT_FLOAT_EQ(y[0], 5.0f);
+  EXPECT_FLOAT_EQ(y[1], 7.0f);
+  EXPECT_EQ(pool.output_shape().width, 2);
+}
+
+TEST(MaxPoolTest, GradientsMatchFiniteDifferences) {
+  CheckLayerGradients(MaxPool2x2({4, 6, 3}), 2, 3, 2e-2f, 1e-3f);
+}
+
+}  // namespace
+}  // namespace radsearch::nn
