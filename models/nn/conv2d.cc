@@ -14,81 +14,170 @@ void Conv2d::Init(float* params, const std::function<float()>& uniform) const {
   std::fill(params + filters_ * patch(), params + param_count(), 0.0f);
 }
 
-void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
-                     LayerScratch* scratch) const {
-  const int h = in_.height;
-  const int w = in_.width;
-  const int c = in_.channels;
-  const int k = patch();
-  const int n = batch * h * w;
-  scratch->a.resize(static_cast<size_t>(k) * n);
-  float* cols = scratch->a.data();
-  // im2col: column (sample, y, x) holds the 3 x 3 x c patch around (y, x), zero outside.
+namespace {
+
+// Copies each sample into a zero border of one node: (h + 2) x (w + 2) x c, so that every
+// 3 x 3 patch row is 3 * c contiguous floats.
+void PadInput(const float* x, int batch, int h, int w, int c, std::vector<float>* padded) {
+  const int pw = w + 2;
+  const size_t per = static_cast<size_t>(h + 2) * pw * c;
+  padded->assign(per * batch, 0.0f);
   for (int s = 0; s < batch; ++s) {
     const float* xs = x + static_cast<size_t>(s) * h * w * c;
-    for (int py = 0; py < h; ++py) {
-      for (int px = 0; px < w; ++px) {
-        float* col = cols + (static_cast<size_t>(s * h + py) * w + px) * k;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            float* dst = col + ((dy + 1) * 3 + (dx + 1)) * c;
-            const int sy = py + dy;
-            const int sx = px + dx;
-            if (sy < 0 || sy >= h || sx < 0 || sx >= w) {
-              std::memset(dst, 0, sizeof(float) * c);
-            } else {
-              std::memcpy(dst, xs + (sy * w + sx) * c, sizeof(float) * c);
+    float* ps = padded->data() + s * per;
+    for (int y = 0; y < h; ++y) {
+      std::copy_n(xs + static_cast<size_t>(y) * w * c, w * c,
+                  ps + (static_cast<size_t>(y + 1) * pw + 1) * c);
+    }
+  }
+}
+
+// Direct convolution kernels. The weight layout [filters x 9c] column-major puts the
+// `filters` weights of one patch element next to each other, so the inner loops run over
+// output channels: with CO a compile-time 8 or 16 they become one vector register. CO = 0
+// takes the channel count at run time.
+struct Dims {
+  int batch, h, w, c, co;
+  int pw() const { return w + 2; }
+  size_t per() const { return static_cast<size_t>(h + 2) * pw() * c; }
+};
+
+template <int CO>
+using Vec = Eigen::Matrix<float, CO == 0 ? Eigen::Dynamic : CO, 1>;
+
+// Output positions are taken kBlock at a time along a row: independent accumulators hide
+// the FMA latency and each weight vector is loaded once for kBlock uses. With CO and C
+// known at compile time (the common layer shapes) the patch loop unrolls fully; CO = 0
+// and C = 0 take them at run time.
+constexpr int kBlock = 6;
+
+template <int CO, int C>
+void ForwardKernel(const Dims& d, const float* weights, const float* bias, const float* padded,
+                   float* y) {
+  const int co = CO > 0 ? CO : d.co;
+  const int c = C > 0 ? C : d.c;
+  const int row = 3 * c;
+  const Eigen::Map<const Vec<CO>> b(bias, co);
+  Vec<CO> acc[kBlock];
+  for (Vec<CO>& a : acc) a.resize(co);
+  for (int s = 0; s < d.batch; ++s) {
+    const float* ps = padded + s * d.per();
+    for (int py = 0; py < d.h; ++py) {
+      float* out_row = y + static_cast<size_t>(s * d.h + py) * d.w * co;
+      for (int px = 0; px < d.w; px += kBlock) {
+        const int n = std::min(kBlock, d.w - px);
+        for (int p = 0; p < n; ++p) acc[p] = b;
+        for (int dy = 0; dy < 3; ++dy) {
+          const float* src = ps + (static_cast<size_t>(py + dy) * d.pw() + px) * c;
+          const float* wk = weights + static_cast<size_t>(dy) * row * co;
+          if (n == kBlock) {
+            for (int j = 0; j < row; ++j) {
+              const Eigen::Map<const Vec<CO>> wv(wk + j * co, co);
+              for (int p = 0; p < kBlock; ++p) acc[p] += wv * src[p * c + j];
+            }
+          } else {
+            for (int j = 0; j < row; ++j) {
+              const Eigen::Map<const Vec<CO>> wv(wk + j * co, co);
+              for (int p = 0; p < n; ++p) acc[p] += wv * src[p * c + j];
             }
           }
         }
+        for (int p = 0; p < n; ++p) Eigen::Map<Vec<CO>>(out_row + (px + p) * co, co) = acc[p];
       }
     }
   }
-  const ConstMatrixMap weights(params, filters_, k);
-  const Eigen::Map<const Eigen::VectorXf> bias(params + filters_ * k, filters_);
-  MatrixMap out(y, filters_, n);
-  out.noalias() = weights * ConstMatrixMap(cols, k, n);
-  out.colwise() += bias;
+}
+
+// dL/dW, one patch row (ky) at a time so that its 3c weight-gradient vectors stay in
+// registers over all positions.
+template <int CO, int C>
+void WeightGradKernel(const Dims& d, const float* padded, const float* dy, float* dw, float* db) {
+  const int co = CO > 0 ? CO : d.co;
+  const int c = C > 0 ? C : d.c;
+  constexpr int kRow = C > 0 ? 3 * C : 1;
+  const int row = 3 * c;
+  Eigen::Map<Vec<CO>> bias_grad(db, co);
+  std::vector<Vec<CO>> dynamic_acc(C > 0 ? 0 : row, Vec<CO>(co));
+  Vec<CO> fixed_acc[kRow];
+  Vec<CO>* acc = C > 0 ? fixed_acc : dynamic_acc.data();
+  for (int ky = 0; ky < 3; ++ky) {
+    for (int j = 0; j < row; ++j) acc[j].setZero(co);
+    for (int s = 0; s < d.batch; ++s) {
+      const float* ps = padded + s * d.per();
+      for (int py = 0; py < d.h; ++py) {
+        const float* g_row = dy + static_cast<size_t>(s * d.h + py) * d.w * co;
+        const float* src_row = ps + static_cast<size_t>(py + ky) * d.pw() * c;
+        for (int px = 0; px < d.w; ++px) {
+          const Eigen::Map<const Vec<CO>> g(g_row + px * co, co);
+          if (ky == 0) bias_grad += g;
+          const float* src = src_row + px * c;
+          for (int j = 0; j < row; ++j) acc[j] += g * src[j];
+        }
+      }
+    }
+    float* wk = dw + static_cast<size_t>(ky) * row * co;
+    for (int j = 0; j < row; ++j) Eigen::Map<Vec<CO>>(wk + j * co, co) += acc[j];
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// ForwardKernel with the output channel count picked at compile time where it is common.
+// The authors' network: conv 3 -> 8, conv 8 -> 16, and the input gradient 16 -> 8.
+void Convolve(const Dims& d, const float* weights, const float* bias, const float* padded,
+              float* y) {
+  if (d.co == 8 && d.c == 3) return ForwardKernel<8, 3>(d, weights, bias, padded, y);
+  if (d.co == 16 && d.c == 8) return ForwardKernel<16, 8>(d, weights, bias, padded, y);
+  if (d.co == 8 && d.c == 16) return ForwardKernel<8, 16>(d, weights, bias, padded, y);
+  if (d.co == 8) return ForwardKernel<8, 0>(d, weights, bias, padded, y);
+  if (d.co == 16) return ForwardKernel<16, 0>(d, weights, bias, padded, y);
+  return ForwardKernel<0, 0>(d, weights, bias, padded, y);
+}
+
+void WeightGrad(const Dims& d, const float* padded, const float* dy, float* dw, float* db) {
+  if (d.co == 8 && d.c == 3) return WeightGradKernel<8, 3>(d, padded, dy, dw, db);
+  if (d.co == 16 && d.c == 8) return WeightGradKernel<16, 8>(d, padded, dy, dw, db);
+  if (d.co == 8) return WeightGradKernel<8, 0>(d, padded, dy, dw, db);
+  if (d.co == 16) return WeightGradKernel<16, 0>(d, padded, dy, dw, db);
+  return WeightGradKernel<0, 0>(d, padded, dy, dw, db);
+}
+
+}  // namespace
+
+void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
+                     LayerScratch* scratch) const {
+  const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
+  PadInput(x, batch, d.h, d.w, d.c, &scratch->a);
+  Convolve(d, params, params + filters_ * patch(), scratch->a.data(), y);
 }
 
 void Conv2d::Backward(const float* params, const float*, const float*, const float* dy, float* dx,
                       float* dparams, int batch, LayerScratch* scratch) const {
-  const int h = in_.height;
-  const int w = in_.width;
-  const int c = in_.channels;
+  const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
   const int k = patch();
-  const int n = batch * h * w;
-  const ConstMatrixMap cols(scratch->a.data(), k, n);
-  const ConstMatrixMap grad_out(dy, filters_, n);
-  MatrixMap grad_w(dparams, filters_, k);
-  grad_w.noalias() += grad_out * cols.transpose();
-  Eigen::Map<Eigen::VectorXf>(dparams + filters_ * k, filters_) += grad_out.rowwise().sum();
+  float* dw = dparams;
+  float* db = dparams + filters_ * k;
+  WeightGrad(d, scratch->a.data(), dy, dw, db);
   if (dx == nullptr) return;
-  scratch->b.resize(static_cast<size_t>(k) * n);
-  MatrixMap grad_cols(scratch->b.data(), k, n);
-  grad_cols.noalias() = ConstMatrixMap(params, filters_, k).transpose() * grad_out;
-  // col2im: add each patch gradient back onto the input positions it came from.
-  std::fill(dx, dx + static_cast<size_t>(batch) * h * w * c, 0.0f);
-  const float* gc = scratch->b.data();
-  for (int s = 0; s < batch; ++s) {
-    float* dxs = dx + static_cast<size_t>(s) * h * w * c;
-    for (int py = 0; py < h; ++py) {
-      for (int px = 0; px < w; ++px) {
-        const float* col = gc + (static_cast<size_t>(s * h + py) * w + px) * k;
-        for (int dyy = -1; dyy <= 1; ++dyy) {
-          const int sy = py + dyy;
-          if (sy < 0 || sy >= h) continue;
-          for (int dxx = -1; dxx <= 1; ++dxx) {
-            const int sx = px + dxx;
-            if (sx < 0 || sx >= w) continue;
-            const float* src = col + ((dyy + 1) * 3 + (dxx + 1)) * c;
-            float* dst = dxs + (sy * w + sx) * c;
-            for (int ch = 0; ch < c; ++ch) dst[ch] += src[ch];
-          }
-        }
+  // dL/dx is a same-padded convolution of dL/dy with the kernel flipped in both axes and
+  // its channel roles swapped: W'(ci; 8 - tap, co) = W(co; tap, ci).
+  const int c = in_.channels;
+  std::vector<float>& flipped = scratch->b;
+  flipped.assign(static_cast<size_t>(c) * 9 * filters_ + c, 0.0f);  // + zero bias
+  for (int tap = 0; tap < 9; ++tap) {
+    for (int ci = 0; ci < c; ++ci) {
+      for (int o = 0; o < filters_; ++o) {
+        flipped[((8 - tap) * filters_ + o) * c + ci] = params[(tap * c + ci) * filters_ + o];
       }
     }
   }
+  std::vector<float>& padded_dy = scratch->c;
+  PadInput(dy, batch, d.h, d.w, filters_, &padded_dy);
+  const Dims back{batch, d.h, d.w, filters_, c};
+  Convolve(back, flipped.data(), flipped.data() + static_cast<size_t>(c) * 9 * filters_,
+           padded_dy.data(), dx);
 }
 
 }  // namespace radsearch::nn

@@ -1,4 +1,5 @@
-// 3 x 3 convolution, stride 1, "same" zero padding, via im2col and an Eigen GEMM.
+// 3 x 3 convolution, stride 1, "same" zero padding, with direct kernels vectorised over
+// the output channels (at these sizes im2col + GEMM spends most of its time copying).
 #ifndef RADSEARCH_MODELS_NN_CONV2D_H_
 #define RADSEARCH_MODELS_NN_CONV2D_H_
 
@@ -24,7 +25,7 @@ class Conv2d final : public Layer {
  private:
   int patch() const { return 9 * in_.channels; }
   Shape in_;
-  int filters_;
+  int filters_;  // At most 1024 (NetworkSpec::Validate).
 };
 
 }  // namespace radsearch::nn

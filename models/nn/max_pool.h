@@ -13,7 +13,7 @@ class MaxPool2x2 final : public Layer {
   Shape output_shape() const override { return {in_.height / 2, in_.width / 2, in_.channels}; }
   void Forward(const float* params, const float* x, float* y, int batch,
                LayerScratch* scratch) const override;
-  // The gradient goes to the first maximum of each window.
+  // The gradient goes to the first maximum of each window (in row order).
   void Backward(const float* params, const float* x, const float* y, const float* dy, float* dx,
                 float* dparams, int batch, LayerScratch* scratch) const override;
 

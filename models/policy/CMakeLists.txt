@@ -1,7 +1,10 @@
 add_library(radsearch_policy
+  dqn_policy.cc
   gradient_policy.cc
   oracle_policy.cc
   policy_registry.cc
   uniform_policy.cc
 )
-target_link_libraries(radsearch_policy PUBLIC radsearch_sim absl::status absl::statusor absl::strings)
+target_link_libraries(radsearch_policy PUBLIC radsearch_sim radsearch_nn absl::status absl::statusor absl::strings)
+target_compile_definitions(radsearch_policy PRIVATE
+  RADSEARCH_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pretrained/dqn/1/model.rsqn")

@@ -2,6 +2,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "models/nn/model_file.h"
+#include "models/policy/dqn_policy.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/oracle_policy.h"
 #include "models/policy/uniform_policy.h"
@@ -11,6 +13,17 @@ namespace {
 
 PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
+  r.Register({"dqn", "the learned double-Q-network navigator (the paper's QL)"},
+             [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
+               std::shared_ptr<const nn::QNetwork> net = o.network;
+               if (!net) {
+                 const std::string path = o.model_path.empty() ? DefaultModelPath() : o.model_path;
+                 absl::StatusOr<nn::QNetwork> loaded = nn::LoadModel(path);
+                 if (!loaded.ok()) return loaded.status();
+                 net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
+               }
+               return std::unique_ptr<Policy>(std::make_unique<DqnPolicy>(std::move(net)));
+             });
   r.Register({"gradient",
               "the paper's gradient search: softmax of the 4 directional gradients of the "
               "mean counts over temperature q (0.16 without walls, 0.35 with)"},
@@ -41,6 +54,8 @@ PolicyRegistry MakeBuiltins() {
 }
 
 }  // namespace
+
+std::string DefaultModelPath() { return RADSEARCH_DEFAULT_MODEL; }
 
 const PolicyRegistry& PolicyRegistry::Global() {
   static const PolicyRegistry* registry = new PolicyRegistry(MakeBuiltins());

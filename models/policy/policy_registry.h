@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/nn/q_network.h"
 #include "models/policy/policy.h"
 
 namespace radsearch {
@@ -18,7 +19,14 @@ namespace radsearch {
 struct PolicyOptions {
   // Softmax temperature of the gradient search; unset = the paper's per-area default.
   std::optional<double> q;
+  // The dqn policy's network: `network` when set, else the model file `model_path`,
+  // else the shipped default model.
+  std::shared_ptr<const nn::QNetwork> network;
+  std::string model_path;
 };
+
+// The shipped default model file (models/pretrained/...), as built in.
+std::string DefaultModelPath();
 
 using PolicyFactory = std::function<absl::StatusOr<std::unique_ptr<Policy>>(const PolicyOptions&)>;
 

@@ -1,5 +1,7 @@
 #include "models/sim/scenarios.h"
 
+#include <cmath>
+
 #include "models/sim/shortest_paths.h"
 
 namespace radsearch {
@@ -7,6 +9,40 @@ namespace radsearch {
 Point UniformPointInNode(Cell node, Rng& rng) {
   // Half-open [-0.5, 0.5) keeps NearestNode of the point equal to `node`.
   return {node.x + UniformReal(rng, -0.5, 0.5), node.y + UniformReal(rng, -0.5, 0.5)};
+}
+
+double DrawIntensity(const TrainingScenarioOptions& options, Rng& rng) {
+  if (options.log_uniform_intensity) {
+    return std::exp(
+        UniformReal(rng, std::log(options.min_intensity_cps), std::log(options.max_intensity_cps)));
+  }
+  return UniformReal(rng, options.min_intensity_cps, options.max_intensity_cps);
+}
+
+Area OneWallArea() {
+  std::vector<Cell> walls;
+  for (int y = 0; y < 6; ++y) walls.push_back({5, y});
+  return *Area::FromWalls(10, 10, walls);
+}
+
+MixedScenarios::MixedScenarios(TrainingScenarioOptions options, std::vector<Area> layouts,
+                               double layout_share)
+    : base_(options),
+      options_(options),
+      layouts_(std::move(layouts)),
+      layout_share_(layout_share) {}
+
+Scenario MixedScenarios::Generate(std::uint64_t seed) const {
+  Rng rng = MakeRng(seed, 0x313);
+  if (layouts_.empty() || !(UniformReal(rng, 0.0, 1.0) < layout_share_))
+    return base_.Generate(seed);
+  const Area& area = layouts_[UniformInt(rng, 0, static_cast<int>(layouts_.size()) - 1)];
+  const std::vector<Cell> free = area.FreeCells();
+  const Cell start = free[UniformInt(rng, 0, static_cast<int>(free.size()) - 1)];
+  TestScenarios test(area, start, DrawIntensity(options_, rng));
+  Scenario s = test.Generate(DeriveSeed(seed, 0x1a));
+  if (s.spec.source.x == start.x && s.spec.source.y == start.y) return base_.Generate(seed);
+  return s;
 }
 
 Scenario TrainingScenarios::Generate(std::uint64_t seed) const {

@@ -41,6 +41,9 @@ struct TrainingScenarioOptions {
   int height = 10;
   double min_intensity_cps = 3000.0;
   double max_intensity_cps = 7000.0;
+  // Draw I log-uniformly over [min, max] instead of uniformly (not the paper's recipe:
+  // it spreads training over the weak sources that the tests also use).
+  bool log_uniform_intensity = false;
   int min_wall_offset = 3;  // Wall position, nodes from the perpendicular border.
   int max_wall_offset = 6;
   int min_wall_length = 4;  // Wall length in nodes.
@@ -75,6 +78,30 @@ class TestScenarios final : public ScenarioGenerator {
   std::vector<Cell> candidates_;  // Free, reachable nodes other than the start.
   std::optional<Point> fixed_source_;
 };
+
+// Training episodes on given layouts mixed into the training distribution (fine-tuning):
+// with probability `layout_share` an episode uses one of `layouts` (uniformly), with a
+// uniform free start, a source uniform over the free area whose node is not the start
+// and can be reached from it, and the training intensity; otherwise a TrainingScenarios
+// episode.
+class MixedScenarios final : public ScenarioGenerator {
+ public:
+  MixedScenarios(TrainingScenarioOptions options, std::vector<Area> layouts, double layout_share);
+  Scenario Generate(std::uint64_t seed) const override;
+
+ private:
+  TrainingScenarios base_;
+  TrainingScenarioOptions options_;
+  std::vector<Area> layouts_;
+  double layout_share_;
+};
+
+// The one-wall test area of the paper's Figure 4b as shipped in models/layouts/one-wall.txt:
+// 10 x 10 with a wall at x = 5, y = 0..5.
+Area OneWallArea();
+
+// Draws an intensity from the training options (uniform or log-uniform).
+double DrawIntensity(const TrainingScenarioOptions& options, Rng& rng);
 
 // Draws a point uniformly inside the square of `node`.
 Point UniformPointInNode(Cell node, Rng& rng);

@@ -13,6 +13,31 @@ SearchState::SearchState(Area area)
       sum_dwell_(static_cast<size_t>(area_.num_nodes()), 0.0),
       num_measurements_(static_cast<size_t>(area_.num_nodes()), 0) {}
 
+void SearchState::Reset(const Area& area) {
+  area_ = area;
+  const size_t n = static_cast<size_t>(area_.num_nodes());
+  sum_counts_.assign(n, 0.0);
+  sum_dwell_.assign(n, 0.0);
+  num_measurements_.assign(n, 0);
+  history_.clear();
+  max_mean_rate_ = 0.0;
+  max_stale_ = false;
+  max_measurements_ = 0;
+}
+
+double SearchState::MaxMeanRate() const {
+  if (max_stale_) {
+    max_mean_rate_ = 0.0;
+    for (int j = 0; j < area_.num_nodes(); ++j) {
+      if (num_measurements_[j] > 0) {
+        max_mean_rate_ = std::max(max_mean_rate_, sum_counts_[j] / sum_dwell_[j]);
+      }
+    }
+    max_stale_ = false;
+  }
+  return max_mean_rate_;
+}
+
 absl::Status SearchState::Validate(const Measurement& m) const {
   const Cell p = m.position;
   if (!area_.InBounds(p)) {
@@ -53,16 +78,13 @@ absl::Status SearchState::Observe(const Measurement& m) {
   sum_dwell_[i] += m.dwell_seconds;
   num_measurements_[i] += 1;
   history_.push_back(m);
-  // The maxima only grow except at a node whose mean falls; recompute in that case.
+  // The maximum only grows, except when the node that held it falls: then recompute lazily.
   const double mean = sum_counts_[i] / sum_dwell_[i];
-  if (mean >= max_mean_rate_) {
-    max_mean_rate_ = mean;
-  } else {
-    max_mean_rate_ = 0.0;
-    for (int j = 0; j < area_.num_nodes(); ++j) {
-      if (num_measurements_[j] > 0) {
-        max_mean_rate_ = std::max(max_mean_rate_, sum_counts_[j] / sum_dwell_[j]);
-      }
+  if (!max_stale_) {
+    if (mean >= max_mean_rate_) {
+      max_mean_rate_ = mean;
+    } else if (num_measurements_[i] > 1) {
+      max_stale_ = true;
     }
   }
   max_measurements_ = std::max(max_measurements_, num_measurements_[i]);
@@ -79,20 +101,21 @@ int SearchState::MeasurementCount(Cell c) const {
   return area_.InBounds(c) ? num_measurements_[NodeIndex(c)] : 0;
 }
 
-void SearchState::WriteNetworkInput(float* out) const {
-  const int pw = plane_width();
-  const int ps = plane_size();
+void SearchState::WriteNetworkInput(float* out, int out_width, int out_height) const {
+  const int pw = out_width;
+  const int ps = out_width * out_height;
   float* map = out;
   float* mean = out + ps;
   float* count = out + 2 * ps;
-  std::fill(out, out + kNumPlanes * ps, 0.0f);
-  for (int py = 0; py < plane_height(); ++py) {
-    for (int px = 0; px < pw; ++px) {
-      const Cell c{px - 1, py - 1};
-      map[py * pw + px] = area_.IsFree(c) ? kFreeValue : kWallValue;
+  std::fill(map, map + ps, kWallValue);
+  std::fill(mean, mean + 2 * ps, 0.0f);
+  for (int y = 0; y < area_.height(); ++y) {
+    for (int x = 0; x < area_.width(); ++x) {
+      if (area_.IsFree({x, y})) map[(y + 1) * pw + (x + 1)] = kFreeValue;
     }
   }
-  const double mean_scale = max_mean_rate_ > 0.0 ? 1.0 / max_mean_rate_ : 0.0;
+  const double max_rate = MaxMeanRate();
+  const double mean_scale = max_rate > 0.0 ? 1.0 / max_rate : 0.0;
   const double count_scale = max_measurements_ > 0 ? 1.0 / max_measurements_ : 0.0;
   for (int i = 0; i < area_.num_nodes(); ++i) {
     if (num_measurements_[i] == 0) continue;

@@ -34,6 +34,10 @@ class SearchState {
 
   explicit SearchState(Area area);
 
+  // Forgets every measurement and switches to `area`, keeping the buffers (cheap; used to
+  // rebuild many states in a row).
+  void Reset(const Area& area);
+
   // Checks that `m` could be the next measurement: the first may be at any free node,
   // every later one at the current node (a failed move) or a free 4-neighbour of it;
   // counts must be finite, >= 0 and a rate of at most kMaxCountRateCps; the dwell finite,
@@ -57,7 +61,7 @@ class SearchState {
   int MeasurementCount(Cell c) const;
   bool Visited(Cell c) const { return MeasurementCount(c) > 0; }
   // Largest MeanRate over the area (0 before the first measurement).
-  double MaxMeanRate() const { return max_mean_rate_; }
+  double MaxMeanRate() const;
 
   // The padded planes are (width + 2) x (height + 2): a one-node border of walls around
   // the area. Index of area node (x, y) in a plane: (y + 1) * plane_width() + (x + 1).
@@ -68,7 +72,14 @@ class SearchState {
   // Writes the network input, kNumPlanes * plane_size() floats, plane after plane:
   // map (border and walls 1, free 0, detector 2), mean rate divided by its maximum,
   // measurement count divided by its maximum (each left at 0 while its maximum is 0).
-  void WriteNetworkInput(float* out) const;
+  void WriteNetworkInput(float* out) const {
+    WriteNetworkInput(out, plane_width(), plane_height());
+  }
+
+  // The same planes embedded in larger ones of out_width x out_height (>= the plane size):
+  // the area sits at the lower-left, one border node in, and everything outside it is
+  // wall. A smaller area thus looks to a network like a larger one with walls around it.
+  void WriteNetworkInput(float* out, int out_width, int out_height) const;
 
  private:
   int NodeIndex(Cell c) const { return area_.Index(c); }
@@ -78,7 +89,9 @@ class SearchState {
   std::vector<double> sum_dwell_;
   std::vector<int> num_measurements_;
   std::vector<Measurement> history_;
-  double max_mean_rate_ = 0.0;
+  // MaxMeanRate() cache: a node's mean can fall, so a fall marks it stale.
+  mutable double max_mean_rate_ = 0.0;
+  mutable bool max_stale_ = false;
   int max_measurements_ = 0;
 };
 

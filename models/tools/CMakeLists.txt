@@ -4,3 +4,6 @@ target_link_libraries(radsearch_tools_args PUBLIC radsearch_sim absl::strings ab
 add_executable(radsearch-lab radsearch_lab.cc)
 target_compile_definitions(radsearch-lab PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
 target_link_libraries(radsearch-lab PRIVATE radsearch_tools_args radsearch_eval CLI11::CLI11)
+
+add_executable(radsearch-train radsearch_train.cc)
+target_link_libraries(radsearch-train PRIVATE radsearch_rl CLI11::CLI11 absl::str_format)

@@ -31,3 +31,9 @@ target_compile_definitions(tools_radsearch_lab_test PRIVATE
 foreach(t activation adam conv2d dense max_pool model_file network_spec q_network)
   radsearch_test(nn_${t}_test SOURCES nn/${t}_test.cc LIBS radsearch_nn)
 endforeach()
+
+foreach(t double_dqn_trainer epsilon_schedule replay_buffer train_config worker_pool)
+  radsearch_test(rl_${t}_test SOURCES rl/${t}_test.cc LIBS radsearch_rl)
+endforeach()
+
+radsearch_test(policy_dqn_policy_test SOURCES policy/dqn_policy_test.cc LIBS radsearch_policy radsearch_eval)

@@ -90,3 +90,38 @@ TEST_F(SearchStateTest, RefusesBadMeasurementsAndChangesNothing) {
 
 }  // namespace
 }  // namespace radsearch
+
+namespace radsearch {
+namespace {
+
+TEST(SearchStatePaddingTest, SmallAreaLooksWalledInsideALargerInput) {
+  const Area area = Area::Empty(3, 2);
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{2, 1}, 30, 1}).ok());
+  constexpr int kW = 7;
+  constexpr int kH = 6;
+  std::vector<float> in(3 * kW * kH, -1.0f);
+  s.WriteNetworkInput(in.data(), kW, kH);
+  auto map = [&](int px, int py) { return in[py * kW + px]; };
+  EXPECT_EQ(map(1, 1), SearchState::kFreeValue);      // Node (0, 0).
+  EXPECT_EQ(map(3, 2), SearchState::kDetectorValue);  // Node (2, 1).
+  EXPECT_EQ(map(4, 1), SearchState::kWallValue);      // Beyond the area: wall.
+  EXPECT_EQ(map(1, 3), SearchState::kWallValue);
+  EXPECT_EQ(map(6, 5), SearchState::kWallValue);
+  EXPECT_FLOAT_EQ(in[kW * kH + 2 * kW + 3], 1.0f);  // Mean plane at the detector.
+  EXPECT_FLOAT_EQ(in[kW * kH + 5 * kW + 6], 0.0f);
+}
+
+TEST(SearchStatePaddingTest, ResetForgetsEverything) {
+  SearchState s(Area::Empty(4, 4));
+  ASSERT_TRUE(s.Observe({{1, 1}, 30, 1}).ok());
+  s.Reset(Area::Empty(5, 5));
+  EXPECT_FALSE(s.started());
+  EXPECT_EQ(s.area().width(), 5);
+  EXPECT_EQ(s.MeanRate({1, 1}), 0.0);
+  EXPECT_EQ(s.MaxMeanRate(), 0.0);
+  EXPECT_TRUE(s.Observe({{4, 4}, 3, 1}).ok());
+}
+
+}  // namespace
+}  // namespace radsearch

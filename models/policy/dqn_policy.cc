@@ -1,0 +1,46 @@
+#include "models/policy/dqn_policy.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace radsearch {
+
+int MaskedArgmax(const float* q, const Area& area, Cell position) {
+  int best = -1;
+  for (int a = 0; a < kNumMoves; ++a) {
+    if (!area.IsFree(Neighbor(position, static_cast<Move>(a)))) continue;
+    if (best < 0 || q[a] > q[best]) best = a;
+  }
+  if (best >= 0) return best;
+  best = 0;
+  for (int a = 1; a < kNumMoves; ++a) {
+    if (q[a] > q[best]) best = a;
+  }
+  return best;
+}
+
+DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network)
+    : network_(std::move(network)), input_(network_->input_size()) {}
+
+absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
+  if (area.width() > max_width() || area.height() > max_height()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("area is ", area.width(), " x ", area.height(),
+                     " nodes but this dqn model takes at most ", max_width(), " x ", max_height(),
+                     "; policies that take any area: gradient, uniform1, uniform2, uniform3"));
+  }
+  return absl::OkStatus();
+}
+
+std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
+  state.WriteNetworkInput(input_.data(), network_->spec().input_width,
+                          network_->spec().input_height);
+  const float* q = network_->Forward(input_.data(), 1, &ws_);
+  return {q[0], q[1], q[2], q[3]};
+}
+
+std::optional<Move> DqnPolicy::NextMove(const SearchState& state) {
+  const std::array<float, kNumMoves> q = QValues(state);
+  return static_cast<Move>(MaskedArgmax(q.data(), state.area(), state.position()));
+}
+
+}  // namespace radsearch

@@ -1,0 +1,276 @@
+// radsearch-train: trains the search Q-network from scratch (or from a base model) with
+// double DQN, and benchmarks the learner.
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "absl/strings/str_format.h"
+#include "models/nn/model_file.h"
+#include "models/rl/double_dqn_trainer.h"
+
+namespace radsearch {
+namespace {
+
+std::string FormatDuration(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  const int t = static_cast<int>(s);
+  return absl::StrFormat("%d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// One status line; redrawn in place on a terminal, a plain line every 10 s otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(isatty(2) != 0) {}
+  void operator()(const rl::TrainProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!tty_ && !p.done && now - last_ < std::chrono::seconds(10)) return;
+    last_ = now;
+    std::string eval = "-";
+    if (p.eval) eval = absl::StrFormat("%.1f/%.1f", p.eval->mean_reward, p.eval->min_reward);
+    std::string val = "-";
+    if (p.validation) {
+      val = absl::StrFormat("%.2f (%.1f%% fail, oracle %.2f)", p.validation->mean_steps,
+                            100 * p.validation->failure_rate, p.validation->mean_oracle_steps);
+    }
+    const std::string line = absl::StrFormat(
+        "ep %d/%d  %.0f ep/s  %.0f steps/s  eps %.3f  loss %.4f  eval reward %s  val steps %s  "
+        "elapsed %s  ETA %s",
+        p.episode, p.total_episodes, p.episodes_per_second, p.steps_per_second, p.epsilon, p.loss,
+        eval, val, FormatDuration(p.wall_seconds), FormatDuration(p.eta_seconds));
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s", line.c_str());
+      if (p.done) std::fprintf(stderr, "\n");
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  bool tty_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+std::string MachineDescription() {
+  std::string cpu = "unknown CPU";
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  struct utsname u {};
+  uname(&u);
+  return absl::StrFormat("%s, %d cores, %s %s", cpu, std::thread::hardware_concurrency(), u.sysname,
+                         u.machine);
+}
+
+int Benchmark(double seconds, int threads) {
+  using Clock = std::chrono::steady_clock;
+  auto elapsed = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  std::printf("radsearch-train benchmark on %s\n", MachineDescription().c_str());
+  rl::TrainConfig config;
+  config.threads = threads;
+  config.learning_starts = 2000;
+  config.replay_capacity = 100000;
+  const std::string dir = "/tmp/radsearch-train-benchmark-" + std::to_string(getpid());
+
+  // Environment steps per second, one core, random moves over training scenarios.
+  {
+    const TrainingScenarios gen;
+    SearchEnv env;
+    SearchState state(Area::Empty(2, 2));
+    Rng rng(1);
+    std::int64_t steps = 0;
+    std::uint64_t episode = 0;
+    const auto t0 = Clock::now();
+    while (elapsed(t0) < seconds) {
+      const Scenario sc = gen.Generate(episode++);
+      (void)env.Reset(sc.area, sc.spec);
+      state.Reset(sc.area);
+      (void)state.Observe(env.first_measurement());
+      while (!env.done()) {
+        (void)state.Observe(env.Step(static_cast<Move>(rng() % 4)).measurement);
+        ++steps;
+      }
+    }
+    std::printf("environment steps/s (one core, with SearchState updates): %.0f\n",
+                steps / elapsed(t0));
+  }
+  // Single-state inference latency with the authors' network.
+  {
+    nn::QNetwork net = *nn::QNetwork::Create(config.network);
+    net.Init(1);
+    nn::QNetwork::Workspace ws;
+    SearchState state(Area::Empty(10, 10));
+    (void)state.Observe({{0, 0}, 30, 1});
+    std::vector<float> input(net.input_size());
+    std::int64_t n = 0;
+    float sink = 0;
+    const auto t0 = Clock::now();
+    while (elapsed(t0) < seconds) {
+      for (int i = 0; i < 1000; ++i, ++n) {
+        state.WriteNetworkInput(input.data(), 12, 12);
+        sink += net.Forward(input.data(), 1, &ws)[0];
+      }
+    }
+    std::printf("single-state inference (input planes + forward): %.2f us%s\n",
+                1e6 * elapsed(t0) / n, sink == 12345.f ? " " : "");
+  }
+  // Double-DQN updates per second: batch 32, the authors' network, replay sampling included.
+  for (int t : {1, threads}) {
+    rl::TrainConfig c = config;
+    c.threads = t;
+    c.episodes = 1;
+    rl::DoubleDqnTrainer::Options o;
+    o.config = c;
+    o.out_dir = dir;
+    auto trainer = rl::DoubleDqnTrainer::Create(o);
+    if (!trainer.ok()) {
+      std::fprintf(stderr, "%s\n", std::string(trainer.status().message()).c_str());
+      return 1;
+    }
+    rl::ReplayBuffer replay(100000);
+    const TrainingScenarios gen;
+    SearchEnv env;
+    Rng rng(2);
+    std::uint64_t episode = 0;
+    while (replay.size() < 5000) {
+      const Scenario sc = gen.Generate(episode++);
+      (void)env.Reset(sc.area, sc.spec);
+      replay.BeginEpisode(sc.area, env.first_measurement());
+      while (!env.done()) {
+        const int a = static_cast<int>(rng() % 4);
+        const StepResult r = env.Step(static_cast<Move>(a));
+        replay.Add(a, static_cast<float>(r.reward), r.measurement, env.found());
+      }
+    }
+    rl::TransitionBatch batch;
+    std::int64_t n = 0;
+    double sample_secs = 0;
+    const auto t0 = Clock::now();
+    while (elapsed(t0) < seconds) {
+      const auto s0 = Clock::now();
+      replay.Sample(rng, 32, 1, 0.9, 12, 12, &batch);
+      sample_secs += elapsed(s0);
+      (*trainer)->Update(batch);
+      ++n;
+    }
+    std::printf(
+        "double-DQN updates/s (batch 32, %d learner thread%s; single-threaded sampling %.0f us of "
+        "each): %.0f\n",
+        t, t == 1 ? "" : "s", 1e6 * sample_secs / n, n / elapsed(t0));
+  }
+  std::printf("replay memory for 2,500,000 transitions: %.0f MiB\n",
+              rl::ReplayBuffer(2500000).MemoryBytes() / 1048576.0);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  return 0;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "radsearch-train: train the search Q-network with double DQN (paper appendix B).\n"
+      "Writes config.json, curve.csv, checkpoint.bin, best.rsqn, last.rsqn and summary.json\n"
+      "into --out; --resume continues a stopped run from its checkpoint."};
+  std::string config_path;
+  std::string out;
+  std::string base;
+  std::int64_t episodes = 0;
+  std::uint64_t seed = 0;
+  bool resume = false;
+  bool benchmark = false;
+  double bench_seconds = 3.0;
+  int threads = 0;
+  app.add_option("--config", config_path,
+                 "Training config (JSON); every key optional, unknown keys are errors");
+  app.add_option("--out", out, "Output folder");
+  app.add_option("--episodes", episodes, "Override the config's episode count")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "Override the config's seed");
+  app.add_option("--threads", threads, "Override the learner threads")->check(CLI::Range(1, 64));
+  app.add_option("--base", base,
+                 "Start from this model file (fine-tuning) instead of random weights");
+  app.add_flag("--resume", resume, "Continue from --out/checkpoint.bin (the replay is refilled)");
+  app.add_flag("--benchmark", benchmark, "Print learner and inference speed and exit");
+  app.add_option("--benchmark-seconds", bench_seconds, "Seconds per benchmark figure")
+      ->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "radsearch-train: %s (see --help)\n", e.what());
+    return 2;
+  }
+  if (benchmark) return Benchmark(bench_seconds, threads > 0 ? threads : 2);
+  if (out.empty()) {
+    std::fprintf(stderr, "radsearch-train: --out is required (see --help)\n");
+    return 2;
+  }
+  rl::TrainConfig config;
+  if (!config_path.empty()) {
+    absl::StatusOr<rl::TrainConfig> c = rl::TrainConfig::FromFile(config_path);
+    if (!c.ok()) {
+      std::fprintf(stderr, "radsearch-train: %s\n", std::string(c.status().message()).c_str());
+      return 1;
+    }
+    config = *c;
+  }
+  if (episodes > 0) config.episodes = episodes;
+  if (app.count("--seed")) config.seed = seed;
+  if (threads > 0) config.threads = threads;
+  rl::DoubleDqnTrainer::Options options;
+  options.config = config;
+  options.out_dir = out;
+  options.resume = resume;
+  if (!base.empty()) {
+    absl::StatusOr<nn::QNetwork> net = nn::LoadModel(base);
+    if (!net.ok()) {
+      std::fprintf(stderr, "radsearch-train: %s\n", std::string(net.status().message()).c_str());
+      return 1;
+    }
+    options.base = *net;
+  }
+  ProgressPrinter printer;
+  options.progress = [&printer](const rl::TrainProgress& p) { printer(p); };
+  absl::StatusOr<std::unique_ptr<rl::DoubleDqnTrainer>> trainer =
+      rl::DoubleDqnTrainer::Create(options);
+  if (!trainer.ok()) {
+    std::fprintf(stderr, "radsearch-train: %s\n", std::string(trainer.status().message()).c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "radsearch-train: %s -> %s (seed %llu, %lld episodes, network %s) on %s\n",
+               config_path.empty() ? "paper defaults" : config_path.c_str(), out.c_str(),
+               static_cast<unsigned long long>(config.seed),
+               static_cast<long long>(config.episodes), config.network.ToString().c_str(),
+               MachineDescription().c_str());
+  const absl::Status s = (*trainer)->Run();
+  if (!s.ok()) {
+    std::fprintf(stderr, "radsearch-train: %s\n", std::string(s.message()).c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace radsearch
+
+int main(int argc, char** argv) {
+  try {
+    return radsearch::Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "radsearch-train: %s\n", e.what());
+    return 1;
+  }
+}

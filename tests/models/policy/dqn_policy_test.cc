@@ -1,0 +1,54 @@
+#include "models/policy/dqn_policy.h"
+
+#include <gtest/gtest.h>
+
+namespace radsearch {
+namespace {
+
+std::shared_ptr<const nn::QNetwork> Network(std::uint64_t seed) {
+  nn::QNetwork net = *nn::QNetwork::Create(nn::NetworkSpec());
+  net.Init(seed);
+  return std::make_shared<const nn::QNetwork>(std::move(net));
+}
+
+TEST(DqnPolicyTest, SmallerAreasArePaddedWithWalls) {
+  DqnPolicy p(Network(1));
+  const Area small = Area::Empty(6, 4);
+  ASSERT_TRUE(p.Reset(small, {}).ok());
+  SearchState s(small);
+  ASSERT_TRUE(s.Observe({{5, 3}, 20, 1}).ok());
+  // The network sees the same input as for a 10 x 10 area walled off beyond 6 x 4.
+  std::vector<Cell> walls;
+  for (int y = 0; y < 10; ++y) {
+    for (int x = 0; x < 10; ++x) {
+      if (x >= 6 || y >= 4) walls.push_back({x, y});
+    }
+  }
+  const Area big = *Area::FromWalls(10, 10, walls);
+  SearchState t(big);
+  ASSERT_TRUE(t.Observe({{5, 3}, 20, 1}).ok());
+  EXPECT_EQ(p.QValues(s), p.QValues(t));
+  for (int i = 0; i < 10; ++i) {
+    const std::optional<Move> m = p.NextMove(s);
+    ASSERT_TRUE(m.has_value());
+    EXPECT_TRUE(small.IsFree(Neighbor(s.position(), *m)));  // Never into the border.
+  }
+}
+
+TEST(DqnPolicyTest, LargerAreasAreRefusedNamingOtherPolicies) {
+  DqnPolicy p(Network(1));
+  const absl::Status s = p.Reset(Area::Empty(11, 10), {});
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("at most 10 x 10"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("gradient"), std::string::npos);
+}
+
+TEST(DqnPolicyTest, MaskedArgmaxSkipsBlockedMoves) {
+  const Area area = *Area::FromLayoutText("...\n.#.\n...\n");
+  const float q[4] = {9, 8, 1, 2};  // Up is best but blocked at (1, 0); down leaves the area.
+  EXPECT_EQ(MaskedArgmax(q, area, {1, 0}), static_cast<int>(Move::kRight));
+  EXPECT_EQ(MaskedArgmax(q, area, {0, 1}), static_cast<int>(Move::kUp));
+}
+
+}  // namespace
+}  // namespace radsearch

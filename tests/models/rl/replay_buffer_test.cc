@@ -1,0 +1,103 @@
+#include "models/rl/replay_buffer.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace radsearch::rl {
+namespace {
+
+constexpr int kW = 12;
+constexpr int kH = 12;
+constexpr int kInput = 3 * kW * kH;
+
+class ReplayBufferTest : public ::testing::Test {
+ protected:
+  // One episode: start (0,0), then right, right, up; rewards 0.5, -1.5, 0.5.
+  void AddEpisode(ReplayBuffer* r, bool terminal_at_end) {
+    r->BeginEpisode(area_, m_[0]);
+    r->Add(3, 0.5f, m_[1], false);
+    r->Add(3, -1.5f, m_[2], false);
+    r->Add(0, 0.5f, m_[3], terminal_at_end);
+  }
+  std::vector<float> StateAfter(int n) {
+    SearchState s(area_);
+    for (int i = 0; i <= n; ++i) EXPECT_TRUE(s.Observe(m_[i]).ok());
+    std::vector<float> in(kInput);
+    s.WriteNetworkInput(in.data(), kW, kH);
+    return in;
+  }
+  Area area_ = Area::Empty(10, 10);
+  std::vector<Measurement> m_ = {
+      {{0, 0}, 30, 1}, {{1, 0}, 40, 1}, {{2, 0}, 35, 1}, {{2, 1}, 70, 1}};
+};
+
+TEST_F(ReplayBufferTest, RebuildsStatesExactlyFromMeasurements) {
+  ReplayBuffer r(100);
+  AddEpisode(&r, true);
+  SearchState scratch(area_);
+  std::vector<float> s(kInput), s2(kInput);
+  int action = -1;
+  float ret = 0, disc = 0;
+  // Record 2 holds the second move: s = after m0, m1; s' = after m2.
+  r.WriteTransition(2, 1, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  EXPECT_EQ(s, StateAfter(1));
+  EXPECT_EQ(s2, StateAfter(2));
+  EXPECT_EQ(action, 3);
+  EXPECT_FLOAT_EQ(ret, -1.5f);
+  EXPECT_FLOAT_EQ(disc, 0.9f);
+}
+
+TEST_F(ReplayBufferTest, NStepReturnsStopAtTerminalAndEpisodeEnd) {
+  ReplayBuffer r(100);
+  AddEpisode(&r, true);
+  AddEpisode(&r, false);
+  SearchState scratch(area_);
+  std::vector<float> s(kInput), s2(kInput);
+  int action = -1;
+  float ret = 0, disc = 0;
+  // From the first move, 3 steps reach the terminal: 0.5 - 1.5 * 0.9 + 0.5 * 0.81, no bootstrap.
+  r.WriteTransition(1, 3, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  EXPECT_NEAR(ret, 0.5 - 1.35 + 0.405, 1e-6);
+  EXPECT_FLOAT_EQ(disc, 0.0f);
+  EXPECT_EQ(s2, StateAfter(3));
+  // The second episode's last transition is not terminal: one step, then the episode ends.
+  r.WriteTransition(7, 3, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  EXPECT_FLOAT_EQ(ret, 0.5f);
+  EXPECT_FLOAT_EQ(disc, 0.9f);
+}
+
+TEST_F(ReplayBufferTest, SamplesOnlyTransitionsWhoseEpisodeSurvives) {
+  ReplayBuffer r(10);
+  for (int e = 0; e < 7; ++e) AddEpisode(&r, true);  // 28 records through 10 slots.
+  EXPECT_EQ(r.size(), 10);
+  Rng rng(3);
+  TransitionBatch batch;
+  for (int i = 0; i < 50; ++i) {
+    r.Sample(rng, 8, 1, 0.9, kW, kH, &batch);
+    ASSERT_EQ(batch.size, 8);
+    for (int k = 0; k < 8; ++k) {
+      // Every state must be one of the three prefixes of the (identical) episodes.
+      const std::vector<float> s(batch.states.begin() + k * kInput,
+                                 batch.states.begin() + (k + 1) * kInput);
+      EXPECT_TRUE(s == StateAfter(0) || s == StateAfter(1) || s == StateAfter(2));
+    }
+  }
+}
+
+TEST_F(ReplayBufferTest, EmptyBufferSamplesNothing) {
+  ReplayBuffer r(10);
+  Rng rng(1);
+  TransitionBatch batch;
+  r.Sample(rng, 4, 1, 0.9, kW, kH, &batch);
+  EXPECT_EQ(batch.size, 0);
+}
+
+TEST_F(ReplayBufferTest, PaperCapacityFitsInOneAndAHalfGiB) {
+  const ReplayBuffer r(2500000);
+  EXPECT_LE(r.MemoryBytes(), 1536ull * 1024 * 1024);
+  EXPECT_LE(r.MemoryBytes(), 64ull * 1024 * 1024);  // 24 bytes a transition.
+}
+
+}  // namespace
+}  // namespace radsearch::rl
