@@ -5,6 +5,6 @@ add_library(radsearch_policy
   policy_registry.cc
   uniform_policy.cc
 )
-target_link_libraries(radsearch_policy PUBLIC radsearch_sim radsearch_nn absl::status absl::statusor absl::strings)
+target_link_libraries(radsearch_policy PUBLIC radsearch_sim radsearch_nn radsearch_store absl::status absl::statusor absl::strings)
 target_compile_definitions(radsearch_policy PRIVATE
-  RADSEARCH_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pretrained/dqn/1/model.rsqn")
+  RADSEARCH_PRETRAINED_DIR="${PROJECT_SOURCE_DIR}/models/pretrained")

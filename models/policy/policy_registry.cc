@@ -1,5 +1,8 @@
 #include "models/policy/policy_registry.h"
 
+#include <filesystem>
+
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "models/nn/model_file.h"
@@ -7,6 +10,7 @@
 #include "models/policy/gradient_policy.h"
 #include "models/policy/oracle_policy.h"
 #include "models/policy/uniform_policy.h"
+#include "models/store/model_store.h"
 
 namespace radsearch {
 namespace {
@@ -17,8 +21,8 @@ PolicyRegistry MakeBuiltins() {
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                std::shared_ptr<const nn::QNetwork> net = o.network;
                if (!net) {
-                 const std::string path = o.model_path.empty() ? DefaultModelPath() : o.model_path;
-                 absl::StatusOr<nn::QNetwork> loaded = nn::LoadModel(path);
+                 absl::StatusOr<nn::QNetwork> loaded =
+                     o.model_path.empty() ? LoadDefaultModel() : LoadModelPath(o.model_path);
                  if (!loaded.ok()) return loaded.status();
                  net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
                }
@@ -55,7 +59,33 @@ PolicyRegistry MakeBuiltins() {
 
 }  // namespace
 
-std::string DefaultModelPath() { return RADSEARCH_DEFAULT_MODEL; }
+std::string PretrainedStoreDir() { return RADSEARCH_PRETRAINED_DIR; }
+
+absl::StatusOr<nn::QNetwork> LoadDefaultModel() {
+  const ModelStore store(PretrainedStoreDir());
+  absl::StatusOr<ModelVersion> v = store.Find(kDefaultModelName);
+  if (!v.ok()) return v.status();
+  return store.Load(*v);
+}
+
+absl::StatusOr<nn::QNetwork> LoadModelPath(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    // A store version folder: <store>/<name>/<version>.
+    const std::filesystem::path dir = std::filesystem::path(path).lexically_normal();
+    const std::filesystem::path p = dir.filename().empty() ? dir.parent_path() : dir;
+    int version = 0;
+    if (!absl::SimpleAtoi(p.filename().string(), &version)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, " is not a model file or a store version folder"));
+    }
+    const ModelStore store(p.parent_path().parent_path().string());
+    absl::StatusOr<ModelVersion> v = store.Find(p.parent_path().filename().string(), version);
+    if (!v.ok()) return v.status();
+    return store.Load(*v);
+  }
+  return nn::LoadModel(path);
+}
 
 const PolicyRegistry& PolicyRegistry::Global() {
   static const PolicyRegistry* registry = new PolicyRegistry(MakeBuiltins());

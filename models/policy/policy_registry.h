@@ -19,14 +19,18 @@ namespace radsearch {
 struct PolicyOptions {
   // Softmax temperature of the gradient search; unset = the paper's per-area default.
   std::optional<double> q;
-  // The dqn policy's network: `network` when set, else the model file `model_path`,
-  // else the shipped default model.
+  // The dqn policy's network: `network` when set, else `model_path` (a model file or a
+  // store version folder), else the newest shipped kDefaultModelName.
   std::shared_ptr<const nn::QNetwork> network;
   std::string model_path;
 };
 
-// The shipped default model file (models/pretrained/...), as built in.
-std::string DefaultModelPath();
+// The shipped model store (models/pretrained) and its default model.
+inline constexpr char kDefaultModelName[] = "dqn-10x10";
+std::string PretrainedStoreDir();
+absl::StatusOr<nn::QNetwork> LoadDefaultModel();
+// A model file (.rsqn) or a store version folder (<store>/<name>/<version>).
+absl::StatusOr<nn::QNetwork> LoadModelPath(const std::string& path);
 
 using PolicyFactory = std::function<absl::StatusOr<std::unique_ptr<Policy>>(const PolicyOptions&)>;
 

@@ -11,8 +11,12 @@
 #include <thread>
 
 #include "absl/strings/str_format.h"
+#include "models/eval/evaluator.h"
+#include "models/nn/binary_io.h"
 #include "models/nn/model_file.h"
+#include "models/policy/policy_registry.h"
 #include "models/rl/double_dqn_trainer.h"
+#include "models/store/model_store.h"
 
 namespace radsearch {
 namespace {
@@ -178,6 +182,70 @@ int Benchmark(double seconds, int threads) {
   return 0;
 }
 
+// Paired evaluation of a model against the baselines on the paper's test areas: the
+// figures that go into a published model's metadata.
+nlohmann::json EvaluateForMetadata(const std::shared_ptr<const nn::QNetwork>& net, int searches) {
+  nlohmann::json rows = nlohmann::json::array();
+  const std::pair<const char*, Area> areas[] = {{"empty", Area::Empty(10, 10)},
+                                                {"one-wall", OneWallArea()}};
+  for (const auto& [layout, area] : areas) {
+    for (double intensity : {500.0, 1000.0}) {
+      const TestScenarios scenarios(area, {0, 0}, intensity);
+      nlohmann::json row = {
+          {"layout", layout}, {"intensity", intensity}, {"searches", searches}, {"seed", 1}};
+      for (const char* policy : {"dqn", "gradient", "oracle"}) {
+        EvaluationOptions o;
+        o.policy = policy;
+        o.policy_options.network = net;
+        o.episodes = searches;
+        o.seed = 1;
+        absl::StatusOr<EvaluationSummary> s = Evaluate(scenarios, o);
+        if (!s.ok()) continue;
+        row[policy] = {{"mean_steps", s->mean_steps}, {"failure_rate", s->failure_rate}};
+        row["mean_oracle_steps"] = s->mean_oracle_steps;
+      }
+      if (row.contains("dqn") && row["mean_oracle_steps"].get<double>() > 0) {
+        row["dqn_over_oracle"] =
+            row["dqn"]["mean_steps"].get<double>() / row["mean_oracle_steps"].get<double>();
+        row["dqn_over_gradient"] =
+            row["dqn"]["mean_steps"].get<double>() / row["gradient"]["mean_steps"].get<double>();
+      }
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+// Publishes a training run's best model into a model store with its metadata.
+int Publish(const std::string& run, const std::string& store_dir, const std::string& name) {
+  auto fail = [](const std::string& m) {
+    std::fprintf(stderr, "radsearch-train: %s\n", m.c_str());
+    return 1;
+  };
+  absl::StatusOr<nn::QNetwork> net = nn::LoadModel(run + "/best.rsqn");
+  if (!net.ok()) return fail(std::string(net.status().message()));
+  absl::StatusOr<std::string> config = nn::ReadFile(run + "/config.json");
+  absl::StatusOr<std::string> summary = nn::ReadFile(run + "/summary.json");
+  if (!config.ok() || !summary.ok())
+    return fail("the run folder lacks config.json or summary.json (unfinished?)");
+  auto shared = std::make_shared<const nn::QNetwork>(*net);
+  nlohmann::json metadata = {
+      {"base", nullptr},
+      {"layout_hashes", nlohmann::json::array()},
+      {"training",
+       {{"config", nlohmann::json::parse(*config)},
+        {"result", nlohmann::json::parse(*summary)},
+        {"machine", MachineDescription()},
+        {"command", "radsearch-train --config models/rl/configs/radsearch.json --out RUN"}}},
+      {"evaluation", EvaluateForMetadata(shared, 200)}};
+  const ModelStore store(store_dir);
+  absl::StatusOr<ModelVersion> v = store.Publish(name, *net, metadata);
+  if (!v.ok()) return fail(std::string(v.status().message()));
+  std::printf("published %s version %d in %s\n%s\n", name.c_str(), v->version, v->dir.c_str(),
+              v->metadata["evaluation"].dump(2).c_str());
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "radsearch-train: train the search Q-network with double DQN (paper appendix B).\n"
@@ -205,6 +273,14 @@ int Main(int argc, char** argv) {
   app.add_flag("--benchmark", benchmark, "Print learner and inference speed and exit");
   app.add_option("--benchmark-seconds", bench_seconds, "Seconds per benchmark figure")
       ->check(CLI::PositiveNumber);
+  std::string publish;
+  std::string store = "models/pretrained";
+  std::string model_name = kDefaultModelName;
+  app.add_option("--publish", publish,
+                 "Publish this run folder's best.rsqn into --store as the next version of --model, "
+                 "with its config, training figures and a paired evaluation as metadata");
+  app.add_option("--store", store, "Model store for --publish")->capture_default_str();
+  app.add_option("--model", model_name, "Model name for --publish")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -214,6 +290,7 @@ int Main(int argc, char** argv) {
     return 2;
   }
   if (benchmark) return Benchmark(bench_seconds, threads > 0 ? threads : 2);
+  if (!publish.empty()) return Publish(publish, store, model_name);
   if (out.empty()) {
     std::fprintf(stderr, "radsearch-train: --out is required (see --help)\n");
     return 2;

@@ -37,3 +37,5 @@ foreach(t double_dqn_trainer epsilon_schedule replay_buffer train_config worker_
 endforeach()
 
 radsearch_test(policy_dqn_policy_test SOURCES policy/dqn_policy_test.cc LIBS radsearch_policy radsearch_eval)
+
+radsearch_test(store_model_store_test SOURCES store/model_store_test.cc LIBS radsearch_store)

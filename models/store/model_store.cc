@@ -1,0 +1,180 @@
+#include "models/store/model_store.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "models/nn/binary_io.h"
+#include "models/nn/model_file.h"
+
+namespace radsearch {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Hex64(std::uint64_t v) { return absl::StrFormat("%016x", v); }
+
+std::string NowIso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void FsyncPath(const std::string& path, bool dir) {
+  const int fd = ::open(path.c_str(), (dir ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+bool ModelStore::ValidName(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name[0] == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+absl::StatusOr<ModelVersion> ModelStore::ReadVersion(const std::string& name, int version) const {
+  ModelVersion v;
+  v.name = name;
+  v.version = version;
+  v.dir = (fs::path(root_) / name / std::to_string(version)).string();
+  absl::StatusOr<std::string> text = nn::ReadFile((fs::path(v.dir) / kMetadataFile).string());
+  if (!text.ok()) return absl::DataLossError(absl::StrCat(v.dir, ": no readable ", kMetadataFile));
+  v.metadata = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (v.metadata.is_discarded() || !v.metadata.is_object()) {
+    return absl::DataLossError(absl::StrCat(v.dir, ": ", kMetadataFile, " is not a JSON object"));
+  }
+  return v;
+}
+
+std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) const {
+  std::vector<ModelVersion> out;
+  std::error_code ec;
+  for (const auto& model : fs::directory_iterator(root_, ec)) {
+    const std::string name = model.path().filename().string();
+    if (!model.is_directory() || !ValidName(name)) continue;
+    std::vector<int> versions;
+    for (const auto& ver : fs::directory_iterator(model.path(), ec)) {
+      int n = 0;
+      if (ver.is_directory() && absl::SimpleAtoi(ver.path().filename().string(), &n) && n > 0) {
+        versions.push_back(n);
+      }
+    }
+    std::sort(versions.begin(), versions.end());
+    for (int n : versions) {
+      absl::StatusOr<ModelVersion> v = ReadVersion(name, n);
+      if (v.ok()) {
+        absl::StatusOr<nn::QNetwork> net = Load(*v);
+        if (!net.ok()) v = net.status();
+      }
+      if (v.ok()) {
+        out.push_back(*std::move(v));
+      } else if (problems) {
+        problems->push_back(std::string(v.status().message()));
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const ModelVersion& a, const ModelVersion& b) {
+    return a.name != b.name ? a.name < b.name : a.version < b.version;
+  });
+  return out;
+}
+
+absl::StatusOr<ModelVersion> ModelStore::Find(const std::string& name, int version) const {
+  const std::vector<ModelVersion> all = List();
+  const ModelVersion* best = nullptr;
+  std::string known;
+  for (const ModelVersion& v : all) {
+    absl::StrAppend(&known, known.empty() ? "" : ", ", v.name, "/", v.version);
+    if (v.name != name) continue;
+    if (version == 0 ? (!best || v.version > best->version) : v.version == version) best = &v;
+  }
+  if (!best) {
+    return absl::NotFoundError(
+        absl::StrCat("no model ", name, version ? absl::StrCat(" version ", version) : "", " in ",
+                     root_, " (", known.empty() ? "it holds none" : known, ")"));
+  }
+  return *best;
+}
+
+absl::StatusOr<nn::QNetwork> ModelStore::Load(const ModelVersion& version) const {
+  const std::string path = (fs::path(version.dir) / kWeightsFile).string();
+  absl::StatusOr<std::string> bytes = nn::ReadFile(path);
+  if (!bytes.ok())
+    return absl::DataLossError(absl::StrCat(version.dir, ": no readable ", kWeightsFile));
+  const std::string want = version.metadata.value("weights_fnv1a64", "");
+  if (want != Hex64(nn::Fnv1a64(*bytes))) {
+    return absl::DataLossError(absl::StrCat(path, ": checksum does not match ", kMetadataFile));
+  }
+  return nn::ParseModel(*bytes, path);
+}
+
+absl::StatusOr<ModelVersion> ModelStore::Publish(const std::string& name, const nn::QNetwork& net,
+                                                 nlohmann::json metadata) const {
+  if (!ValidName(name))
+    return absl::InvalidArgumentError(absl::StrCat("bad model name '", name, "'"));
+  const fs::path model_dir = fs::path(root_) / name;
+  std::error_code ec;
+  fs::create_directories(model_dir, ec);
+  if (ec)
+    return absl::InternalError(
+        absl::StrCat("cannot create ", model_dir.string(), ": ", ec.message()));
+  const std::string weights = nn::SerializeModel(net);
+  const fs::path tmp =
+      model_dir / absl::StrCat(".publishing-", ::getpid(), "-",
+                               std::chrono::steady_clock::now().time_since_epoch().count());
+  fs::create_directories(tmp, ec);
+  if (ec)
+    return absl::InternalError(absl::StrCat("cannot create ", tmp.string(), ": ", ec.message()));
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    int next = 1;
+    for (const auto& ver : fs::directory_iterator(model_dir, ec)) {
+      int n = 0;
+      if (absl::SimpleAtoi(ver.path().filename().string(), &n)) next = std::max(next, n + 1);
+    }
+    metadata["name"] = name;
+    metadata["version"] = next;
+    metadata["created"] = NowIso8601();
+    metadata["architecture"] = net.spec().ToString();
+    metadata["weights_file"] = kWeightsFile;
+    metadata["weights_fnv1a64"] = Hex64(nn::Fnv1a64(weights));
+    if (absl::Status s = nn::WriteFileAtomic((tmp / kWeightsFile).string(), weights); !s.ok())
+      return s;
+    if (absl::Status s =
+            nn::WriteFileAtomic((tmp / kMetadataFile).string(), metadata.dump(2) + "\n");
+        !s.ok()) {
+      return s;
+    }
+    FsyncPath(tmp.string(), true);
+    const fs::path final_dir = model_dir / std::to_string(next);
+    if (::rename(tmp.c_str(), final_dir.c_str()) == 0) {
+      FsyncPath(model_dir.string(), true);
+      return ReadVersion(name, next);
+    }
+    if (errno != EEXIST && errno != ENOTEMPTY) {
+      const int err = errno;
+      fs::remove_all(tmp, ec);
+      return absl::InternalError(
+          absl::StrCat("cannot publish ", final_dir.string(), ": ", std::strerror(err)));
+    }
+  }
+  fs::remove_all(tmp, ec);
+  return absl::AbortedError("could not claim a version number after 100 tries");
+}
+
+}  // namespace radsearch

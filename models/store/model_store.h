@@ -1,0 +1,58 @@
+// Versioned models on disk: <root>/<model>/<version>/{model.rsqn, metadata.json}.
+#ifndef RADSEARCH_MODELS_STORE_MODEL_STORE_H_
+#define RADSEARCH_MODELS_STORE_MODEL_STORE_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/nn/q_network.h"
+
+namespace radsearch {
+
+struct ModelVersion {
+  std::string name;
+  int version = 0;
+  std::string dir;          // <root>/<name>/<version>
+  nlohmann::json metadata;  // metadata.json as written by Publish.
+};
+
+// A folder of models. Versions are increasing integers; a version is visible only once
+// complete: Publish writes a hidden temporary folder, fsyncs it and renames it into place.
+// A version whose metadata is unreadable or whose weights fail their checksum is skipped
+// (reported through `problems`) and never loaded. Thread-safe: no state beyond the root.
+class ModelStore {
+ public:
+  static constexpr char kWeightsFile[] = "model.rsqn";
+  static constexpr char kMetadataFile[] = "metadata.json";
+
+  explicit ModelStore(std::string root) : root_(std::move(root)) {}
+  const std::string& root() const { return root_; }
+
+  // Every valid version of every model, by name then version. Each skipped version adds
+  // a line to `problems` (when given).
+  std::vector<ModelVersion> List(std::vector<std::string>* problems = nullptr) const;
+
+  // The given version, or the newest valid one for version 0. NOT_FOUND names what exists.
+  absl::StatusOr<ModelVersion> Find(const std::string& name, int version = 0) const;
+
+  // Loads and verifies the weights (checksum in the metadata, then the file's own).
+  absl::StatusOr<nn::QNetwork> Load(const ModelVersion& version) const;
+
+  // Writes `net` with `metadata` (name, version, created, architecture and checksum are
+  // added) as the next version of `name`, and returns it.
+  absl::StatusOr<ModelVersion> Publish(const std::string& name, const nn::QNetwork& net,
+                                       nlohmann::json metadata) const;
+
+  // Model names are [A-Za-z0-9._-]{1,64}, not starting with '.'.
+  static bool ValidName(const std::string& name);
+
+ private:
+  absl::StatusOr<ModelVersion> ReadVersion(const std::string& name, int version) const;
+  std::string root_;
+};
+
+}  // namespace radsearch
+
+#endif  // RADSEARCH_MODELS_STORE_MODEL_STORE_H_

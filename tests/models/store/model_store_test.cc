@@ -1,0 +1,73 @@
+#include "models/store/model_store.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace radsearch {
+namespace {
+
+class ModelStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = std::filesystem::temp_directory_path() /
+            ("radsearch_store_test_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(root_);
+    net_.Init(4);
+  }
+  void TearDown() override { std::filesystem::remove_all(root_); }
+  std::filesystem::path root_;
+  nn::QNetwork net_ = *nn::QNetwork::Create(nn::NetworkSpec());
+};
+
+TEST_F(ModelStoreTest, PublishesIncreasingVersionsAndLoadsThem) {
+  ModelStore store(root_.string());
+  absl::StatusOr<ModelVersion> v1 = store.Publish("dqn", net_, {{"note", "first"}});
+  ASSERT_TRUE(v1.ok()) << v1.status();
+  EXPECT_EQ(v1->version, 1);
+  net_.params()[0] += 1.0f;
+  absl::StatusOr<ModelVersion> v2 = store.Publish("dqn", net_, {{"note", "second"}});
+  ASSERT_TRUE(v2.ok());
+  EXPECT_EQ(v2->version, 2);
+  EXPECT_EQ(v2->metadata["note"], "second");
+  EXPECT_EQ(v2->metadata["architecture"], "12x12x3 c8r p c16r d16s d8s d4");
+  absl::StatusOr<ModelVersion> latest = store.Find("dqn");
+  ASSERT_TRUE(latest.ok());
+  EXPECT_EQ(latest->version, 2);
+  absl::StatusOr<nn::QNetwork> loaded = store.Load(*latest);
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(loaded->params(), net_.params());
+  EXPECT_EQ(store.Find("dqn", 1)->version, 1);
+  EXPECT_EQ(store.Find("dqn", 3).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(store.Find("other").status().code(), absl::StatusCode::kNotFound);
+  // No temporary folder is left behind.
+  for (const auto& e : std::filesystem::directory_iterator(root_ / "dqn")) {
+    EXPECT_NE(e.path().filename().string()[0], '.');
+  }
+}
+
+TEST_F(ModelStoreTest, CorruptVersionsAreSkippedAndReported) {
+  ModelStore store(root_.string());
+  ASSERT_TRUE(store.Publish("dqn", net_, {}).ok());
+  ASSERT_TRUE(store.Publish("dqn", net_, {}).ok());
+  {
+    std::fstream f(root_ / "dqn" / "2" / ModelStore::kWeightsFile,
+                   std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    f.put('\x7f');
+  }
+  std::filesystem::create_directories(root_ / "dqn" / "3");  // No metadata at all.
+  std::vector<std::string> problems;
+  const std::vector<ModelVersion> all = store.List(&problems);
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].version, 1);
+  EXPECT_EQ(problems.size(), 2u);
+  EXPECT_EQ(store.Find("dqn")->version, 1);
+  EXPECT_FALSE(ModelStore::ValidName("../x"));
+  EXPECT_FALSE(store.Publish("../x", net_, {}).ok());
+}
+
+}  // namespace
+}  // namespace radsearch
