@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "models/nn/model_file.h"
+#include "models/policy/bayes_policy.h"
 #include "models/policy/dqn_policy.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/oracle_policy.h"
@@ -17,6 +18,14 @@ namespace {
 
 PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
+  r.Register({"bayes",
+              "grid posterior over source position and intensity; moves to cut the "
+              "posterior-expected shortest path, with an information bonus (no training)"},
+             [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
+               BayesPolicy::Options bo;
+               if (o.info_weight) bo.info_weight = *o.info_weight;
+               return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
+             });
   r.Register({"dqn", "the learned double-Q-network navigator (the paper's QL)"},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                std::shared_ptr<const nn::QNetwork> net = o.network;

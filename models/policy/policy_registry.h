@@ -19,6 +19,8 @@ namespace radsearch {
 struct PolicyOptions {
   // Softmax temperature of the gradient search; unset = the paper's per-area default.
   std::optional<double> q;
+  // Weight of the information bonus of the bayes policy; unset = its default.
+  std::optional<double> info_weight;
   // The dqn policy's network: `network` when set, else `model_path` (a model file or a
   // store version folder), else the newest shipped kDefaultModelName.
   std::shared_ptr<const nn::QNetwork> network;

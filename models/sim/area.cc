@@ -26,7 +26,10 @@ absl::Status CheckSides(int width, int height) {
 
 Area::Area(int width, int height, std::vector<std::uint8_t> wall)
     : width_(width), height_(height), wall_(std::move(wall)) {
-  for (std::uint8_t w : wall_) num_walls_ += w;
+  for (int i = 0; i < num_nodes(); ++i) {
+    if (wall_[i]) walls_.push_back(CellAt(i));
+  }
+  num_walls_ = static_cast<int>(walls_.size());
 }
 
 Area Area::Empty(int width, int height) {
@@ -120,14 +123,6 @@ absl::StatusOr<Area> Area::FromLayoutFile(const std::string& path) {
     return absl::Status(area.status().code(), absl::StrCat(path, ": ", area.status().message()));
   }
   return area;
-}
-
-std::vector<Cell> Area::Walls() const {
-  std::vector<Cell> out;
-  for (int i = 0; i < num_nodes(); ++i) {
-    if (wall_[i]) out.push_back(CellAt(i));
-  }
-  return out;
 }
 
 std::vector<Cell> Area::FreeCells() const {

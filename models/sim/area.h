@@ -53,7 +53,7 @@ class Area {
   int Index(Cell c) const { return c.y * width_ + c.x; }
   Cell CellAt(int index) const { return {index % width_, index / width_}; }
 
-  std::vector<Cell> Walls() const;
+  const std::vector<Cell>& Walls() const { return walls_; }
   std::vector<Cell> FreeCells() const;
   int num_walls() const { return num_walls_; }
 
@@ -75,6 +75,7 @@ class Area {
   int height_ = 0;
   int num_walls_ = 0;
   std::vector<std::uint8_t> wall_;  // 1 for a wall node, row-major.
+  std::vector<Cell> walls_;         // The wall nodes, row-major order.
 };
 
 }  // namespace radsearch

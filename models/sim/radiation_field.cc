@@ -60,6 +60,14 @@ bool SegmentBlocked(const Area& area, Point from, Point to) {
   const int y0 = std::max(0, static_cast<int>(std::floor(std::min(from.y, to.y) + 0.5)));
   const int y1 =
       std::min(area.height() - 1, static_cast<int>(std::floor(std::max(from.y, to.y) + 0.5)));
+  if (x0 > x1 || y0 > y1) return false;
+  if (area.num_walls() < (x1 - x0 + 1) * (y1 - y0 + 1)) {
+    for (Cell c : area.Walls()) {
+      if (c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1 && CrossesOpenSquare(from, to, c))
+        return true;
+    }
+    return false;
+  }
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
       const Cell c{x, y};

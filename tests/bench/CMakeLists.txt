@@ -6,3 +6,8 @@ target_link_libraries(radsearch-bench-sim PRIVATE radsearch_eval benchmark::benc
 target_include_directories(radsearch-bench-sim PRIVATE ${PROJECT_SOURCE_DIR})
 # A smoke run so that the benchmark keeps building and running; its timings are not checked.
 add_test(NAME bench_sim_smoke COMMAND radsearch-bench-sim --benchmark_min_time=0.01)
+
+add_executable(radsearch-bench-bayes bayes_benchmark.cc)
+target_link_libraries(radsearch-bench-bayes PRIVATE radsearch_policy benchmark::benchmark)
+target_include_directories(radsearch-bench-bayes PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME bench_bayes_smoke COMMAND radsearch-bench-bayes --benchmark_filter=BM_BayesDecision/10 --benchmark_min_time=0.01)

@@ -39,3 +39,6 @@ endforeach()
 radsearch_test(policy_dqn_policy_test SOURCES policy/dqn_policy_test.cc LIBS radsearch_policy radsearch_eval)
 
 radsearch_test(store_model_store_test SOURCES store/model_store_test.cc LIBS radsearch_store)
+
+radsearch_test(policy_bayes_policy_test SOURCES policy/bayes_policy_test.cc LIBS radsearch_policy radsearch_eval)
+target_compile_definitions(policy_bayes_policy_test PRIVATE ${RADSEARCH_TEST_DEFS})

@@ -1,0 +1,145 @@
+#include "models/estimate/source_posterior.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "models/sim/radiation_field.h"
+
+namespace radsearch {
+
+SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions& options)
+    : area_(area), options_(options), levels_(std::max(1, options.intensity_levels)) {
+  const double h = options_.spacing;
+  const int nx = static_cast<int>(std::ceil(area.width() / h - 1e-9));
+  const int ny = static_cast<int>(std::ceil(area.height() / h - 1e-9));
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      const Point p{-0.5 + (ix + 0.5) * h, -0.5 + (iy + 0.5) * h};
+      const Cell node = NearestNode(p);
+      if (!area.IsFree(node)) continue;
+      positions_.push_back(p);
+      position_node_.push_back(area.Index(node));
+    }
+  }
+  const double lo = std::log(options_.min_intensity_cps);
+  const double hi = std::log(options_.max_intensity_cps);
+  for (int k = 0; k < levels_; ++k) {
+    const double li = levels_ == 1 ? lo : lo + (hi - lo) * k / (levels_ - 1);
+    intensities_.push_back(std::exp(li));
+    intensities_f_.push_back(static_cast<float>(std::exp(li)));
+  }
+  log_post_.assign(positions_.size() * levels_, 0.0f);
+  gains_.resize(static_cast<size_t>(area.num_nodes()));
+}
+
+const std::vector<float>& SourcePosterior::Gains(Cell node) const {
+  auto& slot = gains_[area_.Index(node)];
+  if (!slot) {
+    slot = std::make_unique<std::vector<float>>(positions_.size());
+    for (size_t i = 0; i < positions_.size(); ++i) {
+      (*slot)[i] = static_cast<float>(InverseSquareGain(area_, node, positions_[i]));
+    }
+  }
+  return *slot;
+}
+
+void SourcePosterior::Observe(const Measurement& m) {
+  const std::vector<float>& g = Gains(m.position);
+  const float b = static_cast<float>(options_.background_cps);
+  const float t = static_cast<float>(m.dwell_seconds);
+  const float y = static_cast<float>(m.counts);
+  const int np = num_positions();
+  // Relative to background-only, log P(m | h) is y log(1 + I g / b) - t I g: zero where
+  // the wall blocks (g = 0), so only the unblocked part changes; the common factor cancels.
+  // As a levels x positions outer product the work is one vectorised pass.
+  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_f_.data(), levels_);
+  const Eigen::Map<const Eigen::RowVectorXf> gain(g.data(), np);
+  Eigen::Map<Eigen::ArrayXXf> lp(log_post_.data(), levels_, np);
+  scratch_.resize(levels_, np);
+  scratch_.matrix().noalias() = intensity * gain;  // I g
+  lp += y * (scratch_ * (1.0f / b)).log1p() - t * scratch_;
+  dirty_ = true;
+}
+
+void SourcePosterior::Normalize() const {
+  if (!dirty_) return;
+  const int np = num_positions();
+  post_.resize(log_post_.size());
+  const Eigen::Map<const Eigen::ArrayXXf> lp(log_post_.data(), levels_, np);
+  Eigen::Map<Eigen::ArrayXXf> p(post_.data(), levels_, np);
+  p = (lp - lp.maxCoeff()).exp();  // Unnormalised; the masses below are divided by the total.
+  const Eigen::RowVectorXf mass = p.colwise().sum();
+  const double scale = 1.0 / mass.cast<double>().sum();
+  node_mass_.assign(static_cast<size_t>(area_.num_nodes()), 0.0);
+  position_mass_.resize(np);
+  for (int i = 0; i < np; ++i) {
+    position_mass_[i] = mass[i] * scale;
+    node_mass_[position_node_[i]] += position_mass_[i];
+  }
+  post_scale_ = scale;
+  moments_ready_ = false;
+  dirty_ = false;
+}
+
+void SourcePosterior::Moments() const {
+  Normalize();
+  if (moments_ready_) return;
+  const int np = num_positions();
+  const Eigen::Map<const Eigen::MatrixXf> p(post_.data(), levels_, np);
+  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_f_.data(), levels_);
+  const Eigen::RowVectorXf s1 = intensity.transpose() * p;
+  const Eigen::RowVectorXf s2 = intensity.array().square().matrix().transpose() * p;
+  m1_.resize(np);
+  m2_.resize(np);
+  for (int i = 0; i < np; ++i) {
+    m1_[i] = s1[i] * post_scale_;
+    m2_[i] = s2[i] * post_scale_;
+  }
+  moments_ready_ = true;
+}
+
+const std::vector<double>& SourcePosterior::NodeMass() const {
+  Normalize();
+  return node_mass_;
+}
+
+SourceEstimate SourcePosterior::Estimate() const {
+  Moments();
+  double mx = 0, my = 0, mi = 0, sxx = 0, syy = 0, sii = 0;
+  for (size_t i = 0; i < positions_.size(); ++i) {
+    const double mass = position_mass_[i];
+    mx += mass * positions_[i].x;
+    my += mass * positions_[i].y;
+    sxx += mass * positions_[i].x * positions_[i].x;
+    syy += mass * positions_[i].y * positions_[i].y;
+    mi += m1_[i];
+    sii += m2_[i];
+  }
+  SourceEstimate e;
+  e.position = {mx, my};
+  e.intensity_cps = mi;
+  e.sigma_x = std::sqrt(std::max(0.0, sxx - mx * mx));
+  e.sigma_y = std::sqrt(std::max(0.0, syy - my * my));
+  e.sigma_intensity = std::sqrt(std::max(0.0, sii - mi * mi));
+  e.has_signal = std::hypot(e.sigma_x, e.sigma_y) < 1.0;
+  return e;
+}
+
+void SourcePosterior::PredictCounts(Cell node, double dwell, double* mean, double* variance) const {
+  Moments();
+  const std::vector<float>& g = Gains(node);
+  const double b = options_.background_cps;
+  double e1 = 0.0;  // E[lambda]
+  double e2 = 0.0;  // E[lambda^2]
+  for (size_t i = 0; i < positions_.size(); ++i) {
+    const double mass = position_mass_[i];
+    const double gi = g[i];
+    e1 += mass * b + gi * m1_[i];
+    e2 += mass * b * b + 2.0 * b * gi * m1_[i] + gi * gi * m2_[i];
+  }
+  *mean = dwell * e1;
+  *variance = dwell * dwell * std::max(0.0, e2 - e1 * e1);
+}
+
+}  // namespace radsearch

@@ -1,0 +1,81 @@
+// A grid posterior over the source: position on a sub-node grid times intensity on a
+// log-spaced grid, updated with the exact Poisson likelihood of each measurement.
+#ifndef RADSEARCH_MODELS_ESTIMATE_SOURCE_POSTERIOR_H_
+#define RADSEARCH_MODELS_ESTIMATE_SOURCE_POSTERIOR_H_
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "models/estimate/ml_estimator.h"
+#include "models/sim/area.h"
+#include "models/sim/search_state.h"
+
+namespace radsearch {
+
+struct SourcePosteriorOptions {
+  double background_cps = 25.0;  // Known background b.
+  double spacing = 0.1;          // Position grid spacing in metres (a divisor of 1 works best).
+  double min_intensity_cps = 10.0;
+  double max_intensity_cps = 100000.0;
+  int intensity_levels = 24;  // Log-spaced between min and max.
+};
+
+// Hypotheses h = (position p, intensity I) with a uniform prior over the free area (no
+// position inside a wall node's square) and over the log-intensity grid. Observe(m) adds
+// log P(m | h) = counts * log(t * lambda_h) - t * lambda_h (+ const) to every hypothesis,
+// lambda_h = b + I * InverseSquareGain(area, m.position, p): one pass over the hypotheses
+// per measurement, never a replay of the history. The geometric gains of a detector node
+// are computed once, when the node is first needed, and cached. Not thread-safe.
+class SourcePosterior {
+ public:
+  SourcePosterior(const Area& area, const SourcePosteriorOptions& options);
+
+  void Observe(const Measurement& m);
+
+  const Area& area() const { return area_; }
+  int num_positions() const { return static_cast<int>(positions_.size()); }
+  int num_hypotheses() const { return num_positions() * levels_; }
+
+  // Posterior probability that the source's nearest node is each node (row-major, like
+  // Area::Index; 0 for walls).
+  const std::vector<double>& NodeMass() const;
+
+  // Posterior mean and standard deviations of x, y and I (intensity moments over the
+  // grid); has_signal when the position is pinned to within 1 m (sqrt(var x + var y)).
+  SourceEstimate Estimate() const;
+
+  // For a measurement of `dwell` seconds at `node`: the posterior mean and variance of
+  // the expected counts t * lambda (the spread says how much the measurement can tell).
+  void PredictCounts(Cell node, double dwell, double* mean, double* variance) const;
+
+ private:
+  const std::vector<float>& Gains(Cell node) const;
+  void Normalize() const;  // post_ (unnormalised), masses.
+  void Moments() const;    // m1_, m2_.
+
+  Area area_;
+  SourcePosteriorOptions options_;
+  int levels_;
+  std::vector<Point> positions_;
+  std::vector<int> position_node_;  // Nearest node index of each position.
+  std::vector<double> intensities_;
+  std::vector<float> intensities_f_;
+  Eigen::ArrayXXf scratch_;
+  std::vector<float> log_post_;  // positions x levels, position-major.
+  mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
+  // The posterior, cached until the next Observe.
+  mutable bool dirty_ = true;
+  mutable std::vector<float> post_;
+  mutable std::vector<double> node_mass_;
+  mutable std::vector<double> position_mass_;
+  mutable double post_scale_ = 1.0;  // post_ * post_scale_ sums to 1.
+  mutable bool moments_ready_ = false;
+  mutable std::vector<double> m1_;  // Per position: sum_I P(p, I) I
+  mutable std::vector<double> m2_;  // Per position: sum_I P(p, I) I^2
+};
+
+}  // namespace radsearch
+
+#endif  // RADSEARCH_MODELS_ESTIMATE_SOURCE_POSTERIOR_H_

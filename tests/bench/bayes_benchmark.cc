@@ -1,0 +1,48 @@
+// Decision time of the bayes policy: one posterior update plus one move choice.
+//   build/tests/bench/radsearch-bench-bayes
+#include <benchmark/benchmark.h>
+
+#include "models/policy/bayes_policy.h"
+#include "models/sim/scenarios.h"
+#include "models/sim/search_env.h"
+
+namespace radsearch {
+namespace {
+
+// Plays searches on an empty side x side area with a 1000 cps source; each iteration is
+// one measurement taken in and one move chosen.
+void BM_BayesDecision(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  const Area area = Area::Empty(side, side);
+  const TestScenarios gen(area, {0, 0}, 1000.0);
+  BayesPolicy policy({});
+  SearchEnvOptions o;
+  o.max_steps = 4 * side;
+  SearchEnv env(o);
+  SearchState s(area);
+  std::uint64_t episode = 0;
+  auto reset = [&] {
+    const Scenario sc = gen.Generate(episode++);
+    (void)env.Reset(sc.area, sc.spec);
+    (void)policy.Reset(sc.area, {sc.spec.start, std::nullopt, 1});
+    s.Reset(sc.area);
+    (void)s.Observe(env.first_measurement());
+  };
+  reset();
+  for (auto _ : state) {
+    const std::optional<Move> m = policy.NextMove(s);
+    state.PauseTiming();
+    const StepResult r = env.Step(*m);
+    (void)s.Observe(r.measurement);
+    if (env.done()) reset();
+    state.ResumeTiming();
+  }
+  state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses");
+}
+BENCHMARK(BM_BayesDecision)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BayesDecision)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+}  // namespace
+}  // namespace radsearch
+
+BENCHMARK_MAIN();
