@@ -24,7 +24,8 @@ class BayesPolicy final : public Policy {
  public:
   struct Options {
     SourcePosteriorOptions posterior;
-    double info_weight = 1.0;
+    double info_weight = 0.0;  // 0: the information bonus did not pay (see the README).
+
     double dwell_seconds = 1.0;  // Assumed dwell of the next measurement.
     // SourceReached() when the posterior puts at least this probability on the
     // detector's node being the source's nearest node.

@@ -39,7 +39,14 @@ void WorkerPool::Run(const std::function<void(int)>& fn) {
   }
   start_cv_.notify_all();
   fn(0);
-  while (pending_.load(std::memory_order_acquire) != 0) CpuRelax();
+  // Spin for the workers; yield once it takes long (a descheduled worker, a busy machine).
+  for (int polls = 0; pending_.load(std::memory_order_acquire) != 0; ++polls) {
+    if (polls < 4096) {
+      CpuRelax();
+    } else {
+      std::this_thread::yield();
+    }
+  }
 }
 
 void WorkerPool::Loop(int index) {

@@ -85,6 +85,32 @@ TEST(RadsearchLabTest, EvaluateJsonContractAndPairedSeeds) {
   EXPECT_EQ(jo["mean_steps"], jo["mean_oracle_steps"]);
 }
 
+TEST(RadsearchLabTest, DqnUsesTheShippedModelByDefault) {
+  const RunResult r =
+      RunLab("simulate --layout empty --source 6.2,7.1 --intensity 3000 --policy dqn --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["policy"], "dqn");
+  EXPECT_TRUE(j["found"].get<bool>());
+  const RunResult named = RunLab(std::string("simulate --layout empty --source 6.2,7.1 --intensity "
+                                             "3000 --policy dqn --json --model ") +
+                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/1");
+  ASSERT_EQ(named.exit_code, 0) << named.out;
+  EXPECT_EQ(nlohmann::json::parse(named.out)["path"], j["path"]);
+  const RunResult missing = RunLab(
+      "simulate --layout empty --source 6.2,7.1 --intensity 3000 --policy dqn --model "
+      "/nonexistent.rsqn",
+      true);
+  EXPECT_EQ(missing.exit_code, 1);
+}
+
+TEST(RadsearchLabTest, BayesSearchesTheTrapArea) {
+  const RunResult r =
+      RunLab("simulate --layout trap2 --source 0.2,8.8 --intensity 1000 --policy bayes --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["found"].get<bool>());
+}
+
 TEST(RadsearchLabTest, BadInputFailsWithOneLine) {
   const char* kBad[] = {
       "simulate --layout nowhere --source 1,1 --intensity 100",
