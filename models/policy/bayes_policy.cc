@@ -53,7 +53,8 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
       posterior_->PredictCounts(n, options_.dwell_seconds, &mean, &var);
       info = mean > 0.0 ? 0.5 * std::log1p(var / mean) : 0.0;
     }
-    const double score = expected - options_.info_weight * info;
+    const double score = expected - options_.info_weight * info +
+                         options_.revisit_penalty * state.MeasurementCount(n);
     if (score < best_score) {
       best_score = score;
       best = m;

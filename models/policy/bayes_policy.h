@@ -15,17 +15,21 @@ namespace radsearch {
 // Keeps a SourcePosterior over (position, intensity) and moves to the free neighbour n
 // with the lowest
 //   score(n) = E_post[ D(n, node of the source) ] - info_weight * 0.5 * log(1 + Var/Mean)
+//              + revisit_penalty * (measurements already taken at n)
 // where D is the shortest-path distance around walls (so no layout can trap it: every
 // move lowers the posterior-expected path length or buys information), and Var / Mean
 // are the posterior variance and mean of the expected counts of a measurement at n (a
 // Gaussian approximation of the information the measurement carries about the source).
-// Ties go to the first of up, down, left, right.
+// The revisit term breaks the one loop the greedy rule has: where walls hide the source,
+// measurements stop changing the posterior, and two neighbours can keep pointing at
+// each other. Ties go to the first of up, down, left, right.
 class BayesPolicy final : public Policy {
  public:
   struct Options {
     SourcePosteriorOptions posterior;
     double info_weight = 0.0;  // 0: the information bonus did not pay (see the README).
 
+    double revisit_penalty = 0.15;
     double dwell_seconds = 1.0;  // Assumed dwell of the next measurement.
     // SourceReached() when the posterior puts at least this probability on the
     // detector's node being the source's nearest node.
