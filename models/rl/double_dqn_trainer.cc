@@ -208,11 +208,7 @@ EvalStats DoubleDqnTrainer::EvaluateEpsilon(std::uint64_t seed) const {
   EvalStats stats;
   stats.min_reward = std::numeric_limits<double>::infinity();
   stats.max_reward = -std::numeric_limits<double>::infinity();
-  SearchEnvOptions env_options;
-  env_options.background_cps = config_.background_cps;
-  env_options.dwell_seconds = config_.dwell_seconds;
-  env_options.max_steps = config_.max_steps;
-  SearchEnv env(env_options);
+  SearchEnv env(config_.EnvOptions());
   SearchState state(Area::Empty(2, 2));
   Rng rng = MakeRng(seed, 0xe5);
   auto* self = const_cast<DoubleDqnTrainer*>(this);  // Act uses the acting buffers only.
@@ -240,9 +236,7 @@ ValidationStats DoubleDqnTrainer::Validate() const {
   DqnPolicy policy(snapshot);
   SearchOptions options;
   options.estimate = false;
-  options.env.background_cps = config_.background_cps;
-  options.env.dwell_seconds = config_.dwell_seconds;
-  options.env.max_steps = config_.max_steps;
+  options.env = config_.EnvOptions();
   std::vector<const ScenarioGenerator*> sets = {scenarios_.get()};
   // The paper's test areas at a weaker source, when the network takes 10 x 10 areas.
   const TestScenarios empty(Area::Empty(10, 10), {0, 0}, config_.validation_intensity_cps);
@@ -419,11 +413,7 @@ absl::Status DoubleDqnTrainer::Run() {
     if (options_.progress) options_.progress(progress_);
   };
 
-  SearchEnvOptions env_options;
-  env_options.background_cps = config_.background_cps;
-  env_options.dwell_seconds = config_.dwell_seconds;
-  env_options.max_steps = config_.max_steps;
-  SearchEnv env(env_options);
+  SearchEnv env(config_.EnvOptions());
   SearchState state(Area::Empty(2, 2));
   // Streams keyed by the episode this run starts at, so a resumed run is reproducible.
   Rng act_rng = MakeRng(config_.seed, 0xac70000 + first_episode);

@@ -211,6 +211,14 @@ json TrainConfig::ToJson() const {
           {"threads", threads}};
 }
 
+SearchEnvOptions TrainConfig::EnvOptions() const {
+  SearchEnvOptions o;
+  o.background_cps = background_cps;
+  o.dwell_seconds = dwell_seconds;
+  o.max_steps = max_steps;
+  return o;
+}
+
 absl::Status TrainConfig::Validate() const {
   auto bad = [](const std::string& m) {
     return absl::InvalidArgumentError("training config: " + m);

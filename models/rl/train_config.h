@@ -11,6 +11,7 @@
 #include "models/nn/network_spec.h"
 #include "models/sim/area.h"
 #include "models/sim/scenarios.h"
+#include "models/sim/search_env.h"
 
 namespace radsearch::rl {
 
@@ -69,6 +70,8 @@ struct TrainConfig {
   static absl::StatusOr<TrainConfig> FromFile(const std::string& path);
   nlohmann::json ToJson() const;
   absl::Status Validate() const;
+  // The environment these episodes run in (the paper's end-at-source rule).
+  SearchEnvOptions EnvOptions() const;
 };
 
 }  // namespace radsearch::rl
