@@ -182,7 +182,7 @@ float DoubleDqnTrainer::Update(const TransitionBatch& batch) {
   return Learn(nullptr);
 }
 
-int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) {
+int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) const {
   unsigned char allowed[kNumMoves] = {1, 1, 1, 1};
   if (config_.mask_invalid_moves) {
     for (int a = 0; a < kNumMoves; ++a) {
@@ -211,7 +211,6 @@ EvalStats DoubleDqnTrainer::EvaluateEpsilon(std::uint64_t seed) const {
   SearchEnv env(config_.EnvOptions());
   SearchState state(Area::Empty(2, 2));
   Rng rng = MakeRng(seed, 0xe5);
-  auto* self = const_cast<DoubleDqnTrainer*>(this);  // Act uses the acting buffers only.
   for (int k = 0; k < config_.eval_episodes; ++k) {
     const Scenario sc = scenarios_->Generate(DeriveSeed(seed, k));
     if (!env.Reset(sc.area, sc.spec).ok()) continue;
@@ -219,7 +218,7 @@ EvalStats DoubleDqnTrainer::EvaluateEpsilon(std::uint64_t seed) const {
     (void)state.Observe(env.first_measurement());
     double reward = 0.0;
     while (!env.done()) {
-      const StepResult r = env.Step(static_cast<Move>(self->Act(state, config_.eval_epsilon, rng)));
+      const StepResult r = env.Step(static_cast<Move>(Act(state, config_.eval_epsilon, rng)));
       (void)state.Observe(r.measurement);
       reward += r.reward;
     }
@@ -280,8 +279,8 @@ absl::Status DoubleDqnTrainer::SaveCheckpoint() const {
   w.F64(progress_.loss);
   w.Floats(online_.params());
   w.Floats(target_.params());
-  w.Floats(const_cast<nn::Adam&>(adam_).m());
-  w.Floats(const_cast<nn::Adam&>(adam_).v());
+  w.Floats(adam_.m());
+  w.Floats(adam_.v());
   w.U64(static_cast<std::uint64_t>(adam_.steps()));
   w.Floats(best_params_);
   w.U64(nn::Fnv1a64(w.data()));

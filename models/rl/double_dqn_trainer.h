@@ -110,7 +110,7 @@ class DoubleDqnTrainer {
 
  private:
   explicit DoubleDqnTrainer(Options options, nn::QNetwork online);
-  int Act(const SearchState& state, double epsilon, Rng& rng);
+  int Act(const SearchState& state, double epsilon, Rng& rng) const;
   float Learn(const std::vector<std::int64_t>* records);
   absl::Status SaveCheckpoint() const;
   absl::Status LoadCheckpoint();
