@@ -146,10 +146,70 @@ void WeightGrad(const Dims& d, const float* padded, const float* dy, float* dw, 
 
 }  // namespace
 
+namespace {
+
+// Few input channels (the first layer's 3 planes) leave most of a channel vector empty,
+// so there the kernel runs over output positions instead: each input plane is padded on
+// its own, a row of up to 16 outputs is one vector, and each of the 9c taps is one load
+// shared by every output channel. kLanes - 2 is the widest row it takes.
+constexpr int kLanes = 16;
+using Lane = Eigen::Array<float, kLanes, 1>;
+
+bool UsePlanar(const Dims& d) { return d.c <= 4 && d.w + 2 <= kLanes && (d.co == 8 || d.co == 16); }
+
+template <int CO>
+void PlanarForward(const Dims& d, const float* weights, const float* bias, const float* x,
+                   std::vector<float>* planes, float* y) {
+  const int pw = d.w + 2;
+  const int ph = d.h + 2;
+  const size_t plane = static_cast<size_t>(ph) * pw;
+  planes->assign(plane * d.c * d.batch + kLanes, 0.0f);  // Slack: rows are read 16 wide.
+  for (int s = 0; s < d.batch; ++s) {
+    const float* xs = x + static_cast<size_t>(s) * d.h * d.w * d.c;
+    float* ps = planes->data() + plane * d.c * s;
+    for (int py = 0; py < d.h; ++py) {
+      for (int px = 0; px < d.w; ++px) {
+        for (int ci = 0; ci < d.c; ++ci)
+          ps[ci * plane + (py + 1) * pw + px + 1] = xs[(py * d.w + px) * d.c + ci];
+      }
+    }
+  }
+  Lane acc[CO];
+  for (int s = 0; s < d.batch; ++s) {
+    const float* ps = planes->data() + plane * d.c * s;
+    for (int py = 0; py < d.h; ++py) {
+      for (int o = 0; o < CO; ++o) acc[o].setConstant(bias[o]);
+      for (int ky = 0; ky < 3; ++ky) {
+        for (int kx = 0; kx < 3; ++kx) {
+          for (int ci = 0; ci < d.c; ++ci) {
+            const Eigen::Map<const Lane, Eigen::Unaligned> v(ps + ci * plane + (py + ky) * pw + kx);
+            const float* w = weights + static_cast<size_t>((ky * 3 + kx) * d.c + ci) * CO;
+            for (int o = 0; o < CO; ++o) acc[o] += w[o] * v;
+          }
+        }
+      }
+      float* out = y + static_cast<size_t>(s * d.h + py) * d.w * d.co;
+      for (int px = 0; px < d.w; ++px) {
+        for (int o = 0; o < CO; ++o) out[px * CO + o] = acc[o][px];
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
                      LayerScratch* scratch) const {
   const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
-  PadInput(x, batch, d.h, d.w, d.c, &scratch->a);
+  PadInput(x, batch, d.h, d.w, d.c, &scratch->a);  // Backward reads it too.
+  if (UsePlanar(d)) {
+    if (filters_ == 8) {
+      PlanarForward<8>(d, params, params + filters_ * patch(), x, &scratch->c, y);
+    } else {
+      PlanarForward<16>(d, params, params + filters_ * patch(), x, &scratch->c, y);
+    }
+    return;
+  }
   Convolve(d, params, params + filters_ * patch(), scratch->a.data(), y);
 }
 
