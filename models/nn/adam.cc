@@ -1,5 +1,6 @@
 #include "models/nn/adam.h"
 
+#include <Eigen/Core>
 #include <cmath>
 
 namespace radsearch::nn {
@@ -11,14 +12,13 @@ void Adam::Step(float* params, const float* grads) {
   const float lr_t = static_cast<float>(options_.learning_rate * std::sqrt(b2t) / b1t);
   const float b1 = options_.beta1;
   const float b2 = options_.beta2;
-  const float eps = options_.epsilon;
-  const size_t n = m_.size();
-  for (size_t i = 0; i < n; ++i) {
-    const float g = grads[i];
-    m_[i] = b1 * m_[i] + (1.0f - b1) * g;
-    v_[i] = b2 * v_[i] + (1.0f - b2) * g * g;
-    params[i] -= lr_t * m_[i] / (std::sqrt(v_[i]) + eps);
-  }
+  const Eigen::Index n = static_cast<Eigen::Index>(m_.size());
+  const Eigen::Map<const Eigen::ArrayXf> g(grads, n);
+  Eigen::Map<Eigen::ArrayXf> m(m_.data(), n);
+  Eigen::Map<Eigen::ArrayXf> v(v_.data(), n);
+  m = b1 * m + (1.0f - b1) * g;
+  v = b2 * v + (1.0f - b2) * g.square();
+  Eigen::Map<Eigen::ArrayXf>(params, n) -= lr_t * m / (v.sqrt() + options_.epsilon);
 }
 
 }  // namespace radsearch::nn

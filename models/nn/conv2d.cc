@@ -201,21 +201,23 @@ void PlanarForward(const Dims& d, const float* weights, const float* bias, const
 void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
                      LayerScratch* scratch) const {
   const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
-  PadInput(x, batch, d.h, d.w, d.c, &scratch->a);  // Backward reads it too.
   if (UsePlanar(d)) {
     if (filters_ == 8) {
       PlanarForward<8>(d, params, params + filters_ * patch(), x, &scratch->c, y);
     } else {
       PlanarForward<16>(d, params, params + filters_ * patch(), x, &scratch->c, y);
     }
+    scratch->a.clear();  // Backward pads the input itself.
     return;
   }
+  PadInput(x, batch, d.h, d.w, d.c, &scratch->a);
   Convolve(d, params, params + filters_ * patch(), scratch->a.data(), y);
 }
 
-void Conv2d::Backward(const float* params, const float*, const float*, const float* dy, float* dx,
+void Conv2d::Backward(const float* params, const float* x, const float*, const float* dy, float* dx,
                       float* dparams, int batch, LayerScratch* scratch) const {
   const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
+  if (scratch->a.empty()) PadInput(x, batch, d.h, d.w, d.c, &scratch->a);
   const int k = patch();
   float* dw = dparams;
   float* db = dparams + filters_ * k;

@@ -23,6 +23,11 @@ TEST(Conv2dTest, SamePaddingOnAKnownKernel) {
 TEST(Conv2dTest, GradientsMatchFiniteDifferences) {
   CheckLayerGradients(Conv2d({4, 5, 3}, 2), 2, 1);
   CheckLayerGradients(Conv2d({6, 6, 8}, 4), 1, 2);
+  // The shapes with dedicated kernels: the planar first layer (3 -> 8 and 3 -> 16 on
+  // 12 x 12) and the channel-vectorised second (8 -> 16 on 6 x 6).
+  CheckLayerGradients(Conv2d({12, 12, 3}, 8), 2, 7);
+  CheckLayerGradients(Conv2d({5, 7, 2}, 16), 2, 8);
+  CheckLayerGradients(Conv2d({6, 6, 8}, 16), 2, 9);
 }
 
 }  // namespace
