@@ -132,6 +132,28 @@ TEST(RadsearchLabTest, BadInputFailsWithOneLine) {
   }
 }
 
+TEST(RadsearchLabTest, TuneGradientReportsEveryTemperature) {
+  const RunResult r = RunLab(
+      "tune-gradient --layout one-wall --intensity 1000 --episodes 20 --q-values 0.16,0.35 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 2u);
+  EXPECT_EQ(j["results"][1]["q"], 0.35);
+  EXPECT_TRUE(j["best_q"] == 0.16 || j["best_q"] == 0.35);
+  EXPECT_TRUE(j["results"][0].contains("found_within"));
+}
+
+TEST(RadsearchLabTest, EvaluateEstimatesAFixedSource) {
+  const RunResult r = RunLab(
+      "evaluate --layout empty --intensity 500 --source 5.2,7.8 --episodes 10 --policy uniform3 "
+      "--estimate --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["estimate_error"]["with_signal"], 10);
+  EXPECT_LT(j["estimate_error"]["x"].get<double>(), 0.1);
+  EXPECT_EQ(j["mean_steps"], 54.0);
+}
+
 TEST(RadsearchLabTest, HelpExplainsEveryCommand) {
   const RunResult r = RunLab("--help");
   EXPECT_EQ(r.exit_code, 0);
