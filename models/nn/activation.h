@@ -3,29 +3,18 @@
 #define RADSEARCH_MODELS_NN_ACTIVATION_H_
 
 #include "models/nn/layer.h"
+#include "models/nn/network_spec.h"
 
 namespace radsearch::nn {
 
-class Relu final : public Layer {
+// ReLU (Backward uses y: the gradient passes where the output is positive) or sigmoid
+// (dy * y * (1 - y)); kLinear passes values and gradients through.
+class ActivationLayer final : public Layer {
  public:
-  explicit Relu(Shape shape) : shape_(shape) {}
+  ActivationLayer(Shape shape, Activation kind) : shape_(shape), kind_(kind) {}
   Shape input_shape() const override { return shape_; }
   Shape output_shape() const override { return shape_; }
-  void Forward(const float* params, const float* x, float* y, int batch,
-               LayerScratch* scratch) const override;
-  // Uses y: the gradient passes where the output is positive.
-  void Backward(const float* params, const float* x, const float* y, const float* dy, float* dx,
-                float* dparams, int batch, LayerScratch* scratch) const override;
-
- private:
-  Shape shape_;
-};
-
-class Sigmoid final : public Layer {
- public:
-  explicit Sigmoid(Shape shape) : shape_(shape) {}
-  Shape input_shape() const override { return shape_; }
-  Shape output_shape() const override { return shape_; }
+  Activation kind() const { return kind_; }
   void Forward(const float* params, const float* x, float* y, int batch,
                LayerScratch* scratch) const override;
   void Backward(const float* params, const float* x, const float* y, const float* dy, float* dx,
@@ -33,6 +22,7 @@ class Sigmoid final : public Layer {
 
  private:
   Shape shape_;
+  Activation kind_;
 };
 
 }  // namespace radsearch::nn

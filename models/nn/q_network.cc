@@ -12,8 +12,7 @@ namespace radsearch::nn {
 namespace {
 
 void AddActivation(Activation a, Shape shape, std::vector<std::unique_ptr<Layer>>* layers) {
-  if (a == Activation::kRelu) layers->push_back(std::make_unique<Relu>(shape));
-  if (a == Activation::kSigmoid) layers->push_back(std::make_unique<Sigmoid>(shape));
+  if (a != Activation::kLinear) layers->push_back(std::make_unique<ActivationLayer>(shape, a));
 }
 
 }  // namespace

@@ -6,4 +6,4 @@ target_compile_definitions(radsearch-lab PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEAR
 target_link_libraries(radsearch-lab PRIVATE radsearch_tools_args radsearch_eval CLI11::CLI11)
 
 add_executable(radsearch-train radsearch_train.cc)
-target_link_libraries(radsearch-train PRIVATE radsearch_rl CLI11::CLI11 absl::str_format)
+target_link_libraries(radsearch-train PRIVATE radsearch_rl radsearch_tools_args CLI11::CLI11 absl::str_format)

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 
 #include "absl/strings/numbers.h"
@@ -61,6 +63,15 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
   }
   return absl::NotFoundError(absl::StrCat("no layout file '", spec, "' (shipped layouts: ",
                                           absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
+}
+
+int RunToolMain(const char* tool, int (*tool_main)(int, char**), int argc, char** argv) {
+  try {
+    return tool_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return 1;
+  }
 }
 
 }  // namespace radsearch

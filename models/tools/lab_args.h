@@ -24,6 +24,10 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
 
+// Runs a tool's main, turning an escaping exception into a one-line error and exit code 1,
+// so that no input makes a tool crash.
+int RunToolMain(const char* tool, int (*tool_main)(int, char**), int argc, char** argv);
+
 }  // namespace radsearch
 
 #endif  // RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_

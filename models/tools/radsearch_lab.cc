@@ -387,10 +387,5 @@ int Main(int argc, char** argv) {
 }  // namespace radsearch
 
 int main(int argc, char** argv) {
-  try {
-    return radsearch::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "radsearch-lab: %s\n", e.what());
-    return 1;
-  }
+  return radsearch::RunToolMain("radsearch-lab", radsearch::Main, argc, argv);
 }

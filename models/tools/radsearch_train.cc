@@ -17,6 +17,7 @@
 #include "models/policy/policy_registry.h"
 #include "models/rl/double_dqn_trainer.h"
 #include "models/store/model_store.h"
+#include "models/tools/lab_args.h"
 
 namespace radsearch {
 namespace {
@@ -344,10 +345,5 @@ int Main(int argc, char** argv) {
 }  // namespace radsearch
 
 int main(int argc, char** argv) {
-  try {
-    return radsearch::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "radsearch-train: %s\n", e.what());
-    return 1;
-  }
+  return radsearch::RunToolMain("radsearch-train", radsearch::Main, argc, argv);
 }
