@@ -18,8 +18,10 @@ int MaskedArgmax(const float* q, const Area& area, Cell position) {
   return best;
 }
 
-DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network)
-    : network_(std::move(network)), input_(network_->input_size()) {}
+DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty)
+    : network_(std::move(network)),
+      revisit_penalty_(revisit_penalty),
+      input_(network_->input_size()) {}
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
   if (area.width() > max_width() || area.height() > max_height()) {
@@ -39,7 +41,13 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
 }
 
 std::optional<Move> DqnPolicy::NextMove(const SearchState& state) {
-  const std::array<float, kNumMoves> q = QValues(state);
+  std::array<float, kNumMoves> q = QValues(state);
+  if (revisit_penalty_ != 0.0f) {
+    for (Move m : kAllMoves) {
+      q[static_cast<int>(m)] -=
+          revisit_penalty_ * state.MeasurementCount(Neighbor(state.position(), m));
+    }
+  }
   return static_cast<Move>(MaskedArgmax(q.data(), state.area(), state.position()));
 }
 

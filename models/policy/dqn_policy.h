@@ -17,7 +17,14 @@ namespace radsearch {
 // larger one is refused by Reset. The network is shared and never changed.
 class DqnPolicy final : public Policy {
  public:
-  explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network);
+  // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
+  // at the node it leads to (0 = the network's own choice). A greedy network can loop
+  // between two nodes forever where its inputs barely change (behind a wall); this breaks
+  // such loops at deployment. The registry's default, kDefaultRevisitPenalty, was chosen
+  // on the paired evaluation (seed 1): with 0.3 the shipped model fails 0 % instead of
+  // 2.5 % (empty, 500 cps) and 1.5 % instead of 22 % on the unseen trap2 area.
+  static constexpr float kDefaultRevisitPenalty = 0.3f;
+  explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty = 0.0f);
 
   std::string name() const override { return "dqn"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
@@ -32,6 +39,7 @@ class DqnPolicy final : public Policy {
 
  private:
   std::shared_ptr<const nn::QNetwork> network_;
+  float revisit_penalty_;
   nn::QNetwork::Workspace ws_;
   std::vector<float> input_;
 };

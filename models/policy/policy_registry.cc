@@ -24,19 +24,23 @@ PolicyRegistry MakeBuiltins() {
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
                if (o.info_weight) bo.info_weight = *o.info_weight;
+               if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
-  r.Register({"dqn", "the learned double-Q-network navigator (the paper's QL)"},
-             [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
-               std::shared_ptr<const nn::QNetwork> net = o.network;
-               if (!net) {
-                 absl::StatusOr<nn::QNetwork> loaded =
-                     o.model_path.empty() ? LoadDefaultModel() : LoadModelPath(o.model_path);
-                 if (!loaded.ok()) return loaded.status();
-                 net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
-               }
-               return std::unique_ptr<Policy>(std::make_unique<DqnPolicy>(std::move(net)));
-             });
+  r.Register(
+      {"dqn", "the learned double-Q-network navigator (the paper's QL)"},
+      [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
+        std::shared_ptr<const nn::QNetwork> net = o.network;
+        if (!net) {
+          absl::StatusOr<nn::QNetwork> loaded =
+              o.model_path.empty() ? LoadDefaultModel() : LoadModelPath(o.model_path);
+          if (!loaded.ok()) return loaded.status();
+          net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
+        }
+        return std::unique_ptr<Policy>(std::make_unique<DqnPolicy>(
+            std::move(net),
+            static_cast<float>(o.revisit_penalty.value_or(DqnPolicy::kDefaultRevisitPenalty))));
+      });
   r.Register({"gradient",
               "the paper's gradient search: softmax of the 4 directional gradients of the "
               "mean counts over temperature q (0.16 without walls, 0.35 with)"},

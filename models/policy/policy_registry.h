@@ -21,6 +21,9 @@ struct PolicyOptions {
   std::optional<double> q;
   // Weight of the information bonus of the bayes policy; unset = its default.
   std::optional<double> info_weight;
+  // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
+  // policy's default.
+  std::optional<double> revisit_penalty;
   // The dqn policy's network: `network` when set, else `model_path` (a model file or a
   // store version folder), else the newest shipped kDefaultModelName.
   std::shared_ptr<const nn::QNetwork> network;

@@ -34,8 +34,9 @@ struct CommonFlags {
   std::string start = "0,0";
   double intensity = 1000.0;
   std::string policy = "gradient";
-  double q = 0.0;             // 0 = the policy's default.
-  double info_weight = -1.0;  // bayes; < 0 = its default.
+  double q = 0.0;                 // 0 = the policy's default.
+  double info_weight = -1.0;      // bayes; < 0 = its default.
+  double revisit_penalty = -1.0;  // dqn, bayes; < 0 = the policy's default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
   int max_steps = 100;
@@ -71,6 +72,9 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--info-weight", f->info_weight, "bayes: weight of the information bonus")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--revisit-penalty", f->revisit_penalty,
+                  "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--model", f->model,
                   "dqn model: a .rsqn file or a store version folder (default: the shipped model)");
   cmd->add_option("--seed", f->seed, "Random seed")->capture_default_str();
@@ -91,6 +95,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.q > 0.0) o.q = f.q;
   o.model_path = f.model;
   if (f.info_weight >= 0.0) o.info_weight = f.info_weight;
+  if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   return o;
 }
 

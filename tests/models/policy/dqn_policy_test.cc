@@ -43,6 +43,22 @@ TEST(DqnPolicyTest, LargerAreasAreRefusedNamingOtherPolicies) {
   EXPECT_NE(s.message().find("gradient"), std::string::npos);
 }
 
+TEST(DqnPolicyTest, RevisitPenaltySteersAwayFromVisitedNodes) {
+  const Area area = Area::Empty(10, 10);
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{4, 5}, 20, 1}).ok());
+  ASSERT_TRUE(s.Observe({{5, 4}, 20, 1}).ok() == false);  // Not adjacent: refused.
+  ASSERT_TRUE(s.Observe({{5, 5}, 20, 1}).ok());
+  ASSERT_TRUE(s.Observe({{5, 6}, 20, 1}).ok());
+  ASSERT_TRUE(s.Observe({{5, 5}, 20, 1}).ok());
+  // At (5, 5): left (4, 5) seen once, up (5, 6) once, (5, 5) itself twice; right and down never.
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    DqnPolicy p(Network(seed), 1000.0f);
+    const Move m = *p.NextMove(s);
+    EXPECT_TRUE(m == Move::kRight || m == Move::kDown) << "seed " << seed;
+  }
+}
+
 TEST(DqnPolicyTest, MaskedArgmaxSkipsBlockedMoves) {
   const Area area = *Area::FromLayoutText("...\n.#.\n...\n");
   const float q[4] = {9, 8, 1, 2};  // Up is best but blocked at (1, 0); down leaves the area.
