@@ -1,5 +1,6 @@
-// 3 x 3 convolution, stride 1, "same" zero padding, with direct kernels vectorised over
-// the output channels (at these sizes im2col + GEMM spends most of its time copying).
+// 3 x 3 convolution, stride 1, "same" zero padding, with direct kernels: vectorised over
+// output channels, or over output positions for inputs of few channels (at these sizes
+// im2col + GEMM spends most of its time copying).
 #ifndef RADSEARCH_MODELS_NN_CONV2D_H_
 #define RADSEARCH_MODELS_NN_CONV2D_H_
 

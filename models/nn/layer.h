@@ -25,7 +25,7 @@ using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
 
 // Buffers a layer keeps between Forward and Backward for one batch.
 struct LayerScratch {
-  std::vector<float> a;    // e.g. im2col columns
+  std::vector<float> a;    // e.g. a padded copy of the input
   std::vector<float> b;    // e.g. a transformed kernel
   std::vector<float> c;    // e.g. a padded gradient
   std::vector<int> index;  // e.g. max-pool argmax
