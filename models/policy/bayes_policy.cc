@@ -6,7 +6,6 @@
 namespace radsearch {
 
 absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
-  area_ = area;
   posterior_.emplace(area, options_.posterior);
   observed_ = 0;
   paths_.clear();
@@ -20,14 +19,15 @@ void BayesPolicy::CatchUp(const SearchState& state) {
 }
 
 const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
-  auto& slot = paths_[area_->Index(node)];
-  if (!slot) slot = std::make_unique<ShortestPaths>(*area_, node);
+  auto& slot = paths_[posterior_->area().Index(node)];
+  if (!slot) slot = std::make_unique<ShortestPaths>(posterior_->area(), node);
   return *slot;
 }
 
 bool BayesPolicy::SourceReached(const SearchState& state) {
   CatchUp(state);
-  return posterior_->NodeMass()[area_->Index(state.position())] >= options_.stop_probability;
+  return posterior_->NodeMass()[posterior_->area().Index(state.position())] >=
+         options_.stop_probability;
 }
 
 std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
@@ -38,12 +38,12 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   double best_score = std::numeric_limits<double>::infinity();
   for (Move m : kAllMoves) {
     const Cell n = Neighbor(here, m);
-    if (!area_->IsFree(n)) continue;
+    if (!posterior_->area().IsFree(n)) continue;
     const ShortestPaths& d = PathsFrom(n);
     double expected = 0.0;
-    for (int i = 0; i < area_->num_nodes(); ++i) {
+    for (int i = 0; i < posterior_->area().num_nodes(); ++i) {
       if (mass[i] == 0.0) continue;
-      const int dist = d.Distance(area_->CellAt(i));
+      const int dist = d.Distance(posterior_->area().CellAt(i));
       expected += mass[i] * (dist < 0 ? 1000.0 : dist);  // Cut-off nodes cannot hold it.
     }
     double info = 0.0;

@@ -54,7 +54,6 @@ class BayesPolicy final : public Policy {
   const ShortestPaths& PathsFrom(Cell node);
 
   Options options_;
-  std::optional<Area> area_;
   std::optional<SourcePosterior> posterior_;
   size_t observed_ = 0;
   std::vector<std::unique_ptr<ShortestPaths>> paths_;  // BFS from each node, on demand.

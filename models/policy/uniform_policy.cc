@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
-#include "models/sim/shortest_paths.h"
 
 namespace radsearch {
 
@@ -41,6 +40,7 @@ absl::Status UniformScanPolicy::Reset(const Area& area, const SearchSetup&) {
   area_ = area;
   waypoints_ = Waypoints(area, options_);
   next_ = 0;
+  paths_.reset();
   return absl::OkStatus();
 }
 
@@ -51,8 +51,8 @@ std::optional<Move> UniformScanPolicy::NextMove(const SearchState& state) {
       ++next_;
       continue;
     }
-    const ShortestPaths paths(*area_, waypoints_[next_]);
-    if (std::optional<Move> m = paths.StepToward(here)) return m;
+    if (!paths_ || paths_->target() != waypoints_[next_]) paths_.emplace(*area_, waypoints_[next_]);
+    if (std::optional<Move> m = paths_->StepToward(here)) return m;
     ++next_;  // Cut off by walls: skip it.
   }
   return std::nullopt;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "models/policy/policy.h"
+#include "models/sim/shortest_paths.h"
 
 namespace radsearch {
 
@@ -52,6 +53,7 @@ class UniformScanPolicy final : public Policy {
   std::optional<Area> area_;
   std::vector<Cell> waypoints_;
   size_t next_ = 0;
+  std::optional<ShortestPaths> paths_;  // To waypoints_[next_].
 };
 
 }  // namespace radsearch

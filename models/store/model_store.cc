@@ -62,26 +62,38 @@ absl::StatusOr<ModelVersion> ModelStore::ReadVersion(const std::string& name, in
   return v;
 }
 
+std::vector<int> ModelStore::VersionNumbers(const std::string& name) const {
+  std::vector<int> versions;
+  std::error_code ec;
+  for (const auto& ver : fs::directory_iterator(fs::path(root_) / name, ec)) {
+    int n = 0;
+    if (ver.is_directory() && absl::SimpleAtoi(ver.path().filename().string(), &n) && n > 0) {
+      versions.push_back(n);
+    }
+  }
+  std::sort(versions.begin(), versions.end());
+  return versions;
+}
+
+absl::StatusOr<ModelVersion> ModelStore::ValidVersion(const std::string& name, int version) const {
+  absl::StatusOr<ModelVersion> v = ReadVersion(name, version);
+  if (!v.ok()) return v.status();
+  if (absl::StatusOr<nn::QNetwork> net = Load(*v); !net.ok()) return net.status();
+  return v;
+}
+
 std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) const {
-  std::vector<ModelVersion> out;
+  std::vector<std::string> names;
   std::error_code ec;
   for (const auto& model : fs::directory_iterator(root_, ec)) {
     const std::string name = model.path().filename().string();
-    if (!model.is_directory() || !ValidName(name)) continue;
-    std::vector<int> versions;
-    for (const auto& ver : fs::directory_iterator(model.path(), ec)) {
-      int n = 0;
-      if (ver.is_directory() && absl::SimpleAtoi(ver.path().filename().string(), &n) && n > 0) {
-        versions.push_back(n);
-      }
-    }
-    std::sort(versions.begin(), versions.end());
-    for (int n : versions) {
-      absl::StatusOr<ModelVersion> v = ReadVersion(name, n);
-      if (v.ok()) {
-        absl::StatusOr<nn::QNetwork> net = Load(*v);
-        if (!net.ok()) v = net.status();
-      }
+    if (model.is_directory() && ValidName(name)) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  std::vector<ModelVersion> out;
+  for (const std::string& name : names) {
+    for (int n : VersionNumbers(name)) {
+      absl::StatusOr<ModelVersion> v = ValidVersion(name, n);
       if (v.ok()) {
         out.push_back(*std::move(v));
       } else if (problems) {
@@ -89,27 +101,22 @@ std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) c
       }
     }
   }
-  std::sort(out.begin(), out.end(), [](const ModelVersion& a, const ModelVersion& b) {
-    return a.name != b.name ? a.name < b.name : a.version < b.version;
-  });
   return out;
 }
 
 absl::StatusOr<ModelVersion> ModelStore::Find(const std::string& name, int version) const {
-  const std::vector<ModelVersion> all = List();
-  const ModelVersion* best = nullptr;
-  std::string known;
-  for (const ModelVersion& v : all) {
-    absl::StrAppend(&known, known.empty() ? "" : ", ", v.name, "/", v.version);
-    if (v.name != name) continue;
-    if (version == 0 ? (!best || v.version > best->version) : v.version == version) best = &v;
+  std::vector<int> versions = ValidName(name) ? VersionNumbers(name) : std::vector<int>{};
+  std::reverse(versions.begin(), versions.end());  // Newest first.
+  std::string skipped;
+  for (int n : versions) {
+    if (version != 0 && n != version) continue;
+    absl::StatusOr<ModelVersion> v = ValidVersion(name, n);
+    if (v.ok()) return v;
+    absl::StrAppend(&skipped, "; skipped: ", v.status().message());
   }
-  if (!best) {
-    return absl::NotFoundError(
-        absl::StrCat("no model ", name, version ? absl::StrCat(" version ", version) : "", " in ",
-                     root_, " (", known.empty() ? "it holds none" : known, ")"));
-  }
-  return *best;
+  return absl::NotFoundError(absl::StrCat("no valid model ", name,
+                                          version ? absl::StrCat(" version ", version) : "", " in ",
+                                          root_, skipped));
 }
 
 absl::StatusOr<nn::QNetwork> ModelStore::Load(const ModelVersion& version) const {

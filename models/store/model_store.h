@@ -34,7 +34,8 @@ class ModelStore {
   // a line to `problems` (when given).
   std::vector<ModelVersion> List(std::vector<std::string>* problems = nullptr) const;
 
-  // The given version, or the newest valid one for version 0. NOT_FOUND names what exists.
+  // The given version, or the newest valid one for version 0 (only that model's folder is
+  // read). NOT_FOUND says which versions were skipped and why.
   absl::StatusOr<ModelVersion> Find(const std::string& name, int version = 0) const;
 
   // Loads and verifies the weights (checksum in the metadata, then the file's own).
@@ -50,6 +51,9 @@ class ModelStore {
 
  private:
   absl::StatusOr<ModelVersion> ReadVersion(const std::string& name, int version) const;
+  // ReadVersion, then the weights' checksums.
+  absl::StatusOr<ModelVersion> ValidVersion(const std::string& name, int version) const;
+  std::vector<int> VersionNumbers(const std::string& name) const;  // Sorted, on disk.
   std::string root_;
 };
 

@@ -1,5 +1,5 @@
 add_library(radsearch_tools_args lab_args.cc)
-target_link_libraries(radsearch_tools_args PUBLIC radsearch_sim absl::strings absl::status absl::statusor)
+target_link_libraries(radsearch_tools_args PUBLIC radsearch_sim CLI11::CLI11 absl::strings absl::status absl::statusor)
 
 add_executable(radsearch-lab radsearch_lab.cc)
 target_compile_definitions(radsearch-lab PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")

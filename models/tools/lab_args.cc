@@ -65,6 +65,18 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
                                           absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
 }
 
+std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const char* tool) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version.
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s (see --help)\n", tool, e.what());
+    return 2;
+  }
+  return std::nullopt;
+}
+
 int RunToolMain(const char* tool, int (*tool_main)(int, char**), int argc, char** argv) {
   try {
     return tool_main(argc, argv);

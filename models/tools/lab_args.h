@@ -2,6 +2,8 @@
 #ifndef RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
 #define RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
 
+#include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,10 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 // Loads `spec` as a layout file path, or else as the name of a shipped layout in
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
+
+// Parses the command line. Returns nullopt when the tool should go on, otherwise its exit
+// code: 0 after --help or --version, 2 after a one-line error naming `tool`.
+std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const char* tool);
 
 // Runs a tool's main, turning an escaping exception into a one-line error and exit code 1,
 // so that no input makes a tool crash.

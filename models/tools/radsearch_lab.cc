@@ -369,18 +369,7 @@ int Main(int argc, char** argv) {
   CLI::App* pol = app.add_subcommand("policies", "List the navigators");
   pol->add_flag("--json", policies_json, "Print JSON");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "radsearch-lab: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (std::optional<int> done = ParseCommandLine(app, argc, argv, "radsearch-lab")) return *done;
   if (sim->parsed()) return RunSimulate(sim_flags, source);
   if (eval->parsed()) return RunEvaluate(eval_flags, eval_extra);
   if (tune->parsed()) return RunTuneGradient(tune_flags, tune_extra, qs);

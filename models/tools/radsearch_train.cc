@@ -282,14 +282,7 @@ int Main(int argc, char** argv) {
                  "with its config, training figures and a paired evaluation as metadata");
   app.add_option("--store", store, "Model store for --publish")->capture_default_str();
   app.add_option("--model", model_name, "Model name for --publish")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "radsearch-train: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (std::optional<int> done = ParseCommandLine(app, argc, argv, "radsearch-train")) return *done;
   if (benchmark) return Benchmark(bench_seconds, threads > 0 ? threads : 2);
   if (!publish.empty()) return Publish(publish, store, model_name);
   if (out.empty()) {

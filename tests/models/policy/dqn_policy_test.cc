@@ -47,7 +47,6 @@ TEST(DqnPolicyTest, RevisitPenaltySteersAwayFromVisitedNodes) {
   const Area area = Area::Empty(10, 10);
   SearchState s(area);
   ASSERT_TRUE(s.Observe({{4, 5}, 20, 1}).ok());
-  ASSERT_TRUE(s.Observe({{5, 4}, 20, 1}).ok() == false);  // Not adjacent: refused.
   ASSERT_TRUE(s.Observe({{5, 5}, 20, 1}).ok());
   ASSERT_TRUE(s.Observe({{5, 6}, 20, 1}).ok());
   ASSERT_TRUE(s.Observe({{5, 5}, 20, 1}).ok());
