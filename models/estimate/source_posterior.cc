@@ -26,10 +26,9 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   const double hi = std::log(options_.max_intensity_cps);
   for (int k = 0; k < levels_; ++k) {
     const double li = levels_ == 1 ? lo : lo + (hi - lo) * k / (levels_ - 1);
-    intensities_.push_back(std::exp(li));
-    intensities_f_.push_back(static_cast<float>(std::exp(li)));
+    intensities_.push_back(static_cast<float>(std::exp(li)));
   }
-  log_post_.assign(positions_.size() * levels_, 0.0f);
+  log_post_.setZero(levels_, num_positions());
   gains_.resize(static_cast<size_t>(area.num_nodes()));
 }
 
@@ -53,9 +52,9 @@ void SourcePosterior::Observe(const Measurement& m) {
   // Relative to background-only, log P(m | h) is y log(1 + I g / b) - t I g: zero where
   // the wall blocks (g = 0), so only the unblocked part changes; the common factor cancels.
   // As a levels x positions outer product the work is one vectorised pass.
-  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_f_.data(), levels_);
+  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_.data(), levels_);
   const Eigen::Map<const Eigen::RowVectorXf> gain(g.data(), np);
-  Eigen::Map<Eigen::ArrayXXf> lp(log_post_.data(), levels_, np);
+  Eigen::ArrayXXf& lp = log_post_;
   scratch_.resize(levels_, np);
   scratch_.matrix().noalias() = intensity * gain;  // I g
   lp += y * (scratch_ * (1.0f / b)).log1p() - t * scratch_;
@@ -65,10 +64,9 @@ void SourcePosterior::Observe(const Measurement& m) {
 void SourcePosterior::Normalize() const {
   if (!dirty_) return;
   const int np = num_positions();
-  post_.resize(log_post_.size());
-  const Eigen::Map<const Eigen::ArrayXXf> lp(log_post_.data(), levels_, np);
-  Eigen::Map<Eigen::ArrayXXf> p(post_.data(), levels_, np);
-  p = (lp - lp.maxCoeff()).exp();  // Unnormalised; the masses below are divided by the total.
+  Eigen::ArrayXXf& p = post_;
+  p = (log_post_ - log_post_.maxCoeff())
+          .exp();  // Unnormalised; the masses below are divided by the total.
   const Eigen::RowVectorXf mass = p.colwise().sum();
   const double scale = 1.0 / mass.cast<double>().sum();
   node_mass_.assign(static_cast<size_t>(area_.num_nodes()), 0.0);
@@ -86,8 +84,8 @@ void SourcePosterior::Moments() const {
   Normalize();
   if (moments_ready_) return;
   const int np = num_positions();
-  const Eigen::Map<const Eigen::MatrixXf> p(post_.data(), levels_, np);
-  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_f_.data(), levels_);
+  const auto p = post_.matrix();
+  const Eigen::Map<const Eigen::VectorXf> intensity(intensities_.data(), levels_);
   const Eigen::RowVectorXf s1 = intensity.transpose() * p;
   const Eigen::RowVectorXf s2 = intensity.array().square().matrix().transpose() * p;
   m1_.resize(np);

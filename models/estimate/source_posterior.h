@@ -60,14 +60,15 @@ class SourcePosterior {
   int levels_;
   std::vector<Point> positions_;
   std::vector<int> position_node_;  // Nearest node index of each position.
-  std::vector<double> intensities_;
-  std::vector<float> intensities_f_;
+  std::vector<float> intensities_;  // The log-spaced grid, cps.
   Eigen::ArrayXXf scratch_;
-  std::vector<float> log_post_;  // positions x levels, position-major.
+  // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
+  // their terms the same way in every run, so equal seeds give equal searches.
+  Eigen::ArrayXXf log_post_;
   mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;
-  mutable std::vector<float> post_;
+  mutable Eigen::ArrayXXf post_;
   mutable std::vector<double> node_mass_;
   mutable std::vector<double> position_mass_;
   mutable double post_scale_ = 1.0;  // post_ * post_scale_ sums to 1.

@@ -48,6 +48,26 @@ TEST(EvaluatorTest, SameSeedSameSourcesForEveryPolicyAndThreadCount) {
   }
 }
 
+TEST(EvaluatorTest, ResultsDoNotDependOnThreadsOrRuns) {
+  // Equal seeds give equal searches, whichever thread (and heap layout) runs them.
+  TestScenarios scenarios(*Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/one-wall.txt"), {0, 0},
+                          500.0);
+  for (const char* policy : {"gradient", "bayes"}) {
+    EvaluationOptions o;
+    o.policy = policy;
+    o.episodes = 24;
+    o.seed = 5;
+    o.threads = 1;
+    const EvaluationSummary a = *Evaluate(scenarios, o);
+    o.threads = 2;
+    const std::vector<float> shift(12345, 1.0f);  // Moves later allocations.
+    const EvaluationSummary b = *Evaluate(scenarios, o);
+    for (int i = 0; i < o.episodes; ++i) {
+      EXPECT_EQ(a.outcomes[i].steps, b.outcomes[i].steps) << policy << " episode " << i;
+    }
+  }
+}
+
 TEST(EvaluatorTest, ReportsProgressAndErrors) {
   TestScenarios scenarios(Area::Empty(10, 10), {0, 0}, 500.0);
   EvaluationOptions o;
