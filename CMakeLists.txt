@@ -29,6 +29,9 @@ find_package(absl REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# gRPC and Protobuf (Debian ships no protobuf-config.cmake: module mode).
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
 
 # Shipped area layouts (paper test areas) used by tools and tests by name.
 set(RADSEARCH_LAYOUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models/layouts")

@@ -1,1 +1,10 @@
-# The radsearch CLI client and the PlannerClient / TrainerClient libraries land here.
+# PlannerClient / TrainerClient, the load generator, and the radsearch CLI.
+add_library(radsearch_client load_generator.cc planner_client.cc trainer_client.cc)
+target_include_directories(radsearch_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(radsearch_client PUBLIC radsearch_server_common radsearch_eval
+  gRPC::grpc++ absl::strings)
+
+add_executable(radsearch radsearch_main.cc)
+target_compile_definitions(radsearch PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
+target_link_libraries(radsearch PRIVATE radsearch_client radsearch_tools_args CLI11::CLI11
+  nlohmann_json::nlohmann_json)

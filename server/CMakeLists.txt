@@ -1,2 +1,4 @@
-# The planner and trainer gRPC servers land here (server/common, server/planner,
-# server/trainer); they link radsearch_proto and the models/ libraries.
+# The planner and trainer gRPC servers; they link radsearch_proto and the models/ libraries.
+add_subdirectory(common)
+add_subdirectory(planner)
+add_subdirectory(trainer)

@@ -7,25 +7,18 @@
 #include <limits>
 
 #include "absl/status/status.h"
+#include "models/estimate/poisson_profile.h"
 #include "models/sim/radiation_field.h"
 
 namespace radsearch {
 namespace {
 
-// Measurements merged per node: the Poisson likelihood depends only on the total counts
-// M and total dwell T at each node.
-struct NodeData {
-  Cell node;
-  double counts;  // M
-  double dwell;   // T
-};
-
 class Likelihood {
  public:
-  Likelihood(const Area& area, std::vector<NodeData> nodes, const MlEstimatorOptions& options)
+  Likelihood(const Area& area, std::vector<NodeTotals> nodes, const MlEstimatorOptions& options)
       : area_(area), nodes_(std::move(nodes)), options_(options), gains_(nodes_.size()) {
     const double b = options_.background_cps;
-    for (const NodeData& n : nodes_) {
+    for (const NodeTotals& n : nodes_) {
       background_ll_ += n.counts * std::log(b) - n.dwell * b;
     }
   }
@@ -41,74 +34,17 @@ class Likelihood {
     }
     for (size_t j = 0; j < nodes_.size(); ++j)
       gains_[j] = InverseSquareGain(area_, nodes_[j].node, p);
-    const double mu = BestIntensity();
+    const double b = options_.background_cps;
+    const double mu = BestIntensity(nodes_, gains_.data(), b, options_.max_intensity_cps);
     *intensity = mu;
-    return LogLikelihood(mu);
+    return PoissonLogLikelihood(nodes_, gains_.data(), b, mu);
   }
 
-  const std::vector<NodeData>& nodes() const { return nodes_; }
+  const std::vector<NodeTotals>& nodes() const { return nodes_; }
 
  private:
-  double LogLikelihood(double mu) const {
-    const double b = options_.background_cps;
-    double ll = 0.0;
-    for (size_t j = 0; j < nodes_.size(); ++j) {
-      const double lambda = b + mu * gains_[j];
-      ll += nodes_[j].counts * std::log(lambda) - nodes_[j].dwell * lambda;
-    }
-    return ll;
-  }
-
-  // Derivative of the log-likelihood in mu; decreasing in mu (the function is concave).
-  double Slope(double mu, double* curvature) const {
-    const double b = options_.background_cps;
-    double s = 0.0;
-    double c = 0.0;
-    for (size_t j = 0; j < nodes_.size(); ++j) {
-      const double g = gains_[j];
-      if (g == 0.0) continue;
-      const double lambda = b + mu * g;
-      s += nodes_[j].counts * g / lambda - nodes_[j].dwell * g;
-      c -= nodes_[j].counts * g * g / (lambda * lambda);
-    }
-    *curvature = c;
-    return s;
-  }
-
-  // Safeguarded Newton on the concave 1-D problem; 0 when the slope at 0 is not positive.
-  double BestIntensity() const {
-    double curvature = 0.0;
-    if (Slope(0.0, &curvature) <= 0.0) return 0.0;
-    double lo = 0.0;
-    double hi = options_.max_intensity_cps;
-    if (Slope(hi, &curvature) > 0.0) return hi;
-    // Start from the moment estimate of the hottest node.
-    double mu = 0.5 * (lo + hi);
-    double best_gain = 0.0;
-    for (size_t j = 0; j < nodes_.size(); ++j) {
-      if (gains_[j] > best_gain && nodes_[j].dwell > 0.0) {
-        best_gain = gains_[j];
-        mu = std::clamp((nodes_[j].counts / nodes_[j].dwell - options_.background_cps) / gains_[j],
-                        1e-3, hi);
-      }
-    }
-    for (int iter = 0; iter < 60; ++iter) {
-      const double s = Slope(mu, &curvature);
-      if (s > 0.0) {
-        lo = mu;
-      } else {
-        hi = mu;
-      }
-      double next = (curvature < 0.0) ? mu - s / curvature : 0.5 * (lo + hi);
-      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-      if (std::abs(next - mu) <= 1e-9 * std::max(1.0, mu)) return next;
-      mu = next;
-    }
-    return mu;
-  }
-
   const Area& area_;
-  std::vector<NodeData> nodes_;
+  std::vector<NodeTotals> nodes_;
   MlEstimatorOptions options_;
   std::vector<double> gains_;
   double background_ll_ = 0.0;
@@ -173,12 +109,12 @@ Point Refine(Likelihood& lik, Point start, double step, double* best_ll) {
 
 // Standard errors of (x, y, I) from the expected Fisher information
 // sum_j T_j grad(lambda_j) grad(lambda_j)^T / lambda_j.
-void FisherErrors(const Area& area, const std::vector<NodeData>& nodes, double background,
+void FisherErrors(const Area& area, const std::vector<NodeTotals>& nodes, double background,
                   SourceEstimate* est) {
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   const Point s = est->position;
   const double mu = est->intensity_cps;
-  for (const NodeData& n : nodes) {
+  for (const NodeTotals& n : nodes) {
     const Point d = CenterOf(n.node);
     const double g = InverseSquareGain(area, n.node, s);
     Eigen::Vector3d grad(0.0, 0.0, g);
@@ -216,7 +152,7 @@ absl::StatusOr<SourceEstimate> EstimateSource(const Area& area,
   if (!(options.background_cps > 0.0)) {
     return absl::InvalidArgumentError("background must be > 0 cps");
   }
-  std::vector<NodeData> nodes;
+  std::vector<NodeTotals> nodes;
   std::vector<int> slot(static_cast<size_t>(area.num_nodes()), -1);
   for (const Measurement& m : measurements) {
     if (!area.IsFree(m.position)) {

@@ -1,5 +1,6 @@
 add_library(radsearch_eval
   evaluator.cc
+  machine.cc
   search_json.cc
   search_runner.cc
   text_map.cc

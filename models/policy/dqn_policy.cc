@@ -19,9 +19,7 @@ int MaskedArgmax(const float* q, const Area& area, Cell position) {
 }
 
 DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty)
-    : network_(std::move(network)),
-      revisit_penalty_(revisit_penalty),
-      input_(network_->input_size()) {}
+    : network_(std::move(network)), revisit_penalty_(revisit_penalty) {}
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
   if (area.width() > max_width() || area.height() > max_height()) {
@@ -34,9 +32,21 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
 }
 
 std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
-  state.WriteNetworkInput(input_.data(), network_->spec().input_width,
+  // Per-thread buffers, rebuilt when this thread last ran another network.
+  struct Scratch {
+    std::weak_ptr<const nn::QNetwork> network;
+    nn::QNetwork::Workspace ws;
+    std::vector<float> input;
+  };
+  thread_local Scratch scratch;
+  if (scratch.network.lock() != network_) {
+    scratch.network = network_;
+    scratch.ws = nn::QNetwork::Workspace();
+    scratch.input.assign(static_cast<size_t>(network_->input_size()), 0.0f);
+  }
+  state.WriteNetworkInput(scratch.input.data(), network_->spec().input_width,
                           network_->spec().input_height);
-  const float* q = network_->Forward(input_.data(), 1, &ws_);
+  const float* q = network_->Forward(scratch.input.data(), 1, &scratch.ws);
   return {q[0], q[1], q[2], q[3]};
 }
 

@@ -14,7 +14,9 @@ namespace radsearch {
 // Picks argmax_a Q(s, a) over the moves that do not run into a wall or the border (a
 // trained network rarely wants those; masking saves the wasted step). An area smaller
 // than the network's input is padded with walls (SearchState::WriteNetworkInput); a
-// larger one is refused by Reset. The network is shared and never changed.
+// larger one is refused by Reset. The network is shared and never changed; the buffers of
+// a forward pass belong to the calling thread, so an idle policy holds no memory beyond
+// its pointer (a planner keeps thousands of them).
 class DqnPolicy final : public Policy {
  public:
   // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
@@ -40,8 +42,6 @@ class DqnPolicy final : public Policy {
  private:
   std::shared_ptr<const nn::QNetwork> network_;
   float revisit_penalty_;
-  nn::QNetwork::Workspace ws_;
-  std::vector<float> input_;
 };
 
 // The index of the largest of `q` among the moves from `position` that stay on free

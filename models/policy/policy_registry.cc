@@ -28,7 +28,8 @@ PolicyRegistry MakeBuiltins() {
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
   r.Register(
-      {"dqn", "the learned double-Q-network navigator (the paper's QL)"},
+      {"dqn", "the learned double-Q-network navigator (the paper's QL)",
+       /*evaluation_only=*/false, /*uses_model=*/true},
       [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
         std::shared_ptr<const nn::QNetwork> net = o.network;
         if (!net) {

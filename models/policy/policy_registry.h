@@ -43,6 +43,7 @@ struct PolicyInfo {
   std::string name;
   std::string description;
   bool evaluation_only = false;  // Needs the true source (never served to live sessions).
+  bool uses_model = false;       // Runs a trained network (PolicyOptions::network).
 };
 
 // Thread-safe after start-up: registration happens in Global()'s first call.

@@ -60,6 +60,9 @@ class SearchState {
   // Number of measurements taken at `c`.
   int MeasurementCount(Cell c) const;
   bool Visited(Cell c) const { return MeasurementCount(c) > 0; }
+  // Total counts and total dwell seconds of the measurements at `c`.
+  double SumCounts(Cell c) const { return sum_counts_[NodeIndex(c)]; }
+  double SumDwell(Cell c) const { return sum_dwell_[NodeIndex(c)]; }
   // Largest MeanRate over the area (0 before the first measurement).
   double MaxMeanRate() const;
 

@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_format.h"
 #include "models/eval/evaluator.h"
+#include "models/eval/machine.h"
 #include "models/nn/binary_io.h"
 #include "models/nn/model_file.h"
 #include "models/policy/policy_registry.h"
@@ -61,22 +62,6 @@ class ProgressPrinter {
   bool tty_;
   std::chrono::steady_clock::time_point last_{};
 };
-
-std::string MachineDescription() {
-  std::string cpu = "unknown CPU";
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  struct utsname u {};
-  uname(&u);
-  return absl::StrFormat("%s, %d cores, %s %s", cpu, std::thread::hardware_concurrency(), u.sysname,
-                         u.machine);
-}
 
 int Benchmark(double seconds, int threads) {
   using Clock = std::chrono::steady_clock;

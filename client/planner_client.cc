@@ -1,0 +1,143 @@
+#include "client/planner_client.h"
+
+#include <chrono>
+
+#include "client/call.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server/common/proto_convert.h"
+#include "server/common/status_util.h"
+
+namespace radsearch::client {
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
+  return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+}
+
+PlannerClient::PlannerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds)
+    : channel_(std::move(channel)),
+      deadline_seconds_(deadline_seconds),
+      planner_(v1::SearchPlanner::NewStub(channel_)),
+      registry_(v1::ModelRegistry::NewStub(channel_)) {}
+
+absl::StatusOr<v1::StartSearchResponse> PlannerClient::StartSearch(
+    const v1::StartSearchRequest& request) {
+  return UnaryCall<v1::StartSearchResponse>(
+      deadline_seconds_, [&](grpc::ClientContext* c, v1::StartSearchResponse* r) {
+        return planner_->StartSearch(c, request, r);
+      });
+}
+
+absl::StatusOr<v1::Guidance> PlannerClient::Observe(const std::string& session_id,
+                                                    const Measurement& m) {
+  v1::ObserveRequest request;
+  request.set_session_id(session_id);
+  *request.mutable_measurement() = server::MeasurementToProto(m);
+  return UnaryCall<v1::Guidance>(deadline_seconds_, [&](grpc::ClientContext* c, v1::Guidance* r) {
+    return planner_->Observe(c, request, r);
+  });
+}
+
+absl::StatusOr<v1::EndSearchResponse> PlannerClient::EndSearch(const std::string& session_id,
+                                                               bool refine_estimate) {
+  v1::EndSearchRequest request;
+  request.set_session_id(session_id);
+  request.set_refine_estimate(refine_estimate);
+  return UnaryCall<v1::EndSearchResponse>(deadline_seconds_,
+                                          [&](grpc::ClientContext* c, v1::EndSearchResponse* r) {
+                                            return planner_->EndSearch(c, request, r);
+                                          });
+}
+
+absl::StatusOr<v1::ListPoliciesResponse> PlannerClient::ListPolicies() {
+  return UnaryCall<v1::ListPoliciesResponse>(
+      deadline_seconds_, [&](grpc::ClientContext* c, v1::ListPoliciesResponse* r) {
+        return planner_->ListPolicies(c, v1::ListPoliciesRequest(), r);
+      });
+}
+
+absl::StatusOr<v1::ListModelsResponse> PlannerClient::ListModels() {
+  return UnaryCall<v1::ListModelsResponse>(
+      deadline_seconds_, [&](grpc::ClientContext* c, v1::ListModelsResponse* r) {
+        return registry_->ListModels(c, v1::ListModelsRequest(), r);
+      });
+}
+
+absl::StatusOr<v1::ModelInfo> PlannerClient::GetModel(const std::string& name, int version) {
+  v1::GetModelRequest request;
+  request.set_name(name);
+  request.set_version(version);
+  return UnaryCall<v1::ModelInfo>(deadline_seconds_, [&](grpc::ClientContext* c, v1::ModelInfo* r) {
+    return registry_->GetModel(c, request, r);
+  });
+}
+
+absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
+  auto stub = grpc::health::v1::Health::NewStub(channel_);
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  absl::StatusOr<grpc::health::v1::HealthCheckResponse> r =
+      UnaryCall<grpc::health::v1::HealthCheckResponse>(
+          deadline_seconds_,
+          [&](grpc::ClientContext* c, grpc::health::v1::HealthCheckResponse* out) {
+            return stub->Check(c, request, out);
+          });
+  if (!r.ok()) return r.status();
+  return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r->status());
+}
+
+absl::StatusOr<RemoteSearch> RunRemoteSearch(
+    PlannerClient& client, const Area& area, const EpisodeSpec& spec,
+    const RemoteSearchOptions& options,
+    const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step) {
+  SearchEnvOptions env_options = options.env;
+  env_options.end_at_source = false;  // The planner decides when to stop.
+  SearchEnv env(env_options);
+  if (absl::Status s = env.Reset(area, spec); !s.ok()) return s;
+
+  v1::StartSearchRequest start;
+  *start.mutable_area() = server::AreaToProto(area);
+  *start.mutable_start() = server::CellToProto(spec.start);
+  start.set_policy(options.policy);
+  start.set_model(options.model);
+  start.set_model_version(options.model_version);
+  start.set_background_cps(env_options.background_cps);
+  start.set_max_steps(env_options.max_steps);
+  start.set_seed(options.policy_seed);
+  RemoteSearch out;
+  absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start);
+  if (!started.ok()) return started.status();
+  out.started = *started;
+  out.record.policy = started->policy();
+
+  std::vector<Measurement>& path = out.record.path;
+  path.push_back(env.first_measurement());
+  bool found = env.position() == env.source_node();
+  while (true) {
+    absl::StatusOr<v1::Guidance> g = client.Observe(started->session_id(), path.back());
+    if (!g.ok()) {
+      client.EndSearch(started->session_id()).IgnoreError();
+      return g.status();
+    }
+    out.last = *g;
+    if (on_step) on_step(path, *g);
+    const std::optional<Move> move = server::MoveFromProto(g->next_move());
+    if (g->search_ended() || !move || env.done()) break;
+    const StepResult step = env.Step(*move);
+    out.record.total_reward += step.reward;
+    path.push_back(step.measurement);
+    found = found || env.position() == env.source_node();
+  }
+  absl::StatusOr<v1::EndSearchResponse> ended =
+      client.EndSearch(started->session_id(), options.refine_estimate);
+  if (!ended.ok()) return ended.status();
+  out.record.steps = static_cast<int>(path.size()) - 1;
+  out.record.found = found;
+  out.record.oracle_steps = env.paths().Distance(spec.start);
+  out.source_reached = out.last.source_reached();
+  if (ended->has_final_estimate()) {
+    out.record.estimate = server::EstimateFromProto(ended->final_estimate());
+  }
+  return out;
+}
+
+}  // namespace radsearch::client

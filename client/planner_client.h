@@ -1,0 +1,76 @@
+// A client of the planner (SearchPlanner, ModelRegistry and health), and a simulated
+// detector that searches through it.
+#ifndef RADSEARCH_CLIENT_PLANNER_CLIENT_H_
+#define RADSEARCH_CLIENT_PLANNER_CLIENT_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/eval/search_runner.h"
+#include "models/sim/area.h"
+#include "models/sim/search_env.h"
+#include "radsearch/v1/radsearch.grpc.pb.h"
+
+namespace radsearch::client {
+
+// A channel to host:port without TLS (loopback and trusted networks).
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
+
+// Blocking calls with a per-call deadline; every failure is the server's status (or
+// UNAVAILABLE / DEADLINE_EXCEEDED from the channel). Thread-safe.
+class PlannerClient {
+ public:
+  explicit PlannerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds = 10.0);
+
+  absl::StatusOr<v1::StartSearchResponse> StartSearch(const v1::StartSearchRequest& request);
+  absl::StatusOr<v1::Guidance> Observe(const std::string& session_id, const Measurement& m);
+  absl::StatusOr<v1::EndSearchResponse> EndSearch(const std::string& session_id,
+                                                  bool refine_estimate = false);
+  absl::StatusOr<v1::ListPoliciesResponse> ListPolicies();
+  absl::StatusOr<v1::ListModelsResponse> ListModels();
+  absl::StatusOr<v1::ModelInfo> GetModel(const std::string& name, int version);
+  // grpc.health.v1 status of `service` ("" = the whole server): "SERVING", "NOT_SERVING", ...
+  absl::StatusOr<std::string> Health(const std::string& service = "");
+
+  v1::SearchPlanner::Stub& planner() { return *planner_; }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  double deadline_seconds_;
+  std::unique_ptr<v1::SearchPlanner::Stub> planner_;
+  std::unique_ptr<v1::ModelRegistry::Stub> registry_;
+};
+
+struct RemoteSearchOptions {
+  std::string policy;  // Empty: the planner's default.
+  std::string model;
+  int model_version = 0;
+  SearchEnvOptions env;  // The simulated detector's physics and step limit.
+  std::uint64_t policy_seed = 1;
+  bool refine_estimate = true;  // Ask EndSearch for the full ML estimate.
+};
+
+struct RemoteSearch {
+  SearchRecord record;  // As radsearch-lab simulate reports it (estimate: the final one).
+  v1::StartSearchResponse started;
+  v1::Guidance last;            // The planner's last answer.
+  bool source_reached = false;  // The planner's own stopping rule fired.
+};
+
+// Plays a simulated detector (SearchEnv with `spec`) against the planner: StartSearch,
+// one Observe per measurement until the planner ends the search, EndSearch. `on_step`
+// (optional) sees every answer with the measurements so far.
+absl::StatusOr<RemoteSearch> RunRemoteSearch(
+    PlannerClient& client, const Area& area, const EpisodeSpec& spec,
+    const RemoteSearchOptions& options,
+    const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step = {});
+
+}  // namespace radsearch::client
+
+#endif  // RADSEARCH_CLIENT_PLANNER_CLIENT_H_

@@ -1,0 +1,500 @@
+// radsearch: the command-line client of the planner and trainer servers.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "absl/strings/str_format.h"
+#include "client/load_generator.h"
+#include "client/planner_client.h"
+#include "client/trainer_client.h"
+#include "models/eval/search_json.h"
+#include "models/eval/text_map.h"
+#include "models/tools/lab_args.h"
+#include "server/common/proto_convert.h"
+
+#ifndef RADSEARCH_LAYOUT_DIR
+#define RADSEARCH_LAYOUT_DIR "models/layouts"
+#endif
+
+namespace radsearch::client {
+namespace {
+
+constexpr char kTool[] = "radsearch";
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "%s: %s (%s)\n", kTool, std::string(status.message()).c_str(),
+               absl::StatusCodeToString(status.code()).c_str());
+  return 1;
+}
+
+void PrintJson(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str()); }
+
+nlohmann::json JobJson(const v1::Job& j) {
+  nlohmann::json out = {{"job_id", j.job_id()},
+                        {"state", JobStateName(j.state())},
+                        {"base_model", j.request().base_model()},
+                        {"base_version", j.request().base_version()},
+                        {"layouts", j.request().layouts_size()},
+                        {"episodes_done", j.episodes_done()},
+                        {"episodes_total", j.episodes_total()},
+                        {"elapsed_seconds", j.elapsed_seconds()},
+                        {"eta_seconds", j.eta_seconds()},
+                        {"mean_reward", j.mean_reward()},
+                        {"message", j.message()},
+                        {"created", j.created()}};
+  if (!j.result_model().empty()) {
+    out["result_model"] = j.result_model();
+    out["result_version"] = j.result_version();
+  }
+  if (!j.evaluation_json().empty()) out["evaluation"] = nlohmann::json::parse(j.evaluation_json());
+  return out;
+}
+
+nlohmann::json ModelJson(const v1::ModelInfo& m, bool full) {
+  nlohmann::json out = {{"name", m.name()},
+                        {"version", m.version()},
+                        {"created", m.created()},
+                        {"default", m.is_default()},
+                        {"max_area", absl::StrFormat("%dx%d", m.input_width(), m.input_height())},
+                        {"layout_hashes", m.layout_hashes()}};
+  if (!m.base_model().empty())
+    out["base"] = {{"name", m.base_model()}, {"version", m.base_version()}};
+  if (full && !m.metadata_json().empty())
+    out["metadata"] = nlohmann::json::parse(m.metadata_json());
+  return out;
+}
+
+std::string Bar(double fraction, int width) {
+  const int n = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width + 0.5);
+  return "[" + std::string(static_cast<size_t>(n), '#') +
+         std::string(static_cast<size_t>(width - n), '.') + "]";
+}
+
+void PrintJobLine(const v1::Job& j, bool tty) {
+  const double f = j.episodes_total() > 0 ? static_cast<double>(j.episodes_done()) /
+                                                static_cast<double>(j.episodes_total())
+                                          : 0.0;
+  std::fprintf(stderr, "%s%s %-9s %s %lld/%lld episodes, reward %.2f, %.0f s, ETA %.0f s%s",
+               tty ? "\r\033[K" : "", j.job_id().c_str(), JobStateName(j.state()).c_str(),
+               Bar(f, 30).c_str(), static_cast<long long>(j.episodes_done()),
+               static_cast<long long>(j.episodes_total()), j.mean_reward(), j.elapsed_seconds(),
+               j.eta_seconds(), tty ? "" : "\n");
+  std::fflush(stderr);
+}
+
+// --- search -----------------------------------------------------------------------------
+
+struct SearchFlags {
+  std::string server = "127.0.0.1:50051";
+  std::string layout = "empty";
+  std::string start = "0,0";
+  std::string source;
+  double intensity = 1000.0;
+  std::string policy;
+  std::string model;
+  int model_version = 0;
+  double background = 25.0;
+  int max_steps = 100;
+  std::uint64_t seed = 1;
+  bool json = false;
+  double delay = -1.0;
+};
+
+int Search(const SearchFlags& f) {
+  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  if (!area.ok()) return Fail(area.status());
+  absl::StatusOr<Cell> start = ParseCell(f.start);
+  if (!start.ok()) return Fail(start.status());
+  absl::StatusOr<Point> source = ParsePoint(f.source);
+  if (!source.ok()) return Fail(source.status());
+  EpisodeSpec spec{*start, *source, f.intensity, f.seed};
+  if (absl::Status s = ValidateEpisode(*area, spec); !s.ok()) return Fail(s);
+
+  PlannerClient client(MakeChannel(f.server));
+  RemoteSearchOptions o;
+  o.policy = f.policy;
+  o.model = f.model;
+  o.model_version = f.model_version;
+  o.env.background_cps = f.background;
+  o.env.max_steps = f.max_steps;
+  o.policy_seed = f.seed;
+  const bool draw = !f.json && isatty(STDOUT_FILENO);
+  const double delay = f.delay >= 0.0 ? f.delay : (draw ? 0.15 : 0.0);
+  auto on_step = [&](const std::vector<Measurement>& path, const v1::Guidance& g) {
+    if (f.json) return;
+    MapMarks marks;
+    marks.path = path;
+    marks.source = *source;
+    if (g.estimate().has_signal()) marks.estimate = server::EstimateFromProto(g.estimate());
+    if (draw) std::printf("\033[H\033[2J");
+    if (draw || g.search_ended()) {
+      std::printf("%s", DrawSearchMap(*area, marks).c_str());
+      std::printf("move %d at (%d, %d): %.0f counts", g.steps(), path.back().position.x,
+                  path.back().position.y, path.back().counts);
+      if (g.estimate().has_signal()) {
+        std::printf("; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source here) %.2f",
+                    g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(),
+                    g.estimate().sigma_y(), g.estimate().intensity(), g.source_probability());
+      }
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+    if (delay > 0.0 && !g.search_ended()) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    }
+  };
+  absl::StatusOr<RemoteSearch> r = RunRemoteSearch(client, *area, spec, o, on_step);
+  if (!r.ok()) return Fail(r.status());
+  if (f.json) {
+    nlohmann::json j = SearchRecordToJson(r->record);
+    j["model"] = r->started.model();
+    j["model_version"] = r->started.model_version();
+    j["source_reached"] = r->source_reached;
+    j["session_id"] = r->started.session_id();
+    PrintJson(j);
+    return 0;
+  }
+  std::printf(
+      "%s after %d moves (shortest path %d) with policy %s%s; the planner %s.\n",
+      r->record.found ? "found the source's node" : "did NOT reach the source's node",
+      r->record.steps, r->record.oracle_steps, r->record.policy.c_str(),
+      r->started.model().empty()
+          ? ""
+          : absl::StrFormat(" (model %s/%d)", r->started.model(), r->started.model_version())
+                .c_str(),
+      r->source_reached ? "says the source is reached" : "ended without declaring the source");
+  if (r->record.estimate && r->record.estimate->has_signal) {
+    const SourceEstimate& e = *r->record.estimate;
+    std::printf(
+        "final estimate: (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f +- %.0f cps (true: (%.2f, %.2f), "
+        "%.0f cps)\n",
+        e.position.x, e.position.y, e.sigma_x, e.sigma_y, e.intensity_cps, e.sigma_intensity,
+        source->x, source->y, f.intensity);
+  }
+  return 0;
+}
+
+// --- the others ---------------------------------------------------------------------------
+
+int Policies(const std::string& server, bool json) {
+  PlannerClient client(MakeChannel(server));
+  absl::StatusOr<v1::ListPoliciesResponse> r = client.ListPolicies();
+  if (!r.ok()) return Fail(r.status());
+  nlohmann::json j = nlohmann::json::array();
+  for (const v1::PolicyInfo& p : r->policies()) {
+    if (json) {
+      j.push_back(
+          {{"name", p.name()}, {"description", p.description()}, {"uses_model", p.uses_model()}});
+    } else {
+      std::printf("%-10s %s%s\n", p.name().c_str(), p.description().c_str(),
+                  p.uses_model() ? " [model]" : "");
+    }
+  }
+  if (json) PrintJson(j);
+  return 0;
+}
+
+int ModelsList(const std::string& server, bool json) {
+  PlannerClient client(MakeChannel(server));
+  absl::StatusOr<v1::ListModelsResponse> r = client.ListModels();
+  if (!r.ok()) return Fail(r.status());
+  nlohmann::json j = nlohmann::json::array();
+  if (!json)
+    std::printf("%-20s %7s  %-20s %-7s %-8s %s\n", "MODEL", "VERSION", "CREATED", "DEFAULT",
+                "MAX AREA", "BASE / LAYOUTS");
+  for (const v1::ModelInfo& m : r->models()) {
+    if (json) {
+      j.push_back(ModelJson(m, false));
+      continue;
+    }
+    std::string base =
+        m.base_model().empty() ? "-" : absl::StrFormat("%s/%d", m.base_model(), m.base_version());
+    for (const std::string& h : m.layout_hashes()) base += " " + h;
+    std::printf("%-20s %7d  %-20s %-7s %-8s %s\n", m.name().c_str(), m.version(),
+                m.created().c_str(), m.is_default() ? "yes" : "",
+                absl::StrFormat("%dx%d", m.input_width(), m.input_height()).c_str(), base.c_str());
+  }
+  if (json) PrintJson(j);
+  return 0;
+}
+
+int ModelsShow(const std::string& server, const std::string& name, int version) {
+  PlannerClient client(MakeChannel(server));
+  absl::StatusOr<v1::ModelInfo> m = client.GetModel(name, version);
+  if (!m.ok()) return Fail(m.status());
+  PrintJson(ModelJson(*m, true));
+  return 0;
+}
+
+int Health(const std::string& server, const std::string& service) {
+  PlannerClient client(MakeChannel(server), 3.0);
+  absl::StatusOr<std::string> s = client.Health(service);
+  if (!s.ok()) return Fail(s.status());
+  std::printf("%s %s\n", server.c_str(), s->c_str());
+  return *s == "SERVING" ? 0 : 3;
+}
+
+struct FineTuneFlags {
+  std::string server = "127.0.0.1:50052";
+  std::vector<std::string> layouts;
+  std::int64_t episodes = 0;
+  std::uint64_t seed = 0;
+  std::string base;
+  int base_version = 0;
+  std::string output_model;
+  bool wait = false;
+  bool json = false;
+};
+
+int WatchJob(TrainerClient& client, const std::string& id, bool json) {
+  const bool tty = isatty(STDERR_FILENO);
+  absl::StatusOr<v1::Job> last = client.Watch(id, [&](const v1::Job& j) { PrintJobLine(j, tty); });
+  if (tty) std::fprintf(stderr, "\n");
+  if (!last.ok()) return Fail(last.status());
+  if (json) {
+    PrintJson(JobJson(*last));
+  } else {
+    std::printf("%s %s: %s\n", last->job_id().c_str(), JobStateName(last->state()).c_str(),
+                last->message().c_str());
+    if (!last->evaluation_json().empty()) {
+      std::printf("evaluation (base vs tuned):\n%s\n",
+                  nlohmann::json::parse(last->evaluation_json()).dump(2).c_str());
+    }
+  }
+  return last->state() == v1::JOB_STATE_SUCCEEDED ? 0 : 1;
+}
+
+int FineTune(const FineTuneFlags& f) {
+  v1::FineTuneRequest request;
+  for (const std::string& l : f.layouts) {
+    absl::StatusOr<Area> area = LoadLayout(l, RADSEARCH_LAYOUT_DIR);
+    if (!area.ok()) return Fail(area.status());
+    *request.add_layouts() = server::AreaToProto(*area);
+  }
+  request.set_episodes(f.episodes);
+  request.set_seed(f.seed);
+  request.set_base_model(f.base);
+  request.set_base_version(f.base_version);
+  request.set_output_model(f.output_model);
+  TrainerClient client(MakeChannel(f.server));
+  absl::StatusOr<v1::Job> job = client.Submit(request);
+  if (!job.ok()) return Fail(job.status());
+  if (!f.wait) {
+    if (f.json) {
+      PrintJson(JobJson(*job));
+    } else {
+      std::printf(
+          "%s queued (%lld episodes); follow it with: radsearch jobs watch %s --server %s\n",
+          job->job_id().c_str(), static_cast<long long>(job->episodes_total()),
+          job->job_id().c_str(), f.server.c_str());
+    }
+    return 0;
+  }
+  return WatchJob(client, job->job_id(), f.json);
+}
+
+int Jobs(const std::string& action, const std::string& server, const std::string& id, bool json) {
+  TrainerClient client(MakeChannel(server));
+  if (action == "list") {
+    absl::StatusOr<v1::ListJobsResponse> r = client.List();
+    if (!r.ok()) return Fail(r.status());
+    nlohmann::json j = nlohmann::json::array();
+    for (const v1::Job& job : r->jobs()) {
+      if (json) {
+        j.push_back(JobJson(job));
+      } else {
+        std::printf("%s %-9s %lld/%lld episodes  %s\n", job.job_id().c_str(),
+                    JobStateName(job.state()).c_str(), static_cast<long long>(job.episodes_done()),
+                    static_cast<long long>(job.episodes_total()), job.message().c_str());
+      }
+    }
+    if (json) PrintJson(j);
+    return 0;
+  }
+  if (action == "watch") return WatchJob(client, id, json);
+  absl::StatusOr<v1::Job> job = action == "cancel" ? client.Cancel(id) : client.Get(id);
+  if (!job.ok()) return Fail(job.status());
+  PrintJson(JobJson(*job));
+  return 0;
+}
+
+struct BenchFlags {
+  std::string server = "127.0.0.1:50051";
+  int sessions = 64;
+  double seconds = 10.0;
+  std::string layout = "empty";
+  double intensity = 1000.0;
+  std::string policy;
+  std::uint64_t seed = 1;
+  bool json = false;
+};
+
+int Bench(const BenchFlags& f) {
+  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  if (!area.ok()) return Fail(area.status());
+  LoadOptions o;
+  o.sessions = f.sessions;
+  o.seconds = f.seconds;
+  o.area = *area;
+  o.intensity_cps = f.intensity;
+  o.policy = f.policy;
+  o.seed = f.seed;
+  if (!f.json) {
+    std::fprintf(stderr, "%d sessions searching %s at %.0f cps through %s for %.0f s...\n",
+                 f.sessions, f.layout.c_str(), f.intensity, f.server.c_str(), f.seconds);
+  }
+  absl::StatusOr<LoadReport> r = RunLoad(MakeChannel(f.server), o);
+  if (!r.ok()) return Fail(r.status());
+  if (f.json) {
+    PrintJson({{"sessions", f.sessions},
+               {"seconds", r->seconds},
+               {"observations", r->observations},
+               {"observations_per_second", r->observations_per_second},
+               {"searches", r->searches},
+               {"errors", r->errors},
+               {"observe_latency_us",
+                {{"p50", r->p50_us}, {"p90", r->p90_us}, {"p99", r->p99_us}, {"max", r->max_us}}}});
+  } else {
+    std::printf("%lld observations in %.1f s: %.0f observations/s, %lld searches, %lld errors\n",
+                static_cast<long long>(r->observations), r->seconds, r->observations_per_second,
+                static_cast<long long>(r->searches), static_cast<long long>(r->errors));
+    std::printf("Observe latency: p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us\n", r->p50_us,
+                r->p90_us, r->p99_us, r->max_us);
+    if (!r->first_error.empty()) std::printf("first error: %s\n", r->first_error.c_str());
+  }
+  return r->errors == 0 ? 0 : 1;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "radsearch: the client of the radsearch planner (search, policies, models, health, "
+      "bench) and trainer (finetune, jobs) servers.\n"
+      "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
+      "--server of the trainer (default 127.0.0.1:50052)."};
+  app.require_subcommand(1);
+
+  SearchFlags sf;
+  CLI::App* search = app.add_subcommand(
+      "search",
+      "play a simulated detector against the planner and draw the search live: the planner "
+      "chooses every move and says when its estimate puts the source at the detector");
+  search->add_option("--server", sf.server, "planner address")->capture_default_str();
+  search->add_option("--layout", sf.layout, "layout file, or a shipped layout name")
+      ->capture_default_str();
+  search->add_option("--start", sf.start, "start node X,Y")->capture_default_str();
+  search->add_option("--source", sf.source, "true source position X,Y in metres (the simulator's)")
+      ->required();
+  search->add_option("--intensity", sf.intensity, "source intensity, cps at 1 m")
+      ->capture_default_str();
+  search->add_option("--policy", sf.policy,
+                     "navigator (radsearch policies); default: the planner's");
+  search->add_option("--model", sf.model, "model for dqn; default: chosen by the planner");
+  search->add_option("--model-version", sf.model_version, "model version; 0 = newest")
+      ->capture_default_str();
+  search->add_option("--background", sf.background, "background rate, cps")->capture_default_str();
+  search->add_option("--max-steps", sf.max_steps, "moves at most")->capture_default_str();
+  search->add_option("--seed", sf.seed, "seeds the simulated counts and the policy")
+      ->capture_default_str();
+  search->add_option("--delay", sf.delay,
+                     "seconds between drawn steps (default 0.15 on a terminal)");
+  search->add_flag("--json", sf.json,
+                   "print the search as JSON (as radsearch-lab simulate --json)");
+
+  std::string server_planner = "127.0.0.1:50051";
+  std::string server_trainer = "127.0.0.1:50052";
+  bool json = false;
+  CLI::App* policies = app.add_subcommand("policies", "list the navigators the planner serves");
+  policies->add_option("--server", server_planner, "planner address")->capture_default_str();
+  policies->add_flag("--json", json, "JSON output");
+
+  CLI::App* models = app.add_subcommand("models", "the planner's models: list | show NAME");
+  models->require_subcommand(1);
+  CLI::App* models_list = models->add_subcommand("list", "every loaded model version");
+  models_list->add_option("--server", server_planner, "planner address")->capture_default_str();
+  models_list->add_flag("--json", json, "JSON output");
+  std::string model_name;
+  int model_version = 0;
+  CLI::App* models_show =
+      models->add_subcommand("show", "one model version with its metadata (JSON)");
+  models_show->add_option("name", model_name, "model name (default: the default model)");
+  models_show->add_option("--version", model_version, "version; 0 = newest")->capture_default_str();
+  models_show->add_option("--server", server_planner, "planner address")->capture_default_str();
+
+  std::string health_service;
+  CLI::App* health =
+      app.add_subcommand("health", "grpc.health.v1 status of a server (exit 0 when SERVING)");
+  health->add_option("--server", server_planner, "server address")->capture_default_str();
+  health->add_option("--service", health_service, "service name; default: the whole server");
+
+  FineTuneFlags ff;
+  CLI::App* finetune =
+      app.add_subcommand("finetune",
+                         "submit wall layouts to the trainer: it fine-tunes a model on them and "
+                         "publishes a new version the planner then uses for those layouts");
+  finetune->add_option("--server", ff.server, "trainer address")->capture_default_str();
+  finetune->add_option("--layout", ff.layouts, "layout file or shipped name (repeat for several)")
+      ->required();
+  finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
+      ->capture_default_str();
+  finetune->add_option("--seed", ff.seed, "training seed; 0 = the recipe's")->capture_default_str();
+  finetune->add_option("--base", ff.base, "base model; default: the trainer's default");
+  finetune->add_option("--base-version", ff.base_version, "base version; 0 = newest")
+      ->capture_default_str();
+  finetune->add_option("--output-model", ff.output_model,
+                       "name to publish under; default: the base's");
+  finetune->add_flag("--wait", ff.wait, "follow the job with a progress bar until it ends");
+  finetune->add_flag("--json", ff.json, "JSON output");
+
+  std::string job_id;
+  CLI::App* jobs =
+      app.add_subcommand("jobs", "the trainer's jobs: list | show ID | watch ID | cancel ID");
+  jobs->require_subcommand(1);
+  std::string jobs_action;
+  for (const char* action : {"list", "show", "watch", "cancel"}) {
+    CLI::App* sub = jobs->add_subcommand(
+        action, std::string(action) + (std::string(action) == "list" ? " every job" : " one job"));
+    sub->add_option("--server", server_trainer, "trainer address")->capture_default_str();
+    sub->add_flag("--json", json, "JSON output");
+    if (std::string(action) != "list") sub->add_option("job_id", job_id, "job id")->required();
+    sub->callback([&jobs_action, action] { jobs_action = action; });
+  }
+
+  BenchFlags bf;
+  CLI::App* bench = app.add_subcommand("bench",
+                                       "load generator: concurrent simulated searches; prints "
+                                       "Observe latency percentiles and observations per second");
+  bench->add_option("--server", bf.server, "planner address")->capture_default_str();
+  bench->add_option("--sessions", bf.sessions, "concurrent searches")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  bench->add_option("--seconds", bf.seconds, "measuring time")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bench->add_option("--layout", bf.layout, "layout file or shipped name")->capture_default_str();
+  bench->add_option("--intensity", bf.intensity, "source intensity, cps")->capture_default_str();
+  bench->add_option("--policy", bf.policy, "navigator; default: the planner's");
+  bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();
+  bench->add_flag("--json", bf.json, "JSON output");
+
+  if (std::optional<int> code = ParseCommandLine(app, argc, argv, kTool)) return *code;
+  if (search->parsed()) return Search(sf);
+  if (policies->parsed()) return Policies(server_planner, json);
+  if (models_list->parsed()) return ModelsList(server_planner, json);
+  if (models_show->parsed()) return ModelsShow(server_planner, model_name, model_version);
+  if (health->parsed()) return Health(server_planner, health_service);
+  if (finetune->parsed()) return FineTune(ff);
+  if (jobs->parsed()) return Jobs(jobs_action, server_trainer, job_id, json);
+  if (bench->parsed()) return Bench(bf);
+  return 2;
+}
+
+}  // namespace
+}  // namespace radsearch::client
+
+int main(int argc, char** argv) {
+  return radsearch::RunToolMain("radsearch", radsearch::client::Main, argc, argv);
+}

@@ -1,0 +1,39 @@
+// A client of the trainer (Trainer service and health).
+#ifndef RADSEARCH_CLIENT_TRAINER_CLIENT_H_
+#define RADSEARCH_CLIENT_TRAINER_CLIENT_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "radsearch/v1/radsearch.grpc.pb.h"
+
+namespace radsearch::client {
+
+// Blocking calls; unary ones with a deadline. Thread-safe.
+class TrainerClient {
+ public:
+  explicit TrainerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds = 30.0);
+
+  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request);
+  absl::StatusOr<v1::Job> Get(const std::string& job_id);
+  absl::StatusOr<v1::Job> Cancel(const std::string& job_id);
+  absl::StatusOr<v1::ListJobsResponse> List();
+  // Streams the job to `on_update` until it ends; returns its final form.
+  absl::StatusOr<v1::Job> Watch(const std::string& job_id,
+                                const std::function<void(const v1::Job&)>& on_update);
+
+ private:
+  double deadline_seconds_;
+  std::unique_ptr<v1::Trainer::Stub> stub_;
+};
+
+// "queued", "running", "succeeded", "failed", "cancelled".
+std::string JobStateName(v1::JobState state);
+
+}  // namespace radsearch::client
+
+#endif  // RADSEARCH_CLIENT_TRAINER_CLIENT_H_

@@ -1,0 +1,184 @@
+#include "models/rl/fine_tune.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "models/eval/evaluator.h"
+#include "models/eval/machine.h"
+#include "models/nn/model_file.h"
+#include "models/sim/scenarios.h"
+
+namespace radsearch::rl {
+
+TrainConfig FineTuneRecipe() {
+  TrainConfig c;
+  c.seed = 11;
+  c.episodes = 6000;
+  c.n_step = 3;
+  c.mask_invalid_moves = true;
+  c.l2_scale = 1e-4f;
+  c.target_update_steps = 500;
+  c.replay_capacity = 200000;
+  c.learning_starts = 2000;
+  c.epsilon_start = 0.2;
+  c.epsilon_end = 0.05;
+  c.epsilon_decay_steps = 50000;
+  c.scenario.min_intensity_cps = 200;
+  c.scenario.max_intensity_cps = 20000;
+  c.scenario.log_uniform_intensity = true;
+  c.scenario.wall_probability = 0.8;
+  c.layout_share = 0.5;
+  c.validate_every_episodes = 1000;
+  c.checkpoint_every_episodes = 1000;
+  return c;
+}
+
+namespace {
+
+struct Base {
+  ModelVersion version;
+  nn::QNetwork network;
+};
+
+absl::StatusOr<Base> LoadBase(const FineTuneOptions& o) {
+  const ModelStore store(o.store_dir);
+  absl::StatusOr<ModelVersion> v = store.Find(o.base_model, o.base_version);
+  if (!v.ok()) return v.status();
+  absl::StatusOr<nn::QNetwork> net = store.Load(*v);
+  if (!net.ok()) return net.status();
+  return Base{*std::move(v), *std::move(net)};
+}
+
+absl::Status CheckOptions(const FineTuneOptions& o, const nn::QNetwork& net) {
+  if (o.layouts.empty()) return absl::InvalidArgumentError("no layouts to fine-tune on");
+  if (o.episodes < 1 || o.episodes > 10000000) {
+    return absl::InvalidArgumentError("episodes must be in 1..10,000,000");
+  }
+  const std::string out = o.output_model.empty() ? o.base_model : o.output_model;
+  if (!ModelStore::ValidName(out)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "'", out, "' is not a model name ([A-Za-z0-9._-]{1,64}, not starting with '.')"));
+  }
+  const int max_w = net.spec().input_width - 2;
+  const int max_h = net.spec().input_height - 2;
+  for (size_t i = 0; i < o.layouts.size(); ++i) {
+    if (o.layouts[i].width() > max_w || o.layouts[i].height() > max_h) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("layout ", i + 1, " is ", o.layouts[i].width(), " x ", o.layouts[i].height(),
+                       " nodes but the base network takes at most ", max_w, " x ", max_h));
+    }
+  }
+  return absl::OkStatus();
+}
+
+nlohmann::json Figures(const EvaluationSummary& s) {
+  return {{"mean_steps", s.mean_steps}, {"failure_rate", s.failure_rate}};
+}
+
+// Base vs tuned with the same seeded searches.
+nlohmann::json Compare(const FineTuneOptions& o, const std::shared_ptr<const nn::QNetwork>& base,
+                       const std::shared_ptr<const nn::QNetwork>& tuned) {
+  nlohmann::json rows = nlohmann::json::array();
+  auto row = [&](const std::string& name, const Area& area, const ScenarioGenerator& scenarios) {
+    nlohmann::json r = {{"layout", name},
+                        {"hash", area.Hash()},
+                        {"searches", o.eval_searches},
+                        {"intensity", o.eval_intensity_cps},
+                        {"seed", 1}};
+    for (const auto& [key, net] : {std::make_pair("base", base), std::make_pair("tuned", tuned)}) {
+      EvaluationOptions eo;
+      eo.policy = "dqn";
+      eo.policy_options.network = net;
+      eo.episodes = o.eval_searches;
+      eo.threads = o.threads;
+      absl::StatusOr<EvaluationSummary> s = Evaluate(scenarios, eo);
+      if (s.ok()) {
+        r[key] = Figures(*s);
+        r["mean_oracle_steps"] = s->mean_oracle_steps;
+      }
+    }
+    rows.push_back(r);
+  };
+  TrainingScenarioOptions so;
+  so.min_intensity_cps = so.max_intensity_cps = o.eval_intensity_cps;
+  for (size_t i = 0; i < o.layouts.size(); ++i) {
+    const MixedScenarios scenarios(so, {o.layouts[i]}, 1.0);
+    row(absl::StrCat("submitted-", i + 1), o.layouts[i], scenarios);
+  }
+  const Area empty = Area::Empty(10, 10);
+  if (base->spec().input_width >= 12 && base->spec().input_height >= 12) {
+    row("empty", empty, TestScenarios(empty, {0, 0}, o.eval_intensity_cps));
+  }
+  return rows;
+}
+
+}  // namespace
+
+absl::Status ValidateFineTune(const FineTuneOptions& options) {
+  absl::StatusOr<Base> base = LoadBase(options);
+  if (!base.ok()) return base.status();
+  return CheckOptions(options, base->network);
+}
+
+absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
+  absl::StatusOr<Base> base = LoadBase(o);
+  if (!base.ok()) return base.status();
+  if (absl::Status s = CheckOptions(o, base->network); !s.ok()) return s;
+
+  DoubleDqnTrainer::Options to;
+  to.config = o.recipe;
+  to.config.episodes = o.episodes;
+  if (o.seed != 0) to.config.seed = o.seed;
+  to.config.layouts = o.layouts;
+  to.config.threads = o.threads;
+  to.config.network = base->network.spec();
+  to.out_dir = o.work_dir;
+  to.resume = o.resume;
+  to.base = base->network;
+  to.progress = o.progress;
+  to.should_stop = o.should_stop;
+  absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> trainer = DoubleDqnTrainer::Create(to);
+  if (!trainer.ok()) return trainer.status();
+  if (absl::Status s = (*trainer)->Run(); !s.ok()) return s;
+  const TrainProgress progress = (*trainer)->progress();
+
+  absl::StatusOr<nn::QNetwork> best = nn::LoadModel(o.work_dir + "/best.rsqn");
+  if (!best.ok()) return best.status();
+  auto base_net = std::make_shared<const nn::QNetwork>(base->network);
+  auto tuned_net = std::make_shared<const nn::QNetwork>(*best);
+
+  FineTuneResult result;
+  result.training_seconds = progress.wall_seconds;
+  result.evaluation = Compare(o, base_net, tuned_net);
+  nlohmann::json hashes = nlohmann::json::array();
+  for (const Area& a : o.layouts) hashes.push_back(a.Hash());
+  nlohmann::json layouts = nlohmann::json::array();
+  for (const Area& a : o.layouts) layouts.push_back(a.ToLayoutText());
+  nlohmann::json metadata = {
+      {"base", {{"name", base->version.name}, {"version", base->version.version}}},
+      {"layout_hashes", hashes},
+      {"layouts", layouts},
+      {"job_id", o.job_id},
+      {"training",
+       {{"config", to.config.ToJson()},
+        {"episodes", progress.episode},
+        {"wall_seconds", progress.wall_seconds},
+        {"machine", MachineDescription()}}},
+      {"evaluation", result.evaluation}};
+  const ModelStore store(o.store_dir);
+  absl::StatusOr<ModelVersion> v = store.Publish(
+      o.output_model.empty() ? o.base_model : o.output_model, *best, std::move(metadata));
+  if (!v.ok()) return v.status();
+  result.published = *std::move(v);
+  return result;
+}
+
+std::optional<ModelVersion> FindPublishedByJob(const ModelStore& store, const std::string& job_id) {
+  if (job_id.empty()) return std::nullopt;
+  for (ModelVersion& v : store.List()) {
+    if (v.metadata.value("job_id", "") == job_id) return std::move(v);
+  }
+  return std::nullopt;
+}
+
+}  // namespace radsearch::rl

@@ -1,0 +1,68 @@
+// Fine-tuning a published model on new wall layouts and publishing the result: the work
+// of a trainer job, usable in-process by the tools as well.
+#ifndef RADSEARCH_MODELS_RL_FINE_TUNE_H_
+#define RADSEARCH_MODELS_RL_FINE_TUNE_H_
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/rl/double_dqn_trainer.h"
+#include "models/rl/train_config.h"
+#include "models/sim/area.h"
+#include "models/store/model_store.h"
+
+namespace radsearch::rl {
+
+// The fine-tuning recipe (models/rl/configs/finetune-trap2.json without its layout): half
+// of the episodes on the submitted layouts, half from the base training distribution so
+// the model does not forget; n-step targets; little exploration.
+TrainConfig FineTuneRecipe();
+
+struct FineTuneOptions {
+  std::string store_dir;      // Where the base model lives and the result is published.
+  std::string base_model;     // A model in the store.
+  int base_version = 0;       // 0 = newest valid.
+  std::vector<Area> layouts;  // At least one; each must fit the base network's input.
+  std::int64_t episodes = 6000;
+  std::uint64_t seed = 0;    // 0 = the recipe's.
+  std::string output_model;  // Empty = base_model.
+  std::string work_dir;      // Training files (checkpoint.bin, curve.csv, ...).
+  bool resume = false;       // Continue from work_dir/checkpoint.bin.
+  std::string job_id;        // Recorded in the published metadata ("job_id").
+  TrainConfig recipe = FineTuneRecipe();
+  int threads = 2;
+  // Base vs fine-tuned: this many greedy searches per layout (uniform start and source
+  // at eval_intensity_cps, seed 1), plus the empty 10 x 10 area from (0, 0) to show what
+  // the model kept.
+  int eval_searches = 100;
+  double eval_intensity_cps = 1000.0;
+  std::function<void(const TrainProgress&)> progress;
+  std::function<bool()> should_stop;  // CANCELLED (with a checkpoint) when it says so.
+};
+
+struct FineTuneResult {
+  ModelVersion published;
+  nlohmann::json evaluation;  // [{"layout", "hash", "base": {...}, "tuned": {...}}, ...]
+  double training_seconds = 0.0;
+};
+
+// Validates the options (INVALID_ARGUMENT / NOT_FOUND), trains, evaluates and publishes
+// the best model (by the trainer's validation) as the next version of output_model,
+// tagged with the layouts' hashes ("layout_hashes") and carrying the evaluation.
+absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& options);
+
+// Checks what FineTune would refuse, without training.
+absl::Status ValidateFineTune(const FineTuneOptions& options);
+
+// The version of `store` that job `job_id` published, if any (a trainer restarted after
+// publishing but before recording it).
+std::optional<ModelVersion> FindPublishedByJob(const ModelStore& store, const std::string& job_id);
+
+}  // namespace radsearch::rl
+
+#endif  // RADSEARCH_MODELS_RL_FINE_TUNE_H_

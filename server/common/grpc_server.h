@@ -1,0 +1,58 @@
+// Server start-up shared by the planner and the trainer: listening port, health service,
+// reflection, log level, and waiting for SIGINT / SIGTERM.
+#ifndef RADSEARCH_SERVER_COMMON_GRPC_SERVER_H_
+#define RADSEARCH_SERVER_COMMON_GRPC_SERVER_H_
+
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace radsearch::server {
+
+struct GrpcServerOptions {
+  // host:port to listen on; port 0 picks a free one (see GrpcServer::port()).
+  std::string listen = "127.0.0.1:50051";
+  // The services to serve; owned by the caller and outliving the server.
+  std::vector<grpc::Service*> services;
+  // Largest request accepted, bytes (a 64 x 64 area with every wall listed is ~40 KiB).
+  int max_receive_message_bytes = 4 << 20;
+};
+
+// A started gRPC server with the standard health service (every service starts
+// NOT_SERVING until SetServing) and v1alpha server reflection. Thread-safe.
+class GrpcServer {
+ public:
+  static absl::StatusOr<std::unique_ptr<GrpcServer>> Start(const GrpcServerOptions& options);
+  ~GrpcServer();
+
+  int port() const { return port_; }
+  // Sets the health status of the whole server ("") and of each named service.
+  void SetServing(bool serving, const std::vector<std::string>& service_names);
+  // Stops accepting calls and waits up to `deadline_seconds` for running ones.
+  void Shutdown(double deadline_seconds = 5.0);
+  grpc::Server* server() { return server_.get(); }
+
+ private:
+  GrpcServer() = default;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+// Blocks SIGINT and SIGTERM in the calling thread and every thread it starts later; call
+// first thing in main().
+void BlockTerminationSignals();
+// Waits for SIGINT or SIGTERM (blocked by BlockTerminationSignals) and returns its name.
+std::string WaitForTerminationSignal();
+
+// "trace", "debug", "info", "warn", "error", "critical" or "off".
+absl::Status SetLogLevel(const std::string& level);
+
+}  // namespace radsearch::server
+
+#endif  // RADSEARCH_SERVER_COMMON_GRPC_SERVER_H_

@@ -1,0 +1,154 @@
+#include "server/planner/model_registry.h"
+
+#include <spdlog/spdlog.h>
+#include <sys/stat.h>
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+
+namespace radsearch::planner {
+
+absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Create(Options options) {
+  struct stat st {};
+  if (stat(options.store_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    return absl::NotFoundError(
+        absl::StrCat("model store '", options.store_dir, "' is not a readable folder"));
+  }
+  std::unique_ptr<ModelRegistry> registry(new ModelRegistry(std::move(options)));
+  registry->Refresh();
+  if (registry->options_.poll_seconds > 0.0) {
+    registry->poller_ = std::thread([r = registry.get()] { r->PollLoop(); });
+  }
+  return registry;
+}
+
+ModelRegistry::ModelRegistry(Options options)
+    : options_(std::move(options)), store_(options_.store_dir) {}
+
+ModelRegistry::~ModelRegistry() {
+  {
+    std::lock_guard<std::mutex> lock(poll_mu_);
+    stopping_ = true;
+  }
+  poll_cv_.notify_all();
+  if (poller_.joinable()) poller_.join();
+}
+
+void ModelRegistry::PollLoop() {
+  const auto period = std::chrono::milliseconds(static_cast<int>(options_.poll_seconds * 1000));
+  std::unique_lock<std::mutex> lock(poll_mu_);
+  while (!poll_cv_.wait_for(lock, period, [this] { return stopping_; })) {
+    lock.unlock();
+    Refresh();
+    lock.lock();
+  }
+}
+
+int ModelRegistry::Refresh() {
+  std::vector<std::string> problems;
+  const std::vector<ModelVersion> on_disk = store_.List(&problems);
+  for (const std::string& p : problems) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (reported_.insert(p).second) spdlog::error("model store: skipped {}", p);
+  }
+  int loaded = 0;
+  bool changed = false;
+  std::set<std::pair<std::string, int>> seen;
+  for (const ModelVersion& v : on_disk) {
+    const auto key = std::make_pair(v.name, v.version);
+    seen.insert(key);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (models_.count(key) > 0) continue;
+    }
+    absl::StatusOr<nn::QNetwork> net = store_.Load(v);
+    if (!net.ok()) {
+      const std::string problem =
+          absl::StrCat(v.name, "/", v.version, ": ", net.status().message());
+      std::lock_guard<std::mutex> lock(mu_);
+      if (reported_.insert(problem).second) spdlog::error("model store: skipped {}", problem);
+      continue;
+    }
+    auto model = std::make_shared<LoadedModel>();
+    model->version = v;
+    model->network = std::make_shared<const nn::QNetwork>(*std::move(net));
+    if (v.metadata.contains("layout_hashes") && v.metadata["layout_hashes"].is_array()) {
+      for (const auto& h : v.metadata["layout_hashes"]) {
+        if (h.is_string()) model->layout_hashes.insert(h.get<std::string>());
+      }
+    }
+    spdlog::info("model {}/{} loaded ({} parameters{}{})", v.name, v.version,
+                 model->network->param_count(), model->layout_hashes.empty() ? "" : ", layouts ",
+                 absl::StrJoin(model->layout_hashes, ","));
+    std::lock_guard<std::mutex> lock(mu_);
+    models_[key] = std::move(model);
+    ++loaded;
+    changed = true;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto it = models_.begin(); it != models_.end();) {
+      if (seen.count(it->first) == 0) {
+        spdlog::warn("model {}/{} is gone from the store; running sessions keep it",
+                     it->first.first, it->first.second);
+        it = models_.erase(it);
+        changed = true;
+      } else {
+        ++it;
+      }
+    }
+  }
+  if (changed && options_.on_change) options_.on_change();
+  return loaded;
+}
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Resolve(const std::string& name,
+                                                                          int version,
+                                                                          const Area& area) const {
+  if (name.empty() && version == 0) {
+    const std::string hash = area.Hash();
+    std::lock_guard<std::mutex> lock(mu_);
+    std::shared_ptr<const LoadedModel> tagged;
+    for (const auto& [key, model] : models_) {
+      if (model->layout_hashes.count(hash) == 0) continue;
+      const std::string created = model->version.metadata.value("created", "");
+      if (!tagged || created >= tagged->version.metadata.value("created", "")) tagged = model;
+    }
+    if (tagged) return tagged;
+  }
+  return Get(name.empty() ? options_.default_model : name, version);
+}
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Get(const std::string& name,
+                                                                      int version) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::shared_ptr<const LoadedModel> found;
+  std::vector<std::string> versions;
+  for (const auto& [key, model] : models_) {
+    if (key.first != name) continue;
+    versions.push_back(std::to_string(key.second));
+    if (version == 0 || key.second == version) found = model;
+  }
+  if (found) return found;
+  if (versions.empty()) {
+    return absl::NotFoundError(absl::StrCat("no model '", name, "' in the store"));
+  }
+  return absl::NotFoundError(absl::StrCat("model '", name, "' has no version ", version,
+                                          " (loaded: ", absl::StrJoin(versions, ", "), ")"));
+}
+
+std::vector<std::shared_ptr<const LoadedModel>> ModelRegistry::List() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::shared_ptr<const LoadedModel>> out;
+  for (const auto& [key, model] : models_) out.push_back(model);
+  return out;
+}
+
+bool ModelRegistry::empty() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return models_.empty();
+}
+
+}  // namespace radsearch::planner

@@ -1,0 +1,86 @@
+// The models a planner serves: every valid version in a model store, reloaded as new
+// versions appear. Knows nothing of gRPC.
+#ifndef RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
+#define RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
+
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/nn/q_network.h"
+#include "models/sim/area.h"
+#include "models/store/model_store.h"
+
+namespace radsearch::planner {
+
+// One loaded, verified model version. Immutable; shared by the sessions that pinned it.
+struct LoadedModel {
+  ModelVersion version;
+  std::shared_ptr<const nn::QNetwork> network;
+  std::set<std::string> layout_hashes;  // metadata "layout_hashes": areas it was tuned on.
+};
+
+class ModelRegistry {
+ public:
+  struct Options {
+    std::string store_dir;  // The model store (<store>/<model>/<version>/).
+    // The model for sessions that name none and match no tagged layout.
+    std::string default_model = "dqn-10x10";
+    // Rescan the store this often for new versions; 0 = only on Refresh().
+    double poll_seconds = 2.0;
+    // Called after a rescan that loaded or dropped something (from the polling thread).
+    std::function<void()> on_change;
+  };
+
+  // Loads every valid version. Succeeds with no model at all (the planner then reports
+  // NOT_SERVING until one appears); fails only when store_dir is not a readable folder.
+  static absl::StatusOr<std::unique_ptr<ModelRegistry>> Create(Options options);
+  ~ModelRegistry();
+
+  // Rescans the store: loads versions not seen before, logs (once) and skips versions that
+  // fail their checksum or do not load, forgets versions removed from disk. Returns the
+  // number of versions newly loaded. Thread-safe.
+  int Refresh();
+
+  // The model a new session gets. `name` empty and `version` 0: the most recently created
+  // version tagged with `area`'s layout hash, else the newest default model. Otherwise
+  // Get(name or the default, version). NOT_FOUND names what is missing. Thread-safe.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> Resolve(const std::string& name, int version,
+                                                             const Area& area) const;
+
+  // `name` at `version` (0: the newest). NOT_FOUND lists the loaded versions. Thread-safe.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> Get(const std::string& name,
+                                                         int version) const;
+
+  // Every loaded version, by name then version. Thread-safe.
+  std::vector<std::shared_ptr<const LoadedModel>> List() const;
+  bool empty() const;
+  const std::string& default_model() const { return options_.default_model; }
+  const ModelStore& store() const { return store_; }
+
+ private:
+  explicit ModelRegistry(Options options);
+  void PollLoop();
+
+  Options options_;
+  ModelStore store_;
+  mutable std::mutex mu_;
+  std::map<std::pair<std::string, int>, std::shared_ptr<const LoadedModel>> models_;
+  std::set<std::string> reported_;  // Problems already logged.
+  std::mutex poll_mu_;
+  std::condition_variable poll_cv_;
+  bool stopping_ = false;
+  std::thread poller_;
+};
+
+}  // namespace radsearch::planner
+
+#endif  // RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_

@@ -1,0 +1,47 @@
+#include "server/planner/planner_server.h"
+
+#include <spdlog/spdlog.h>
+
+#include "models/policy/policy_registry.h"
+
+namespace radsearch::planner {
+
+absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(PlannerOptions options) {
+  std::unique_ptr<PlannerServer> p(new PlannerServer());
+  ModelRegistry::Options ro;
+  ro.store_dir = options.store_dir.empty() ? PretrainedStoreDir() : options.store_dir;
+  ro.default_model = options.default_model;
+  ro.poll_seconds = options.poll_seconds;
+  ro.on_change = [raw = p.get()] { raw->UpdateHealth(); };
+  absl::StatusOr<std::unique_ptr<ModelRegistry>> registry = ModelRegistry::Create(ro);
+  if (!registry.ok()) return registry.status();
+  p->registry_ = *std::move(registry);
+  p->sessions_ = std::make_unique<SessionManager>(options.sessions, p->registry_.get());
+  p->planner_service_ = std::make_unique<PlannerService>(p->sessions_.get());
+  p->registry_service_ = std::make_unique<RegistryService>(p->registry_.get());
+  server::GrpcServerOptions so;
+  so.listen = options.listen;
+  so.services = {p->planner_service_.get(), p->registry_service_.get()};
+  absl::StatusOr<std::unique_ptr<server::GrpcServer>> server = server::GrpcServer::Start(so);
+  if (!server.ok()) return server.status();
+  p->server_ = *std::move(server);
+  p->UpdateHealth();
+  spdlog::info("planner listening on port {} (model store {}, {} model versions)", p->port(),
+               ro.store_dir, p->registry_->List().size());
+  return p;
+}
+
+PlannerServer::~PlannerServer() {
+  if (server_) server_->Shutdown();
+  // The registry's poller may call UpdateHealth: stop it before the server goes.
+  registry_.reset();
+}
+
+void PlannerServer::UpdateHealth() {
+  if (!server_) return;
+  const bool serving = !registry_->empty();
+  server_->SetServing(
+      serving, {v1::SearchPlanner::service_full_name(), v1::ModelRegistry::service_full_name()});
+}
+
+}  // namespace radsearch::planner

@@ -1,0 +1,49 @@
+// A whole planner: model registry, session manager, and the gRPC server around them.
+#ifndef RADSEARCH_SERVER_PLANNER_PLANNER_SERVER_H_
+#define RADSEARCH_SERVER_PLANNER_PLANNER_SERVER_H_
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "server/common/grpc_server.h"
+#include "server/planner/model_registry.h"
+#include "server/planner/planner_service.h"
+#include "server/planner/session_manager.h"
+
+namespace radsearch::planner {
+
+struct PlannerOptions {
+  std::string listen = "127.0.0.1:50051";  // host:port; port 0 picks a free one.
+  std::string store_dir;                   // Model store; empty = the shipped one.
+  std::string default_model = "dqn-10x10";
+  double poll_seconds = 2.0;  // How often the store is rescanned for new versions.
+  SessionManager::Options sessions;
+};
+
+// Health: NOT_SERVING until the registry holds a model, SERVING from then on (checked at
+// every rescan). Thread-safe.
+class PlannerServer {
+ public:
+  static absl::StatusOr<std::unique_ptr<PlannerServer>> Create(PlannerOptions options);
+  ~PlannerServer();
+
+  int port() const { return server_->port(); }
+  void Shutdown() { server_->Shutdown(); }
+  ModelRegistry& registry() { return *registry_; }
+  SessionManager& sessions() { return *sessions_; }
+
+ private:
+  PlannerServer() = default;
+  void UpdateHealth();
+
+  std::unique_ptr<ModelRegistry> registry_;
+  std::unique_ptr<SessionManager> sessions_;
+  std::unique_ptr<PlannerService> planner_service_;
+  std::unique_ptr<RegistryService> registry_service_;
+  std::unique_ptr<server::GrpcServer> server_;
+};
+
+}  // namespace radsearch::planner
+
+#endif  // RADSEARCH_SERVER_PLANNER_PLANNER_SERVER_H_

@@ -1,0 +1,212 @@
+#include "server/planner/planner_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include "models/policy/policy_registry.h"
+#include "server/common/proto_convert.h"
+#include "server/common/status_util.h"
+
+namespace radsearch::planner {
+
+using server::ToGrpcStatus;
+
+absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& request) {
+  if (!request.has_area()) return absl::InvalidArgumentError("StartSearchRequest has no area");
+  absl::StatusOr<Area> area = server::AreaFromProto(request.area());
+  if (!area.ok()) return area.status();
+  StartParams p;
+  p.area = *std::move(area);
+  p.start = server::CellFromProto(request.start());
+  p.policy = request.policy();
+  p.model = request.model();
+  p.model_version = request.model_version();
+  p.background_cps = request.background_cps();
+  p.max_steps = request.max_steps();
+  p.seed = request.seed();
+  return p;
+}
+
+void StartResultToProto(const StartResult& result, v1::StartSearchResponse* response) {
+  response->set_session_id(result.session_id);
+  response->set_policy(result.policy);
+  response->set_model(result.model);
+  response->set_model_version(result.model_version);
+}
+
+void GuidanceToProto(const GuidanceResult& g, v1::Guidance* response) {
+  response->set_next_move(g.next_move ? server::MoveToProto(*g.next_move) : v1::MOVE_UNSPECIFIED);
+  *response->mutable_estimate() = server::EstimateToProto(g.estimate);
+  response->set_source_reached(g.source_reached);
+  response->set_steps(g.steps);
+  response->set_search_ended(g.ended);
+  response->set_source_probability(g.source_probability);
+}
+
+namespace {
+
+absl::Status Start(SessionManager* sessions, const v1::StartSearchRequest& request,
+                   v1::StartSearchResponse* response) {
+  absl::StatusOr<StartParams> params = StartParamsFromProto(request);
+  if (!params.ok()) return params.status();
+  absl::StatusOr<StartResult> result = sessions->StartSearch(*params);
+  if (!result.ok()) return result.status();
+  StartResultToProto(*result, response);
+  return absl::OkStatus();
+}
+
+absl::Status Observe(SessionManager* sessions, const std::string& id,
+                     const v1::Measurement& measurement, v1::Guidance* response) {
+  absl::StatusOr<GuidanceResult> g =
+      sessions->Observe(id, server::MeasurementFromProto(measurement));
+  if (!g.ok()) return g.status();
+  GuidanceToProto(*g, response);
+  return absl::OkStatus();
+}
+
+grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, const absl::Status& status) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(ToGrpcStatus(status));
+  return reactor;
+}
+
+// One search on one stream: the first message starts it, each measurement is answered
+// with guidance; the session ends with the stream (or at the first error, which ends
+// the stream with that status).
+class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse> {
+ public:
+  explicit SurveyReactor(SessionManager* sessions) : sessions_(sessions) { StartRead(&request_); }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) return Close(absl::OkStatus());
+    response_.Clear();
+    absl::Status status;
+    if (request_.has_start()) {
+      status = session_id_.empty()
+                   ? Start(sessions_, request_.start(), response_.mutable_started())
+                   : absl::FailedPreconditionError("this Survey has already started its search");
+      if (status.ok()) session_id_ = response_.started().session_id();
+    } else if (request_.has_measurement()) {
+      status = session_id_.empty() ? absl::FailedPreconditionError(
+                                         "a Survey's first message must be a StartSearchRequest")
+                                   : Observe(sessions_, session_id_, request_.measurement(),
+                                             response_.mutable_guidance());
+    } else {
+      status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
+    }
+    if (!status.ok()) return Close(status);
+    StartWrite(&response_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) return Close(absl::CancelledError("the client went away"));
+    StartRead(&request_);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  void Close(const absl::Status& status) {
+    if (!session_id_.empty()) sessions_->EndSearch(session_id_).IgnoreError();
+    Finish(ToGrpcStatus(status));
+  }
+
+  SessionManager* sessions_;
+  std::string session_id_;
+  v1::SurveyRequest request_;
+  v1::SurveyResponse response_;
+};
+
+}  // namespace
+
+grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContext* ctx,
+                                                      const v1::StartSearchRequest* request,
+                                                      v1::StartSearchResponse* response) {
+  return Reply(ctx, Start(sessions_, *request, response));
+}
+
+grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
+                                                  const v1::ObserveRequest* request,
+                                                  v1::Guidance* response) {
+  if (!request->has_measurement()) {
+    return Reply(ctx, absl::InvalidArgumentError("ObserveRequest has no measurement"));
+  }
+  return Reply(
+      ctx, planner::Observe(sessions_, request->session_id(), request->measurement(), response));
+}
+
+grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
+                                                    const v1::EndSearchRequest* request,
+                                                    v1::EndSearchResponse* response) {
+  absl::StatusOr<EndResult> r =
+      sessions_->EndSearch(request->session_id(), request->refine_estimate());
+  if (r.ok()) {
+    response->set_steps(r->steps);
+    response->set_refined(r->refined);
+    if (r->final_estimate)
+      *response->mutable_final_estimate() = server::EstimateToProto(*r->final_estimate);
+  }
+  return Reply(ctx, r.status());
+}
+
+grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(
+    grpc::CallbackServerContext*) {
+  return new SurveyReactor(sessions_);
+}
+
+grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerContext* ctx,
+                                                       const v1::ListPoliciesRequest*,
+                                                       v1::ListPoliciesResponse* response) {
+  for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
+    if (p.evaluation_only) continue;
+    v1::PolicyInfo* info = response->add_policies();
+    info->set_name(p.name);
+    info->set_description(p.description);
+    info->set_uses_model(p.uses_model);
+  }
+  return Reply(ctx, absl::OkStatus());
+}
+
+void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* info) {
+  const nlohmann::json& m = model.version.metadata;
+  info->set_name(model.version.name);
+  info->set_version(model.version.version);
+  info->set_created(m.value("created", ""));
+  if (m.contains("base") && m["base"].is_object()) {
+    info->set_base_model(m["base"].value("name", ""));
+    info->set_base_version(m["base"].value("version", 0));
+  }
+  for (const std::string& h : model.layout_hashes) info->add_layout_hashes(h);
+  if (m.contains("evaluation")) info->set_evaluation_json(m["evaluation"].dump());
+  info->set_is_default(is_default);
+  info->set_input_width(model.network->spec().input_width - 2);
+  info->set_input_height(model.network->spec().input_height - 2);
+  info->set_metadata_json(m.dump());
+}
+
+grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContext* ctx,
+                                                      const v1::ListModelsRequest*,
+                                                      v1::ListModelsResponse* response) {
+  const auto models = registry_->List();
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> def =
+      registry_->Get(registry_->default_model(), 0);
+  for (const auto& model : models) {
+    ModelInfoToProto(*model, def.ok() && *def == model, response->add_models());
+  }
+  return Reply(ctx, absl::OkStatus());
+}
+
+grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext* ctx,
+                                                    const v1::GetModelRequest* request,
+                                                    v1::ModelInfo* response) {
+  const std::string name = request->name().empty() ? registry_->default_model() : request->name();
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+      registry_->Get(name, request->version());
+  if (model.ok()) {
+    absl::StatusOr<std::shared_ptr<const LoadedModel>> def =
+        registry_->Get(registry_->default_model(), 0);
+    ModelInfoToProto(**model, def.ok() && *def == *model, response);
+  }
+  return Reply(ctx, model.status());
+}
+
+}  // namespace radsearch::planner

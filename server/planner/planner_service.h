@@ -1,0 +1,60 @@
+// The gRPC faces of the planner: SearchPlanner and ModelRegistry, thin layers over
+// SessionManager and ModelRegistry.
+#ifndef RADSEARCH_SERVER_PLANNER_PLANNER_SERVICE_H_
+#define RADSEARCH_SERVER_PLANNER_PLANNER_SERVICE_H_
+
+#include "radsearch/v1/radsearch.grpc.pb.h"
+#include "server/planner/model_registry.h"
+#include "server/planner/session_manager.h"
+
+namespace radsearch::planner {
+
+// Forwards each RPC to the SessionManager; every failure is a precise status. Survey runs
+// a whole search on one stream: its session ends with the stream.
+class PlannerService final : public v1::SearchPlanner::CallbackService {
+ public:
+  explicit PlannerService(SessionManager* sessions) : sessions_(sessions) {}
+
+  grpc::ServerUnaryReactor* StartSearch(grpc::CallbackServerContext* ctx,
+                                        const v1::StartSearchRequest* request,
+                                        v1::StartSearchResponse* response) override;
+  grpc::ServerUnaryReactor* Observe(grpc::CallbackServerContext* ctx,
+                                    const v1::ObserveRequest* request,
+                                    v1::Guidance* response) override;
+  grpc::ServerUnaryReactor* EndSearch(grpc::CallbackServerContext* ctx,
+                                      const v1::EndSearchRequest* request,
+                                      v1::EndSearchResponse* response) override;
+  grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* Survey(
+      grpc::CallbackServerContext* ctx) override;
+  grpc::ServerUnaryReactor* ListPolicies(grpc::CallbackServerContext* ctx,
+                                         const v1::ListPoliciesRequest* request,
+                                         v1::ListPoliciesResponse* response) override;
+
+ private:
+  SessionManager* sessions_;
+};
+
+class RegistryService final : public v1::ModelRegistry::CallbackService {
+ public:
+  explicit RegistryService(const ModelRegistry* registry) : registry_(registry) {}
+
+  grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* ctx,
+                                       const v1::ListModelsRequest* request,
+                                       v1::ListModelsResponse* response) override;
+  grpc::ServerUnaryReactor* GetModel(grpc::CallbackServerContext* ctx,
+                                     const v1::GetModelRequest* request,
+                                     v1::ModelInfo* response) override;
+
+ private:
+  const ModelRegistry* registry_;
+};
+
+// The proto forms, shared by the services and their tests.
+absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& request);
+void StartResultToProto(const StartResult& result, v1::StartSearchResponse* response);
+void GuidanceToProto(const GuidanceResult& guidance, v1::Guidance* response);
+void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* info);
+
+}  // namespace radsearch::planner
+
+#endif  // RADSEARCH_SERVER_PLANNER_PLANNER_SERVICE_H_

@@ -1,0 +1,146 @@
+// Live searches: one Session per detector, each with its own SearchState, Policy and
+// running estimate, the same objects the simulator and the lab tool use. Knows nothing
+// of gRPC.
+#ifndef RADSEARCH_SERVER_PLANNER_SESSION_MANAGER_H_
+#define RADSEARCH_SERVER_PLANNER_SESSION_MANAGER_H_
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/estimate/running_estimator.h"
+#include "models/policy/policy.h"
+#include "models/sim/search_state.h"
+#include "server/planner/model_registry.h"
+
+namespace radsearch::planner {
+
+using Clock = std::chrono::steady_clock;
+
+struct StartParams {
+  Area area = Area::Empty(10, 10);
+  Cell start;
+  std::string policy;         // Empty: SessionManager::Options::default_policy.
+  std::string model;          // Models: empty = ModelRegistry::Resolve's choice.
+  int model_version = 0;      // 0 = newest.
+  double background_cps = 0;  // 0 = Options::default_background_cps.
+  int max_steps = 0;          // 0 = Options::default_max_steps.
+  std::uint64_t seed = 0;
+};
+
+struct StartResult {
+  std::string session_id;
+  std::string policy;
+  std::string model;  // Empty for policies without a model.
+  int model_version = 0;
+};
+
+struct GuidanceResult {
+  std::optional<Move> next_move;  // Unset once the search has ended.
+  SourceEstimate estimate;
+  double source_probability = 0.0;
+  bool source_reached = false;
+  bool ended = false;
+  int steps = 0;
+};
+
+struct EndResult {
+  int steps = 0;
+  std::optional<SourceEstimate> final_estimate;  // Unset before any measurement.
+  bool refined = false;                          // final_estimate is the full ML estimate.
+};
+
+class SessionManager {
+ public:
+  struct Options {
+    int max_sessions = 10000;             // Live sessions; more: RESOURCE_EXHAUSTED.
+    double idle_timeout_seconds = 600.0;  // A session untouched this long is freed.
+    std::string default_policy = "dqn";
+    double default_background_cps = 25.0;
+    int default_max_steps = 100;
+    int max_steps_limit = 100000;  // Largest max_steps a request may ask for.
+    // source_reached when the running estimate puts at least this probability on the
+    // source lying in the detector's node.
+    double stop_probability = 0.95;
+    // Sweep for idle sessions this often on a background thread; 0 = only SweepIdle().
+    double sweep_seconds = 1.0;
+    std::function<Clock::time_point()> clock = [] { return Clock::now(); };
+    // Candidate grids (the running estimate's kernels) of this many recent areas are kept
+    // after their last session ends, so that the next search there starts warm.
+    int area_cache_size = 64;
+    // Seeds session ids; 0 = from std::random_device (ids should not be guessable).
+    std::uint64_t id_seed = 0;
+  };
+
+  // `registry` must outlive the manager.
+  SessionManager(Options options, const ModelRegistry* registry);
+  ~SessionManager();
+
+  // Validates the request, pins a model version and creates the session.
+  // INVALID_ARGUMENT (bad area, start not free, bad numbers, evaluation-only policy),
+  // NOT_FOUND (policy, model or version), RESOURCE_EXHAUSTED (max_sessions reached).
+  absl::StatusOr<StartResult> StartSearch(const StartParams& params);
+
+  // Takes the next measurement and answers with the next move. The first is taken at the
+  // start node, each later one at the node of the previous one (a move that failed) or a
+  // free neighbour of it. NOT_FOUND (unknown session), INVALID_ARGUMENT (the measurement;
+  // nothing changes), FAILED_PRECONDITION (the search has ended).
+  absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const Measurement& m);
+
+  // Frees the session and returns its last running estimate or, with `refine`, the full
+  // maximum-likelihood estimate (EstimateSource: ~10 ms). NOT_FOUND.
+  absl::StatusOr<EndResult> EndSearch(const std::string& session_id, bool refine = false);
+
+  // Frees sessions idle for longer than the timeout; returns how many.
+  int SweepIdle();
+
+  int live_sessions() const { return live_.load(); }
+
+  // Thread-safe: every method may be called from any thread; calls on one session are
+  // serialised by its own lock, calls on different sessions run in parallel.
+
+ private:
+  struct Session;
+  struct Shard {
+    std::mutex mu;
+    std::unordered_map<std::string, std::shared_ptr<Session>> sessions;
+  };
+  static constexpr int kShards = 16;
+
+  Shard& ShardOf(const std::string& id);
+  std::shared_ptr<Session> Find(const std::string& id);
+  std::shared_ptr<const CandidateGrid> GridFor(const Area& area);
+  std::string NewId();
+  void SweepLoop();
+
+  Options options_;
+  const ModelRegistry* registry_;
+  Shard shards_[kShards];
+  std::atomic<int> live_{0};
+  std::mutex id_mu_;
+  std::mt19937_64 id_rng_;
+  std::mutex grid_mu_;
+  // By area hash, with the time of last use (a counter) for the LRU.
+  std::map<std::string, std::pair<std::shared_ptr<const CandidateGrid>, std::uint64_t>> grids_;
+  std::uint64_t grid_clock_ = 0;
+  std::mutex sweep_mu_;
+  std::condition_variable sweep_cv_;
+  bool stopping_ = false;
+  std::thread sweeper_;
+};
+
+}  // namespace radsearch::planner
+
+#endif  // RADSEARCH_SERVER_PLANNER_SESSION_MANAGER_H_

@@ -1,0 +1,313 @@
+#include "server/trainer/job_manager.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "models/nn/binary_io.h"
+#include "server/common/proto_convert.h"
+
+namespace radsearch::trainer {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kJobFile[] = "job.json";
+constexpr char kTrainDir[] = "train";
+constexpr std::int64_t kDefaultEpisodes = 6000;
+
+std::string NowIso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+absl::StatusOr<std::vector<Area>> Layouts(const v1::FineTuneRequest& request) {
+  if (request.layouts().empty()) {
+    return absl::InvalidArgumentError("FineTuneRequest has no layouts");
+  }
+  std::vector<Area> areas;
+  for (int i = 0; i < request.layouts_size(); ++i) {
+    absl::StatusOr<Area> a = server::AreaFromProto(request.layouts(i));
+    if (!a.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("layout ", i + 1, ": ", a.status().message()));
+    }
+    areas.push_back(*std::move(a));
+  }
+  return areas;
+}
+
+}  // namespace
+
+std::string JobManager::JobDir(const std::string& job_id) const {
+  return options_.jobs_dir + "/" + job_id;
+}
+
+absl::StatusOr<std::unique_ptr<JobManager>> JobManager::Create(Options options) {
+  if (options.jobs_dir.empty()) options.jobs_dir = options.store_dir + "/.jobs";
+  std::error_code ec;
+  if (!fs::is_directory(options.store_dir, ec)) {
+    return absl::NotFoundError(
+        absl::StrCat("model store '", options.store_dir, "' is not a folder"));
+  }
+  fs::create_directories(options.jobs_dir, ec);
+  if (ec) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot create the job journal '", options.jobs_dir, "': ", ec.message()));
+  }
+  std::unique_ptr<JobManager> m(new JobManager(std::move(options)));
+  if (absl::Status s = m->Recover(); !s.ok()) return s;
+  m->worker_ = std::thread([raw = m.get()] { raw->WorkerLoop(); });
+  return m;
+}
+
+absl::Status JobManager::Recover() {
+  std::vector<std::string> ids;
+  std::error_code ec;
+  for (const auto& d : fs::directory_iterator(options_.jobs_dir, ec)) {
+    if (d.is_directory() && fs::exists(d.path() / kJobFile)) ids.push_back(d.path().filename());
+  }
+  std::sort(ids.begin(), ids.end());
+  const ModelStore store(options_.store_dir);
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const std::string& id : ids) {
+    absl::StatusOr<std::string> text = nn::ReadFile(JobDir(id) + "/" + kJobFile);
+    Entry e;
+    if (!text.ok() || !google::protobuf::util::JsonStringToMessage(*text, &e.job).ok()) {
+      spdlog::error("job journal: {} is unreadable; left alone", JobDir(id));
+      continue;
+    }
+    int n = 0;
+    if (std::sscanf(id.c_str(), "job-%d", &n) == 1) next_id_ = std::max(next_id_, n + 1);
+    if (e.job.state() == v1::JOB_STATE_RUNNING) {
+      if (std::optional<ModelVersion> v = rl::FindPublishedByJob(store, id)) {
+        e.job.set_state(v1::JOB_STATE_SUCCEEDED);
+        e.job.set_result_model(v->name);
+        e.job.set_result_version(v->version);
+        e.job.set_message(
+            absl::StrCat("published ", v->name, "/", v->version, " before the trainer stopped"));
+        if (v->metadata.contains("evaluation")) {
+          e.job.set_evaluation_json(v->metadata["evaluation"].dump());
+        }
+      } else {
+        e.resume = fs::exists(JobDir(id) + "/" + kTrainDir + "/checkpoint.bin");
+        e.job.set_state(v1::JOB_STATE_QUEUED);
+        e.job.set_message(e.resume ? absl::StrCat("resuming from the checkpoint at episode ",
+                                                  e.job.episodes_done(), " after a restart")
+                                   : "starting over after a restart (no checkpoint yet)");
+        spdlog::info("job {}: interrupted by a stop; {}", id, e.job.message());
+      }
+    }
+    if (e.job.state() == v1::JOB_STATE_QUEUED) queue_.push_back(id);
+    auto [it, inserted] = jobs_.emplace(id, std::move(e));
+    Changed(it->second);
+  }
+  if (!jobs_.empty()) {
+    spdlog::info("job journal: {} jobs, {} queued", jobs_.size(), queue_.size());
+  }
+  return absl::OkStatus();
+}
+
+JobManager::~JobManager() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  work_.notify_all();
+  changed_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void JobManager::Changed(Entry& e) {
+  ++e.revision;
+  std::string json;
+  google::protobuf::util::JsonPrintOptions po;
+  po.add_whitespace = true;
+  if (google::protobuf::util::MessageToJsonString(e.job, &json, po).ok()) {
+    std::error_code ec;
+    fs::create_directories(JobDir(e.job.job_id()), ec);
+    if (absl::Status s = nn::WriteFileAtomic(JobDir(e.job.job_id()) + "/" + kJobFile, json);
+        !s.ok()) {
+      spdlog::error("job {}: cannot journal: {}", e.job.job_id(), s.ToString());
+    }
+  }
+  changed_.notify_all();
+}
+
+absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request) {
+  absl::StatusOr<std::vector<Area>> layouts = Layouts(request);
+  if (!layouts.ok()) return layouts.status();
+  if (request.episodes() < 0) return absl::InvalidArgumentError("episodes must be >= 0");
+  if (request.base_version() < 0) return absl::InvalidArgumentError("base_version must be >= 0");
+  v1::FineTuneRequest r = request;
+  if (r.base_model().empty()) r.set_base_model(options_.default_model);
+  if (r.episodes() == 0) r.set_episodes(kDefaultEpisodes);
+  rl::FineTuneOptions fo;
+  fo.store_dir = options_.store_dir;
+  fo.base_model = r.base_model();
+  fo.base_version = r.base_version();
+  fo.layouts = *layouts;
+  fo.episodes = r.episodes();
+  fo.output_model = r.output_model();
+  if (absl::Status s = rl::ValidateFineTune(fo); !s.ok()) return s;
+
+  std::lock_guard<std::mutex> lock(mu_);
+  if (static_cast<int>(queue_.size()) >= options_.max_queued) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat(queue_.size(), " jobs are queued already (the maximum)"));
+  }
+  const std::string id = absl::StrFormat("job-%06d", next_id_++);
+  Entry e;
+  e.job.set_job_id(id);
+  e.job.set_state(v1::JOB_STATE_QUEUED);
+  *e.job.mutable_request() = r;
+  e.job.set_episodes_total(r.episodes());
+  e.job.set_created(NowIso8601());
+  auto [it, inserted] = jobs_.emplace(id, std::move(e));
+  Changed(it->second);
+  queue_.push_back(id);
+  work_.notify_all();
+  spdlog::info("job {} queued: fine-tune {}/{} on {} layout(s), {} episodes", id, r.base_model(),
+               r.base_version() == 0 ? std::string("newest") : std::to_string(r.base_version()),
+               r.layouts_size(), r.episodes());
+  return it->second.job;
+}
+
+absl::StatusOr<v1::Job> JobManager::Get(const std::string& job_id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
+  return it->second.job;
+}
+
+std::vector<v1::Job> JobManager::List() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<v1::Job> out;
+  for (const auto& [id, e] : jobs_) out.push_back(e.job);
+  return out;
+}
+
+absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
+  Entry& e = it->second;
+  if (Ended(e.job.state())) {
+    return absl::FailedPreconditionError(absl::StrCat("job ", job_id, " has already ended (",
+                                                      v1::JobState_Name(e.job.state()), ")"));
+  }
+  e.cancel = true;
+  if (e.job.state() == v1::JOB_STATE_QUEUED) {
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), job_id), queue_.end());
+    e.job.set_state(v1::JOB_STATE_CANCELLED);
+    e.job.set_message("cancelled before it started");
+    Changed(e);
+  }
+  spdlog::info("job {}: cancel requested", job_id);
+  return e.job;
+}
+
+absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& job_id,
+                                                  std::int64_t seen_revision,
+                                                  std::chrono::milliseconds timeout,
+                                                  std::int64_t* revision) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
+  const Entry& e = it->second;  // Entries are never erased.
+  changed_.wait_for(lock, timeout, [&] { return e.revision != seen_revision || stopping_; });
+  *revision = e.revision;
+  return e.job;
+}
+
+void JobManager::WorkerLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (true) {
+    work_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    const std::string id = queue_.front();
+    queue_.pop_front();
+    lock.unlock();
+    Run(id);
+    lock.lock();
+  }
+}
+
+void JobManager::Run(const std::string& id) {
+  rl::FineTuneOptions fo;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    Entry& e = jobs_.at(id);
+    const v1::FineTuneRequest& r = e.job.request();
+    fo.store_dir = options_.store_dir;
+    fo.base_model = r.base_model();
+    fo.base_version = r.base_version();
+    fo.layouts = *Layouts(r);  // Checked at Submit.
+    fo.episodes = r.episodes();
+    fo.seed = r.seed();
+    fo.output_model = r.output_model();
+    fo.work_dir = JobDir(id) + "/" + kTrainDir;
+    fo.resume = e.resume;
+    fo.job_id = id;
+    fo.recipe = options_.recipe;
+    fo.threads = options_.threads;
+    fo.eval_searches = options_.eval_searches;
+    e.job.set_state(v1::JOB_STATE_RUNNING);
+    Changed(e);
+  }
+  spdlog::info("job {} running{}", id, fo.resume ? " (resumed from its checkpoint)" : "");
+  fo.progress = [this, &id](const rl::TrainProgress& p) {
+    std::lock_guard<std::mutex> lock(mu_);
+    Entry& e = jobs_.at(id);
+    e.job.set_episodes_done(p.episode);
+    e.job.set_episodes_total(p.total_episodes);
+    e.job.set_eta_seconds(p.eta_seconds);
+    e.job.set_elapsed_seconds(p.wall_seconds);
+    e.job.set_epsilon(p.epsilon);
+    e.job.set_loss(p.loss);
+    if (p.eval) e.job.set_mean_reward(p.eval->mean_reward);
+    Changed(e);
+  };
+  fo.should_stop = [this, &id] {
+    std::lock_guard<std::mutex> lock(mu_);
+    return stopping_ || jobs_.at(id).cancel;
+  };
+  std::error_code ec;
+  fs::create_directories(fo.work_dir, ec);
+  absl::StatusOr<rl::FineTuneResult> result = rl::FineTune(fo);
+
+  std::lock_guard<std::mutex> lock(mu_);
+  Entry& e = jobs_.at(id);
+  if (result.ok()) {
+    e.job.set_state(v1::JOB_STATE_SUCCEEDED);
+    e.job.set_result_model(result->published.name);
+    e.job.set_result_version(result->published.version);
+    e.job.set_evaluation_json(result->evaluation.dump());
+    e.job.set_message(absl::StrCat("published ", result->published.name, "/",
+                                   result->published.version, " after ",
+                                   absl::StrFormat("%.0f", result->training_seconds), " s"));
+    spdlog::info("job {} succeeded: {}", id, e.job.message());
+  } else if (absl::IsCancelled(result.status()) && !e.cancel) {
+    // The trainer is stopping: the job stays running in the journal and resumes later.
+    e.job.set_message(absl::StrCat("interrupted at episode ", e.job.episodes_done(),
+                                   " by a trainer stop; resumes on restart"));
+    spdlog::info("job {}: {}", id, e.job.message());
+  } else if (absl::IsCancelled(result.status())) {
+    e.job.set_state(v1::JOB_STATE_CANCELLED);
+    e.job.set_message(absl::StrCat("cancelled at episode ", e.job.episodes_done()));
+    spdlog::info("job {} cancelled", id);
+  } else {
+    e.job.set_state(v1::JOB_STATE_FAILED);
+    e.job.set_message(std::string(result.status().message()));
+    spdlog::error("job {} failed: {}", id, e.job.message());
+  }
+  Changed(e);
+}
+
+}  // namespace radsearch::trainer

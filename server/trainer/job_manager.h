@@ -1,0 +1,96 @@
+// Fine-tune jobs: a queue run one at a time, journaled in the model store so that a
+// trainer killed at any moment restarts with no job lost. Knows nothing of gRPC beyond
+// the proto messages it journals.
+#ifndef RADSEARCH_SERVER_TRAINER_JOB_MANAGER_H_
+#define RADSEARCH_SERVER_TRAINER_JOB_MANAGER_H_
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/rl/fine_tune.h"
+#include "radsearch/v1/radsearch.pb.h"
+
+namespace radsearch::trainer {
+
+class JobManager {
+ public:
+  struct Options {
+    std::string store_dir;  // Base models come from here; results are published here.
+    std::string jobs_dir;   // Journal and training files; empty = <store_dir>/.jobs.
+    std::string default_model = "dqn-10x10";  // Base when a request names none.
+    int max_queued = 64;                      // Queued jobs at most; more: RESOURCE_EXHAUSTED.
+    int threads = 2;                          // Learner threads of a running job.
+    rl::TrainConfig recipe = rl::FineTuneRecipe();
+    int eval_searches = 100;        // Per layout, base vs tuned.
+    double progress_seconds = 1.0;  // How often a running job's progress is updated.
+  };
+
+  // Reads the journal: queued jobs are queued again; a job that was running resumes from
+  // its last checkpoint (or starts over when it had none), or is marked succeeded when it
+  // had already published. Then starts the worker.
+  static absl::StatusOr<std::unique_ptr<JobManager>> Create(Options options);
+  // Stops the running job at its next episode with a checkpoint; it stays "running" in
+  // the journal and resumes when a trainer starts on the same store again.
+  ~JobManager();
+
+  // Validates and queues a job. INVALID_ARGUMENT (layouts, episodes, names), NOT_FOUND
+  // (base model or version), RESOURCE_EXHAUSTED (queue full).
+  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request);
+  absl::StatusOr<v1::Job> Get(const std::string& job_id) const;
+  std::vector<v1::Job> List() const;
+  // A queued job is cancelled at once, a running one at its next episode (it then reads
+  // JOB_STATE_CANCELLED). FAILED_PRECONDITION for a job that has already ended.
+  absl::StatusOr<v1::Job> Cancel(const std::string& job_id);
+
+  // The job once its revision differs from `seen_revision` (at once when it does), or
+  // when `timeout` passes; `*revision` gets the revision returned.
+  absl::StatusOr<v1::Job> WaitForChange(const std::string& job_id, std::int64_t seen_revision,
+                                        std::chrono::milliseconds timeout,
+                                        std::int64_t* revision) const;
+
+  static bool Ended(v1::JobState s) {
+    return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED ||
+           s == v1::JOB_STATE_CANCELLED;
+  }
+
+  // Thread-safe.
+
+ private:
+  struct Entry {
+    v1::Job job;
+    std::int64_t revision = 0;
+    bool cancel = false;
+    bool resume = false;  // Continue from the checkpoint in its training folder.
+  };
+
+  explicit JobManager(Options options) : options_(std::move(options)) {}
+  absl::Status Recover();
+  void WorkerLoop();
+  void Run(const std::string& job_id);
+  // Journals entry's job and wakes watchers; requires mu_.
+  void Changed(Entry& entry);
+  std::string JobDir(const std::string& job_id) const;
+
+  Options options_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable changed_;
+  std::condition_variable work_;
+  std::map<std::string, Entry> jobs_;
+  std::deque<std::string> queue_;
+  int next_id_ = 1;
+  bool stopping_ = false;
+  std::thread worker_;
+};
+
+}  // namespace radsearch::trainer
+
+#endif  // RADSEARCH_SERVER_TRAINER_JOB_MANAGER_H_

@@ -1,0 +1,57 @@
+// radsearch-trainer: fine-tunes models on submitted wall layouts and publishes them.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+
+#include "server/common/grpc_server.h"
+#include "server/trainer/trainer_server.h"
+
+int main(int argc, char** argv) {
+  radsearch::server::BlockTerminationSignals();
+  radsearch::trainer::TrainerOptions options;
+  std::string log_level = "info";
+  CLI::App app{
+      "radsearch-trainer: the fine-tuning server (gRPC radsearch.v1.Trainer, plus "
+      "grpc.health.v1 and server reflection). Runs submitted jobs one at a time: double DQN "
+      "from a base model on the submitted layouts mixed with the base training distribution, "
+      "then a base-vs-tuned evaluation, then an atomic publish of the next version into the "
+      "store, tagged with the layouts. Jobs are journaled in <store>/.jobs: a trainer stopped "
+      "or killed at any moment resumes its jobs when started again on the same store."};
+  app.add_option("--listen", options.listen, "host:port to listen on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--store", options.jobs.store_dir,
+                 "model store folder shared with the planner (required)")
+      ->required();
+  app.add_option("--default-model", options.jobs.default_model,
+                 "base model for requests that name none")
+      ->capture_default_str();
+  app.add_option("--threads", options.jobs.threads, "learner threads of a running job")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--max-queued", options.jobs.max_queued, "queued jobs at most")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--eval-searches", options.jobs.eval_searches,
+                 "searches per layout in a job's base-vs-tuned evaluation")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (absl::Status s = radsearch::server::SetLogLevel(log_level); !s.ok()) {
+    spdlog::critical("{}", std::string(s.message()));
+    return 2;
+  }
+  absl::StatusOr<std::unique_ptr<radsearch::trainer::TrainerServer>> server =
+      radsearch::trainer::TrainerServer::Create(options);
+  if (!server.ok()) {
+    spdlog::critical("cannot start the trainer: {}", server.status().ToString());
+    return 1;
+  }
+  const std::string signal = radsearch::server::WaitForTerminationSignal();
+  spdlog::info("{} received: stopping (a running job checkpoints and resumes on restart)", signal);
+  (*server)->Shutdown();
+  spdlog::info("trainer stopped");
+  return 0;
+}

@@ -1,0 +1,31 @@
+#include "server/trainer/trainer_server.h"
+
+#include <spdlog/spdlog.h>
+
+namespace radsearch::trainer {
+
+absl::StatusOr<std::unique_ptr<TrainerServer>> TrainerServer::Create(TrainerOptions options) {
+  std::unique_ptr<TrainerServer> t(new TrainerServer());
+  absl::StatusOr<std::unique_ptr<JobManager>> jobs = JobManager::Create(options.jobs);
+  if (!jobs.ok()) return jobs.status();
+  t->jobs_ = *std::move(jobs);
+  t->service_ = std::make_unique<TrainerService>(t->jobs_.get());
+  server::GrpcServerOptions so;
+  so.listen = options.listen;
+  so.services = {t->service_.get()};
+  absl::StatusOr<std::unique_ptr<server::GrpcServer>> server = server::GrpcServer::Start(so);
+  if (!server.ok()) return server.status();
+  t->server_ = *std::move(server);
+  t->server_->SetServing(true, {v1::Trainer::service_full_name()});
+  spdlog::info("trainer listening on port {} (model store {})", t->port(), options.jobs.store_dir);
+  return t;
+}
+
+TrainerServer::~TrainerServer() { Shutdown(); }
+
+void TrainerServer::Shutdown() {
+  if (server_) server_->Shutdown();
+  jobs_.reset();
+}
+
+}  // namespace radsearch::trainer

@@ -1,0 +1,54 @@
+#include "server/trainer/trainer_service.h"
+
+#include "server/common/status_util.h"
+
+namespace radsearch::trainer {
+
+using server::ToGrpcStatus;
+
+namespace {
+grpc::Status Answer(const absl::StatusOr<v1::Job>& job, v1::Job* response) {
+  if (job.ok()) *response = *job;
+  return ToGrpcStatus(job.status());
+}
+}  // namespace
+
+grpc::Status TrainerService::SubmitLayout(grpc::ServerContext*, const v1::FineTuneRequest* request,
+                                          v1::Job* response) {
+  return Answer(jobs_->Submit(*request), response);
+}
+
+grpc::Status TrainerService::GetJob(grpc::ServerContext*, const v1::GetJobRequest* request,
+                                    v1::Job* response) {
+  return Answer(jobs_->Get(request->job_id()), response);
+}
+
+grpc::Status TrainerService::CancelJob(grpc::ServerContext*, const v1::GetJobRequest* request,
+                                       v1::Job* response) {
+  return Answer(jobs_->Cancel(request->job_id()), response);
+}
+
+grpc::Status TrainerService::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
+                                      v1::ListJobsResponse* response) {
+  for (v1::Job& j : jobs_->List()) *response->add_jobs() = std::move(j);
+  return grpc::Status::OK;
+}
+
+grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
+                                      grpc::ServerWriter<v1::Job>* writer) {
+  std::int64_t seen = -1;
+  while (!ctx->IsCancelled()) {
+    std::int64_t revision = 0;
+    absl::StatusOr<v1::Job> job =
+        jobs_->WaitForChange(request->job_id(), seen, std::chrono::milliseconds(500), &revision);
+    if (!job.ok()) return ToGrpcStatus(job.status());
+    if (revision != seen) {
+      if (!writer->Write(*job)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+      seen = revision;
+    }
+    if (JobManager::Ended(job->state())) return grpc::Status::OK;
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "watch cancelled");
+}
+
+}  // namespace radsearch::trainer

@@ -1,0 +1,33 @@
+// The gRPC face of the trainer: a thin layer over JobManager. Synchronous (one thread per
+// call): trainer calls are few, and WatchJob simply waits for the job to change.
+#ifndef RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
+#define RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
+
+#include "radsearch/v1/radsearch.grpc.pb.h"
+#include "server/trainer/job_manager.h"
+
+namespace radsearch::trainer {
+
+class TrainerService final : public v1::Trainer::Service {
+ public:
+  explicit TrainerService(JobManager* jobs) : jobs_(jobs) {}
+
+  grpc::Status SubmitLayout(grpc::ServerContext* ctx, const v1::FineTuneRequest* request,
+                            v1::Job* response) override;
+  grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
+                      v1::Job* response) override;
+  // Writes the job now and after every change until it ends or the client goes away.
+  grpc::Status WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
+                        grpc::ServerWriter<v1::Job>* writer) override;
+  grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
+                         v1::Job* response) override;
+  grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* request,
+                        v1::ListJobsResponse* response) override;
+
+ private:
+  JobManager* jobs_;
+};
+
+}  // namespace radsearch::trainer
+
+#endif  // RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_

@@ -1,0 +1,151 @@
+// Planner figures: the server-side cost of one Observe, memory per idle session, and the
+// Observe latency and throughput a client sees over loopback gRPC.
+//
+//   build/tests/bench/radsearch-bench-planner [--sessions 10000] [--seconds 10]
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "client/load_generator.h"
+#include "client/planner_client.h"
+#include "models/eval/machine.h"
+#include "models/policy/policy_registry.h"
+#include "models/sim/scenarios.h"
+#include "models/sim/search_env.h"
+#include "server/planner/planner_server.h"
+
+namespace radsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Resident set size of this process, bytes (from /proc/self/statm).
+double ResidentBytes() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+// SessionManager::Observe alone: searches of the default dqn policy on the empty area.
+void ObserveCost(planner::SessionManager& sessions, int searches) {
+  const TestScenarios scenarios(Area::Empty(10, 10), {0, 0}, 1000.0);
+  std::vector<double> us;
+  SearchEnvOptions eo;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  for (int i = 0; i < searches; ++i) {
+    const Scenario sc = scenarios.Generate(DeriveSeed(7, static_cast<std::uint64_t>(i)));
+    env.Reset(sc.area, sc.spec).IgnoreError();
+    planner::StartParams p;
+    p.area = sc.area;
+    p.start = sc.spec.start;
+    const std::string id = sessions.StartSearch(p)->session_id;
+    Measurement m = env.first_measurement();
+    while (true) {
+      const Clock::time_point t0 = Clock::now();
+      absl::StatusOr<planner::GuidanceResult> g = sessions.Observe(id, m);
+      us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+      if (!g.ok() || g->ended || env.done()) break;
+      m = env.Step(*g->next_move).measurement;
+    }
+    sessions.EndSearch(id).IgnoreError();
+  }
+  std::printf(
+      "server-side Observe (in process, %zu observations, dqn, empty 10x10, 1000 cps): "
+      "p50 %.1f us, p99 %.1f us, mean %.1f us\n",
+      us.size(), Percentile(us, 0.5), Percentile(us, 0.99),
+      std::accumulate(us.begin(), us.end(), 0.0) / static_cast<double>(us.size()));
+}
+
+// RSS growth over `n` sessions that have each taken their first measurement.
+void IdleMemory(planner::SessionManager& sessions, int n) {
+  planner::StartParams p;
+  p.area = Area::Empty(10, 10);
+  std::vector<std::string> ids;
+  // One session first, so that the model, the area's kernels and the thread buffers exist.
+  ids.push_back(sessions.StartSearch(p)->session_id);
+  sessions.Observe(ids.back(), {{0, 0}, 30, 1}).IgnoreError();
+  const double before = ResidentBytes();
+  for (int i = 0; i < n; ++i) {
+    absl::StatusOr<planner::StartResult> r = sessions.StartSearch(p);
+    if (!r.ok()) {
+      std::printf("StartSearch failed: %s\n", std::string(r.status().message()).c_str());
+      return;
+    }
+    ids.push_back(r->session_id);
+    sessions.Observe(ids.back(), {{0, 0}, 30, 1}).IgnoreError();
+  }
+  const double after = ResidentBytes();
+  std::printf(
+      "idle sessions: %d with one measurement each: %.0f bytes (%.2f KiB) of memory "
+      "each (RSS %.1f -> %.1f MiB)\n",
+      n, (after - before) / n, (after - before) / n / 1024.0, before / 1048576.0,
+      after / 1048576.0);
+  for (const std::string& id : ids) sessions.EndSearch(id).IgnoreError();
+}
+
+void Loopback(planner::PlannerServer& server, int sessions, double seconds) {
+  client::LoadOptions o;
+  o.sessions = sessions;
+  o.seconds = seconds;
+  absl::StatusOr<client::LoadReport> r =
+      client::RunLoad(client::MakeChannel("127.0.0.1:" + std::to_string(server.port())), o);
+  if (!r.ok()) {
+    std::printf("load failed: %s\n", std::string(r.status().message()).c_str());
+    return;
+  }
+  std::printf(
+      "loopback gRPC, %d session(s), %.0f s: %.0f observations/s, Observe latency p50 "
+      "%.0f us, p90 %.0f us, p99 %.0f us (%lld errors)\n",
+      sessions, r->seconds, r->observations_per_second, r->p50_us, r->p90_us, r->p99_us,
+      static_cast<long long>(r->errors));
+}
+
+int Main(int argc, char** argv) {
+  int idle = 10000;
+  double seconds = 10.0;
+  int searches = 500;
+  CLI::App app{"radsearch-bench-planner: planner speed and memory figures"};
+  app.add_option("--sessions", idle, "idle sessions for the memory figure")->capture_default_str();
+  app.add_option("--seconds", seconds, "measuring time of each loopback run")
+      ->capture_default_str();
+  app.add_option("--searches", searches, "searches for the in-process Observe cost")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::printf("radsearch-bench-planner on %s\n", MachineDescription().c_str());
+  spdlog::set_level(spdlog::level::warn);
+
+  planner::PlannerOptions po;
+  po.listen = "127.0.0.1:0";
+  po.sessions.max_sessions = idle + 100;
+  absl::StatusOr<std::unique_ptr<planner::PlannerServer>> server =
+      planner::PlannerServer::Create(po);
+  if (!server.ok()) {
+    std::printf("cannot start the planner: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  ObserveCost((*server)->sessions(), searches);
+  IdleMemory((*server)->sessions(), idle);
+  Loopback(**server, 1, seconds);
+  Loopback(**server, 64, seconds);
+  return 0;
+}
+
+}  // namespace
+}  // namespace radsearch
+
+int main(int argc, char** argv) { return radsearch::Main(argc, argv); }
