@@ -1,15 +1,23 @@
-// One blocking unary call with a deadline, its grpc::Status turned into absl::Status.
+// Channels, and one blocking unary call with a deadline, its grpc::Status turned into
+// absl::Status.
 #ifndef RADSEARCH_CLIENT_CALL_H_
 #define RADSEARCH_CLIENT_CALL_H_
 
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <memory>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "server/common/status_util.h"
 
 namespace radsearch::client {
+
+// A channel to host:port without TLS (loopback and trusted networks).
+inline std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
+  return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+}
 
 // `call(ClientContext*, Response*)` makes the RPC and returns its grpc::Status.
 template <typename Response, typename Call>

@@ -9,10 +9,6 @@
 
 namespace radsearch::client {
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
-  return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
-}
-
 PlannerClient::PlannerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds)
     : channel_(std::move(channel)),
       deadline_seconds_(deadline_seconds),

@@ -12,15 +12,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/call.h"
 #include "models/eval/search_runner.h"
 #include "models/sim/area.h"
 #include "models/sim/search_env.h"
 #include "radsearch/v1/radsearch.grpc.pb.h"
 
 namespace radsearch::client {
-
-// A channel to host:port without TLS (loopback and trusted networks).
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
 
 // Blocking calls with a per-call deadline; every failure is the server's status (or
 // UNAVAILABLE / DEADLINE_EXCEEDED from the channel). Thread-safe.

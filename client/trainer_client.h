@@ -9,6 +9,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/call.h"
 #include "radsearch/v1/radsearch.grpc.pb.h"
 
 namespace radsearch::client {

@@ -11,4 +11,7 @@ function(radsearch_test name)
 endfunction()
 
 add_subdirectory(models)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(e2e)
 add_subdirectory(bench)

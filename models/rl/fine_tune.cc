@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/machine.h"
+#include "models/nn/binary_io.h"
 #include "models/nn/model_file.h"
 #include "models/sim/scenarios.h"
 
@@ -30,6 +31,23 @@ TrainConfig FineTuneRecipe() {
   c.layout_share = 0.5;
   c.validate_every_episodes = 1000;
   c.checkpoint_every_episodes = 1000;
+  return c;
+}
+
+absl::StatusOr<TrainConfig> FineTuneRecipeFromFile(const std::string& path) {
+  absl::StatusOr<std::string> text = nn::ReadFile(path);
+  if (!text.ok()) return text.status();
+  nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return absl::InvalidArgumentError(absl::StrCat(path, ": not a JSON object"));
+  if (j.contains("layouts")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": a fine-tuning recipe has no \"layouts\" (each job brings its own)"));
+  }
+  // Validated with a stand-in layout, which is then dropped.
+  j["layouts"] = nlohmann::json::array({Area::Empty(10, 10).ToLayoutText()});
+  absl::StatusOr<TrainConfig> c = TrainConfig::FromJson(j);
+  if (!c.ok()) return absl::InvalidArgumentError(absl::StrCat(path, ": ", c.status().message()));
+  c->layouts.clear();
   return c;
 }
 

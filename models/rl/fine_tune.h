@@ -23,6 +23,10 @@ namespace radsearch::rl {
 // the model does not forget; n-step targets; little exploration.
 TrainConfig FineTuneRecipe();
 
+// A recipe from a training-config JSON file (radsearch-train --config format) without
+// "layouts": each job brings its own. INVALID_ARGUMENT for a bad file or one with layouts.
+absl::StatusOr<TrainConfig> FineTuneRecipeFromFile(const std::string& path);
+
 struct FineTuneOptions {
   std::string store_dir;      // Where the base model lives and the result is published.
   std::string base_model;     // A model in the store.

@@ -107,18 +107,37 @@ int ModelRegistry::Refresh() {
 absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Resolve(const std::string& name,
                                                                           int version,
                                                                           const Area& area) const {
-  if (name.empty() && version == 0) {
-    const std::string hash = area.Hash();
-    std::lock_guard<std::mutex> lock(mu_);
-    std::shared_ptr<const LoadedModel> tagged;
-    for (const auto& [key, model] : models_) {
-      if (model->layout_hashes.count(hash) == 0) continue;
+  const std::string chosen = name.empty() ? options_.default_model : name;
+  if (version != 0) return Get(chosen, version);
+  std::lock_guard<std::mutex> lock(mu_);
+  return PickLocked(chosen, /*any_model_tagged=*/name.empty(), area.Hash());
+}
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Default() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return PickLocked(options_.default_model, false, "");
+}
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::PickLocked(
+    const std::string& chosen, bool any_model_tagged, const std::string& hash) const {
+  std::shared_ptr<const LoadedModel> tagged;    // Tagged with this area: any model if
+                                                // none is named, else the named one.
+  std::shared_ptr<const LoadedModel> untagged;  // The chosen model's newest general version.
+  std::shared_ptr<const LoadedModel> newest;    // The chosen model's newest version.
+  for (const auto& [key, model] : models_) {
+    const bool mine = key.first == chosen;
+    if (!hash.empty() && model->layout_hashes.count(hash) > 0 && (any_model_tagged || mine)) {
       const std::string created = model->version.metadata.value("created", "");
       if (!tagged || created >= tagged->version.metadata.value("created", "")) tagged = model;
     }
-    if (tagged) return tagged;
+    if (!mine) continue;
+    newest = model;  // models_ is ordered by version.
+    if (model->layout_hashes.empty()) untagged = model;
   }
-  return Get(name.empty() ? options_.default_model : name, version);
+  if (tagged) return tagged;
+  if (untagged) return untagged;
+  if (newest) return newest;
+  return absl::NotFoundError(absl::StrCat("no model '", chosen, "' in the store"));
 }
 
 absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Get(const std::string& name,

@@ -50,11 +50,17 @@ class ModelRegistry {
   // number of versions newly loaded. Thread-safe.
   int Refresh();
 
-  // The model a new session gets. `name` empty and `version` 0: the most recently created
-  // version tagged with `area`'s layout hash, else the newest default model. Otherwise
-  // Get(name or the default, version). NOT_FOUND names what is missing. Thread-safe.
+  // The model a new session gets; `name` empty means the default model. With `version` 0:
+  // the most recently created version tagged with `area`'s layout hash (of any model when
+  // no name is given, else of the named one), else the model's newest untagged (general)
+  // version, else its newest. So a fine-tune published under the default's name serves
+  // its own layouts and leaves every other area to the general model. Otherwise
+  // Get(name, version). NOT_FOUND names what is missing. Thread-safe.
   absl::StatusOr<std::shared_ptr<const LoadedModel>> Resolve(const std::string& name, int version,
                                                              const Area& area) const;
+
+  // The version a session gets on an area no model is tagged with.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> Default() const;
 
   // `name` at `version` (0: the newest). NOT_FOUND lists the loaded versions. Thread-safe.
   absl::StatusOr<std::shared_ptr<const LoadedModel>> Get(const std::string& name,
@@ -69,6 +75,10 @@ class ModelRegistry {
  private:
   explicit ModelRegistry(Options options);
   void PollLoop();
+  // Resolve's choice for version 0; requires mu_. `hash` empty: no tagged choice.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> PickLocked(const std::string& chosen,
+                                                                bool any_model_tagged,
+                                                                const std::string& hash) const;
 
   Options options_;
   ModelStore store_;

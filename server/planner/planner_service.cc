@@ -187,8 +187,7 @@ grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContex
                                                       const v1::ListModelsRequest*,
                                                       v1::ListModelsResponse* response) {
   const auto models = registry_->List();
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> def =
-      registry_->Get(registry_->default_model(), 0);
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
   for (const auto& model : models) {
     ModelInfoToProto(*model, def.ok() && *def == model, response->add_models());
   }
@@ -202,8 +201,7 @@ grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext*
   absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
       registry_->Get(name, request->version());
   if (model.ok()) {
-    absl::StatusOr<std::shared_ptr<const LoadedModel>> def =
-        registry_->Get(registry_->default_model(), 0);
+    absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
     ModelInfoToProto(**model, def.ok() && *def == *model, response);
   }
   return Reply(ctx, model.status());

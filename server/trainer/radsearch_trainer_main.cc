@@ -35,6 +35,12 @@ int main(int argc, char** argv) {
                  "searches per layout in a job's base-vs-tuned evaluation")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  std::string recipe;
+  app.add_option("--recipe", recipe,
+                 "fine-tuning recipe: a training config JSON (radsearch-train --config format) "
+                 "without layouts; each request sets the layouts, episodes and seed; default: "
+                 "the recipe of models/rl/configs/finetune-trap2.json")
+      ->check(CLI::ExistingFile);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -42,6 +48,15 @@ int main(int argc, char** argv) {
   if (absl::Status s = radsearch::server::SetLogLevel(log_level); !s.ok()) {
     spdlog::critical("{}", std::string(s.message()));
     return 2;
+  }
+  if (!recipe.empty()) {
+    absl::StatusOr<radsearch::rl::TrainConfig> config =
+        radsearch::rl::FineTuneRecipeFromFile(recipe);
+    if (!config.ok()) {
+      spdlog::critical("--recipe: {}", config.status().ToString());
+      return 2;
+    }
+    options.jobs.recipe = *config;
   }
   absl::StatusOr<std::unique_ptr<radsearch::trainer::TrainerServer>> server =
       radsearch::trainer::TrainerServer::Create(options);

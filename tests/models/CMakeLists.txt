@@ -5,16 +5,17 @@ foreach(t geometry area radiation_field shortest_paths search_state search_env s
   target_compile_definitions(sim_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-radsearch_test(estimate_ml_estimator_test SOURCES estimate/ml_estimator_test.cc
-               LIBS radsearch_estimate)
-target_compile_definitions(estimate_ml_estimator_test PRIVATE ${RADSEARCH_TEST_DEFS})
+foreach(t ml_estimator poisson_profile running_estimator)
+  radsearch_test(estimate_${t}_test SOURCES estimate/${t}_test.cc LIBS radsearch_estimate)
+  target_compile_definitions(estimate_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
+endforeach()
 
 foreach(t gradient_policy uniform_policy oracle_policy policy_registry)
   radsearch_test(policy_${t}_test SOURCES policy/${t}_test.cc LIBS radsearch_policy radsearch_eval)
   target_compile_definitions(policy_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-foreach(t search_runner evaluator text_map search_json)
+foreach(t search_runner evaluator machine text_map search_json)
   radsearch_test(eval_${t}_test SOURCES eval/${t}_test.cc LIBS radsearch_eval)
   target_compile_definitions(eval_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
@@ -33,9 +34,10 @@ foreach(t activation adam conv2d dense max_pool model_file network_spec q_networ
   radsearch_test(nn_${t}_test SOURCES nn/${t}_test.cc LIBS radsearch_nn)
 endforeach()
 
-foreach(t double_dqn_trainer epsilon_schedule replay_buffer train_config worker_pool)
+foreach(t double_dqn_trainer epsilon_schedule fine_tune replay_buffer train_config worker_pool)
   radsearch_test(rl_${t}_test SOURCES rl/${t}_test.cc LIBS radsearch_rl)
 endforeach()
+target_compile_definitions(rl_fine_tune_test PRIVATE RADSEARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 radsearch_test(policy_dqn_policy_test SOURCES policy/dqn_policy_test.cc LIBS radsearch_policy radsearch_eval)
 

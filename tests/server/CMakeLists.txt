@@ -1,0 +1,17 @@
+foreach(t status_util proto_convert grpc_server)
+  radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
+                 LIBS radsearch_server_common radsearch_client)
+endforeach()
+
+foreach(t model_registry session_manager planner_service planner_server)
+  radsearch_test(server_planner_${t}_test SOURCES planner/${t}_test.cc
+                 LIBS radsearch_planner radsearch_client)
+endforeach()
+
+foreach(t job_manager trainer_service trainer_server)
+  radsearch_test(server_trainer_${t}_test SOURCES trainer/${t}_test.cc
+                 LIBS radsearch_trainer radsearch_client)
+endforeach()
+add_dependencies(server_trainer_trainer_server_test radsearch-trainer)
+target_compile_definitions(server_trainer_trainer_server_test PRIVATE
+  RADSEARCH_TRAINER_BIN="$<TARGET_FILE:radsearch-trainer>")

@@ -1,0 +1,44 @@
+#include "server/common/grpc_server.h"
+
+#include <gtest/gtest.h>
+
+#include "client/planner_client.h"
+
+namespace radsearch::server {
+namespace {
+
+TEST(GrpcServerTest, PicksAPortAndReportsHealth) {
+  GrpcServerOptions o;
+  o.listen = "127.0.0.1:0";
+  absl::StatusOr<std::unique_ptr<GrpcServer>> s = GrpcServer::Start(o);
+  ASSERT_TRUE(s.ok()) << s.status();
+  ASSERT_GT((*s)->port(), 0);
+  client::PlannerClient c(client::MakeChannel("127.0.0.1:" + std::to_string((*s)->port())));
+  EXPECT_EQ(*c.Health(), "NOT_SERVING");
+  (*s)->SetServing(true, {"radsearch.v1.Example"});
+  EXPECT_EQ(*c.Health(), "SERVING");
+  EXPECT_EQ(*c.Health("radsearch.v1.Example"), "SERVING");
+  EXPECT_TRUE(absl::IsNotFound(c.Health("no.such.Service").status()));
+  (*s)->Shutdown();
+  (*s)->Shutdown();  // Twice is fine.
+}
+
+TEST(GrpcServerTest, ABusyPortIsAnError) {
+  GrpcServerOptions o;
+  o.listen = "127.0.0.1:0";
+  absl::StatusOr<std::unique_ptr<GrpcServer>> first = GrpcServer::Start(o);
+  ASSERT_TRUE(first.ok());
+  o.listen = "127.0.0.1:" + std::to_string((*first)->port());
+  absl::StatusOr<std::unique_ptr<GrpcServer>> second = GrpcServer::Start(o);
+  EXPECT_FALSE(second.ok());
+}
+
+TEST(GrpcServerTest, LogLevels) {
+  EXPECT_TRUE(SetLogLevel("debug").ok());
+  EXPECT_TRUE(SetLogLevel("off").ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(SetLogLevel("loud")));
+  EXPECT_TRUE(SetLogLevel("info").ok());
+}
+
+}  // namespace
+}  // namespace radsearch::server

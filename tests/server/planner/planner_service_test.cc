@@ -1,0 +1,282 @@
+// The planner over real gRPC on 127.0.0.1 (port 0): every RPC and every error status.
+#include "server/planner/planner_service.h"
+
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+#include <thread>
+
+#include "client/planner_client.h"
+#include "models/sim/scenarios.h"
+#include "server/common/proto_convert.h"
+#include "server/planner/planner_server.h"
+#include "tests/support/test_store.h"
+
+namespace radsearch::planner {
+namespace {
+
+using server::AreaToProto;
+using server::CellToProto;
+
+class PlannerServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    spdlog::set_level(spdlog::level::warn);
+    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    PlannerOptions o;
+    o.listen = "127.0.0.1:0";
+    o.store_dir = store_dir_;
+    o.poll_seconds = 0.05;
+    o.sessions.max_sessions = 100;
+    server_ = *PlannerServer::Create(o);
+    channel_ = client::MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
+    client_ = std::make_unique<client::PlannerClient>(channel_);
+  }
+  static v1::StartSearchRequest Start(const Area& area = OneWallArea()) {
+    v1::StartSearchRequest r;
+    *r.mutable_area() = AreaToProto(area);
+    *r.mutable_start() = CellToProto({0, 0});
+    return r;
+  }
+  // Waits until the registry has `n` versions loaded.
+  void WaitForVersions(size_t n) {
+    for (int i = 0; i < 250 && server_->registry().List().size() < n; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ(server_->registry().List().size(), n);
+  }
+  testing::ScratchDir dir_;
+  std::string store_dir_;
+  std::unique_ptr<PlannerServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<client::PlannerClient> client_;
+};
+
+TEST_F(PlannerServiceTest, AWholeSearchOverUnaryCalls) {
+  absl::StatusOr<v1::StartSearchResponse> s = client_->StartSearch(Start());
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->policy(), "dqn");
+  EXPECT_EQ(s->model(), kDefaultModelName);
+  EXPECT_EQ(s->model_version(), 1);
+  absl::StatusOr<v1::Guidance> g = client_->Observe(s->session_id(), {{0, 0}, 40, 1});
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_NE(g->next_move(), v1::MOVE_UNSPECIFIED);
+  EXPECT_EQ(g->steps(), 0);
+  EXPECT_FALSE(g->source_reached());
+  absl::StatusOr<v1::EndSearchResponse> e = client_->EndSearch(s->session_id(), true);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e->steps(), 0);
+  EXPECT_TRUE(e->refined());
+}
+
+TEST_F(PlannerServiceTest, RemoteSearchFindsTheSource) {
+  client::RemoteSearchOptions o;
+  absl::StatusOr<client::RemoteSearch> r =
+      client::RunRemoteSearch(*client_, OneWallArea(), {{0, 0}, {8.2, 2.3}, 1000, 3}, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->record.found);
+  EXPECT_TRUE(r->source_reached);
+  ASSERT_TRUE(r->record.estimate.has_value());
+  EXPECT_NEAR(r->record.estimate->position.x, 8.2, 0.2);
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+TEST_F(PlannerServiceTest, EveryErrorHasItsStatus) {
+  auto code = [](const absl::Status& s) { return s.code(); };
+  v1::StartSearchRequest r = Start();
+  r.clear_area();
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kInvalidArgument);
+  r = Start();
+  r.mutable_area()->set_width(0);
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kInvalidArgument);
+  r = Start();
+  *r.mutable_start() = CellToProto({5, 0});  // A wall.
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kInvalidArgument);
+  r = Start();
+  r.set_policy("nope");
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kNotFound);
+  r = Start();
+  r.set_model("nope");
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kNotFound);
+  r = Start();
+  r.set_model_version(3);
+  EXPECT_EQ(code(client_->StartSearch(r).status()), absl::StatusCode::kNotFound);
+
+  EXPECT_EQ(code(client_->Observe("nope", {{0, 0}, 1, 1}).status()), absl::StatusCode::kNotFound);
+  const std::string id = client_->StartSearch(Start())->session_id();
+  EXPECT_EQ(code(client_->Observe(id, {{0, 0}, -5, 1}).status()),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(client_->Observe(id, {{0, 0}, 5, 0}).status()),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(client_->Observe(id, {{3, 3}, 5, 1}).status()),
+            absl::StatusCode::kInvalidArgument);
+  {
+    grpc::ClientContext ctx;
+    v1::ObserveRequest no_measurement;
+    no_measurement.set_session_id(id);
+    v1::Guidance g;
+    EXPECT_EQ(client_->planner().Observe(&ctx, no_measurement, &g).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  EXPECT_EQ(code(client_->EndSearch("nope").status()), absl::StatusCode::kNotFound);
+  // After the step limit: FAILED_PRECONDITION.
+  r = Start(Area::Empty(10, 10));
+  r.set_max_steps(1);
+  r.set_policy("uniform1");
+  const std::string short_id = client_->StartSearch(r)->session_id();
+  absl::StatusOr<v1::Guidance> g = client_->Observe(short_id, {{0, 0}, 25, 1});
+  ASSERT_TRUE(g.ok());
+  const Cell next = Neighbor({0, 0}, *server::MoveFromProto(g->next_move()));
+  g = client_->Observe(short_id, {next, 25, 1});
+  ASSERT_TRUE(g.ok());
+  EXPECT_TRUE(g->search_ended());
+  EXPECT_EQ(g->next_move(), v1::MOVE_UNSPECIFIED);
+  EXPECT_EQ(code(client_->Observe(short_id, {next, 25, 1}).status()),
+            absl::StatusCode::kFailedPrecondition);
+}
+
+TEST_F(PlannerServiceTest, TheSessionCapAnswersResourceExhausted) {
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(client_->StartSearch(Start()).ok());
+  EXPECT_TRUE(absl::IsResourceExhausted(client_->StartSearch(Start()).status()));
+}
+
+TEST_F(PlannerServiceTest, ListPoliciesServesNoEvaluationOnlyPolicy) {
+  absl::StatusOr<v1::ListPoliciesResponse> r = client_->ListPolicies();
+  ASSERT_TRUE(r.ok());
+  std::set<std::string> names;
+  for (const v1::PolicyInfo& p : r->policies()) {
+    names.insert(p.name());
+    EXPECT_EQ(p.uses_model(), p.name() == "dqn");
+  }
+  for (const char* want : {"dqn", "bayes", "gradient", "uniform1", "uniform2", "uniform3"}) {
+    EXPECT_EQ(names.count(want), 1u) << want;
+  }
+  EXPECT_EQ(names.count("oracle"), 0u);
+}
+
+TEST_F(PlannerServiceTest, SurveyRunsASearchOnOneStream) {
+  grpc::ClientContext ctx;
+  auto stream = client_->planner().Survey(&ctx);
+  v1::SurveyRequest req;
+  *req.mutable_start() = Start();
+  ASSERT_TRUE(stream->Write(req));
+  v1::SurveyResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  ASSERT_TRUE(resp.has_started());
+  EXPECT_EQ(resp.started().model_version(), 1);
+  EXPECT_EQ(server_->sessions().live_sessions(), 1);
+  Cell at{0, 0};
+  for (int i = 0; i < 3; ++i) {
+    req.Clear();
+    *req.mutable_measurement() = server::MeasurementToProto({at, 30, 1});
+    ASSERT_TRUE(stream->Write(req));
+    ASSERT_TRUE(stream->Read(&resp));
+    ASSERT_TRUE(resp.has_guidance());
+    EXPECT_EQ(resp.guidance().steps(), i);
+    const Cell n = Neighbor(at, *server::MoveFromProto(resp.guidance().next_move()));
+    if (OneWallArea().IsFree(n)) at = n;
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);  // The session ended with the stream.
+}
+
+TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
+  {
+    grpc::ClientContext ctx;
+    auto stream = client_->planner().Survey(&ctx);
+    v1::SurveyRequest req;
+    *req.mutable_measurement() = server::MeasurementToProto({{0, 0}, 30, 1});
+    stream->Write(req);
+    v1::SurveyResponse resp;
+    EXPECT_FALSE(stream->Read(&resp));
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  {
+    grpc::ClientContext ctx;
+    auto stream = client_->planner().Survey(&ctx);
+    v1::SurveyRequest req;
+    *req.mutable_start() = Start();
+    stream->Write(req);
+    v1::SurveyResponse resp;
+    ASSERT_TRUE(stream->Read(&resp));
+    req.Clear();
+    *req.mutable_measurement() = server::MeasurementToProto({{4, 4}, 30, 1});
+    stream->Write(req);
+    EXPECT_FALSE(stream->Read(&resp));
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
+  std::vector<std::thread> threads;
+  std::atomic<int> found{0}, failed{0};
+  for (int i = 0; i < 64; ++i) {
+    threads.emplace_back([&, i] {
+      client::PlannerClient c(channel_);
+      const TestScenarios sc(Area::Empty(10, 10), {0, 0}, 2000);
+      const Scenario s = sc.Generate(static_cast<std::uint64_t>(i));
+      client::RemoteSearchOptions o;
+      o.refine_estimate = false;
+      absl::StatusOr<client::RemoteSearch> r = client::RunRemoteSearch(c, s.area, s.spec, o);
+      if (!r.ok()) {
+        ++failed;
+      } else if (r->record.found) {
+        ++found;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_GE(found.load(), 60);
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+TEST_F(PlannerServiceTest, NewVersionsServeNewSessionsOnly) {
+  const std::string old_id = client_->StartSearch(Start())->session_id();
+  ASSERT_TRUE(ModelStore(store_dir_).Publish(kDefaultModelName, *LoadDefaultModel(), {}).ok());
+  WaitForVersions(2);
+  absl::StatusOr<v1::StartSearchResponse> fresh = client_->StartSearch(Start());
+  EXPECT_EQ(fresh->model_version(), 2);
+  EXPECT_TRUE(client_->Observe(old_id, {{0, 0}, 30, 1}).ok());
+  // The registry lists both; the newest general version is the default.
+  absl::StatusOr<v1::ListModelsResponse> models = client_->ListModels();
+  ASSERT_EQ(models->models_size(), 2);
+  EXPECT_FALSE(models->models(0).is_default());
+  EXPECT_TRUE(models->models(1).is_default());
+}
+
+TEST_F(PlannerServiceTest, ACorruptVersionIsSkipped) {
+  absl::StatusOr<ModelVersion> v =
+      ModelStore(store_dir_).Publish(kDefaultModelName, *LoadDefaultModel(), {});
+  ASSERT_TRUE(v.ok());
+  std::ofstream(v->dir + "/" + ModelStore::kWeightsFile, std::ios::trunc) << "not a model";
+  // A good version after it is picked up; the corrupt one is never served.
+  ASSERT_TRUE(ModelStore(store_dir_).Publish(kDefaultModelName, *LoadDefaultModel(), {}).ok());
+  WaitForVersions(2);
+  EXPECT_EQ(client_->StartSearch(Start())->model_version(), 3);
+  v1::StartSearchRequest r = Start();
+  r.set_model_version(2);
+  EXPECT_TRUE(absl::IsNotFound(client_->StartSearch(r).status()));
+}
+
+TEST_F(PlannerServiceTest, RegistryCalls) {
+  absl::StatusOr<v1::ListModelsResponse> models = client_->ListModels();
+  ASSERT_TRUE(models.ok());
+  ASSERT_EQ(models->models_size(), 1);
+  const v1::ModelInfo& m = models->models(0);
+  EXPECT_EQ(m.name(), kDefaultModelName);
+  EXPECT_TRUE(m.is_default());
+  EXPECT_EQ(m.input_width(), 10);
+  EXPECT_FALSE(m.evaluation_json().empty());
+  absl::StatusOr<v1::ModelInfo> got = client_->GetModel("", 0);
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->version(), 1);
+  EXPECT_TRUE(absl::IsNotFound(client_->GetModel("nope", 0).status()));
+  EXPECT_TRUE(absl::IsNotFound(client_->GetModel(kDefaultModelName, 5).status()));
+}
+
+}  // namespace
+}  // namespace radsearch::planner

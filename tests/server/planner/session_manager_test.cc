@@ -1,0 +1,245 @@
+#include "server/planner/session_manager.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "models/sim/scenarios.h"
+#include "models/sim/search_env.h"
+#include "tests/support/test_store.h"
+
+namespace radsearch::planner {
+namespace {
+
+class SessionManagerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    ModelRegistry::Options ro;
+    ro.store_dir = store_dir_;
+    ro.poll_seconds = 0;
+    registry_ = *ModelRegistry::Create(ro);
+  }
+  std::unique_ptr<SessionManager> Make(SessionManager::Options o = {}) {
+    o.sweep_seconds = 0;
+    o.id_seed = 5;
+    o.clock = [this] { return now_; };
+    return std::make_unique<SessionManager>(o, registry_.get());
+  }
+  static StartParams Params(const std::string& policy = "") {
+    StartParams p;
+    p.area = OneWallArea();
+    p.policy = policy;
+    return p;
+  }
+  testing::ScratchDir dir_;
+  std::string store_dir_;
+  std::unique_ptr<ModelRegistry> registry_;
+  Clock::time_point now_ = Clock::time_point() + std::chrono::hours(1);
+};
+
+TEST_F(SessionManagerTest, StartPinsTheDefaultModel) {
+  auto m = Make();
+  absl::StatusOr<StartResult> r = m->StartSearch(Params());
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->policy, "dqn");
+  EXPECT_EQ(r->model, kDefaultModelName);
+  EXPECT_EQ(r->model_version, 1);
+  EXPECT_EQ(r->session_id.size(), 32u);
+  EXPECT_EQ(m->live_sessions(), 1);
+  absl::StatusOr<StartResult> g = m->StartSearch(Params("gradient"));
+  ASSERT_TRUE(g.ok());
+  EXPECT_TRUE(g->model.empty());
+  EXPECT_NE(g->session_id, r->session_id);
+}
+
+struct BadStart {
+  const char* name;
+  std::function<void(StartParams&)> change;
+  absl::StatusCode code;
+};
+
+TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
+  const BadStart cases[] = {
+      {"start on a wall",
+       [](StartParams& p) {
+         p.start = {5, 0};
+       },
+       absl::StatusCode::kInvalidArgument},
+      {"start off the area",
+       [](StartParams& p) {
+         p.start = {-1, 0};
+       },
+       absl::StatusCode::kInvalidArgument},
+      {"unknown policy", [](StartParams& p) { p.policy = "teleport"; },
+       absl::StatusCode::kNotFound},
+      {"evaluation-only policy", [](StartParams& p) { p.policy = "oracle"; },
+       absl::StatusCode::kInvalidArgument},
+      {"unknown model", [](StartParams& p) { p.model = "nope"; }, absl::StatusCode::kNotFound},
+      {"unknown version", [](StartParams& p) { p.model_version = 9; }, absl::StatusCode::kNotFound},
+      {"negative version", [](StartParams& p) { p.model_version = -1; },
+       absl::StatusCode::kInvalidArgument},
+      {"model for a policy without",
+       [](StartParams& p) {
+         p.policy = "gradient";
+         p.model = kDefaultModelName;
+       },
+       absl::StatusCode::kInvalidArgument},
+      {"negative background", [](StartParams& p) { p.background_cps = -3; },
+       absl::StatusCode::kInvalidArgument},
+      {"NaN background", [](StartParams& p) { p.background_cps = std::nan(""); },
+       absl::StatusCode::kInvalidArgument},
+      {"huge max_steps", [](StartParams& p) { p.max_steps = 1 << 30; },
+       absl::StatusCode::kInvalidArgument},
+      {"negative max_steps", [](StartParams& p) { p.max_steps = -5; },
+       absl::StatusCode::kInvalidArgument},
+      {"area too large for dqn", [](StartParams& p) { p.area = Area::Empty(20, 20); },
+       absl::StatusCode::kInvalidArgument},
+  };
+  auto m = Make();
+  for (const BadStart& c : cases) {
+    StartParams p = Params();
+    c.change(p);
+    absl::StatusOr<StartResult> r = m->StartSearch(p);
+    EXPECT_EQ(r.status().code(), c.code) << c.name << ": " << r.status();
+    EXPECT_FALSE(r.status().message().empty()) << c.name;
+  }
+  EXPECT_EQ(m->live_sessions(), 0);
+}
+
+TEST_F(SessionManagerTest, BadMeasurementsChangeNothing) {
+  auto m = Make();
+  const std::string id = m->StartSearch(Params())->session_id;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Measurement bad_first[] = {{{1, 0}, 30, 1},   {{0, 0}, -1, 1},  {{0, 0}, std::nan(""), 1},
+                                   {{0, 0}, inf, 1},  {{0, 0}, 30, 0},  {{0, 0}, 30, -1},
+                                   {{0, 0}, 1e12, 1}, {{0, 0}, 30, 1e6}};
+  for (const Measurement& b : bad_first) {
+    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, b).status()))
+        << b.position.x << "," << b.position.y << " " << b.counts << " " << b.dwell_seconds;
+  }
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, {{0, 0}, 30, 1});
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(g->steps, 0);
+  ASSERT_TRUE(g->next_move.has_value());
+  // Two nodes away, a wall, off the area: refused; the search goes on from (0, 0).
+  for (const Cell c : {Cell{2, 0}, Cell{1, 1}, Cell{0, -1}}) {
+    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, {c, 30, 1}).status()));
+  }
+  g = m->Observe(id, {{0, 0}, 30, 1});  // A failed move: the same node again.
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->steps, 1);
+  EXPECT_TRUE(absl::IsNotFound(m->Observe("no-such-session", {{0, 0}, 30, 1}).status()));
+}
+
+TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
+  auto m = Make();
+  StartParams p = Params();
+  p.max_steps = 2;
+  const std::string id = m->StartSearch(p)->session_id;
+  Cell at{0, 0};
+  absl::StatusOr<GuidanceResult> g;
+  for (int i = 0; i < 3; ++i) {
+    g = m->Observe(id, {at, 26, 1});
+    ASSERT_TRUE(g.ok()) << g.status();
+    if (g->next_move) {
+      const Cell n = Neighbor(at, *g->next_move);
+      if (p.area.IsFree(n)) at = n;
+    }
+  }
+  EXPECT_TRUE(g->ended);
+  EXPECT_FALSE(g->next_move.has_value());
+  EXPECT_EQ(g->steps, 2);
+  EXPECT_TRUE(absl::IsFailedPrecondition(m->Observe(id, {at, 26, 1}).status()));
+  absl::StatusOr<EndResult> e = m->EndSearch(id, /*refine=*/true);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e->steps, 2);
+  EXPECT_TRUE(e->refined);
+  EXPECT_TRUE(absl::IsNotFound(m->EndSearch(id).status()));
+  EXPECT_EQ(m->live_sessions(), 0);
+}
+
+TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
+  auto m = Make();
+  const Area area = OneWallArea();
+  const EpisodeSpec spec{{0, 0}, {8.2, 2.3}, 1000.0, 3};
+  SearchEnvOptions eo;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  ASSERT_TRUE(env.Reset(area, spec).ok());
+  const std::string id = m->StartSearch(Params())->session_id;
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
+  while (g.ok() && !g->ended) g = m->Observe(id, env.Step(*g->next_move).measurement);
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_TRUE(g->source_reached);
+  EXPECT_EQ(env.position(), env.source_node());
+  EXPECT_GE(g->source_probability, 0.95);
+  EXPECT_TRUE(g->estimate.has_signal);
+  EXPECT_NEAR(g->estimate.position.x, 8.2, 0.6);
+  EXPECT_NEAR(g->estimate.position.y, 2.3, 0.6);
+  absl::StatusOr<EndResult> e = m->EndSearch(id, true);
+  ASSERT_TRUE(e.ok());
+  EXPECT_NEAR(e->final_estimate->position.x, 8.2, 0.2);
+  EXPECT_NEAR(e->final_estimate->intensity_cps, 1000, 200);
+}
+
+TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
+  auto m = Make();
+  StartParams p = Params("uniform1");
+  p.area = Area::Empty(10, 10);
+  const std::string id = m->StartSearch(p)->session_id;
+  Cell at{0, 0};
+  int steps = 0;
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, {at, 25, 1});
+  while (g.ok() && !g->ended) {
+    const Cell n = Neighbor(at, *g->next_move);
+    if (p.area.IsFree(n)) at = n;
+    g = m->Observe(id, {at, 25, 1});
+    ++steps;
+  }
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(steps, 28);
+  EXPECT_FALSE(g->source_reached);
+}
+
+TEST_F(SessionManagerTest, CapOnLiveSessions) {
+  SessionManager::Options o;
+  o.max_sessions = 3;
+  auto m = Make(o);
+  std::vector<std::string> ids;
+  for (int i = 0; i < 3; ++i) ids.push_back(m->StartSearch(Params())->session_id);
+  EXPECT_TRUE(absl::IsResourceExhausted(m->StartSearch(Params()).status()));
+  ASSERT_TRUE(m->EndSearch(ids[0]).ok());
+  EXPECT_TRUE(m->StartSearch(Params()).ok());
+}
+
+TEST_F(SessionManagerTest, IdleSessionsAreFreed) {
+  SessionManager::Options o;
+  o.idle_timeout_seconds = 60;
+  auto m = Make(o);
+  const std::string old_id = m->StartSearch(Params())->session_id;
+  now_ += std::chrono::seconds(50);
+  const std::string fresh = m->StartSearch(Params())->session_id;
+  EXPECT_EQ(m->SweepIdle(), 0);
+  now_ += std::chrono::seconds(20);
+  ASSERT_TRUE(m->Observe(fresh, {{0, 0}, 30, 1}).ok());  // Touching keeps it.
+  EXPECT_EQ(m->SweepIdle(), 1);
+  EXPECT_TRUE(absl::IsNotFound(m->Observe(old_id, {{0, 0}, 30, 1}).status()));
+  EXPECT_TRUE(m->Observe(fresh, {{0, 0}, 30, 1}).ok());
+  EXPECT_EQ(m->live_sessions(), 1);
+}
+
+TEST_F(SessionManagerTest, ASessionKeepsItsVersionWhenANewOneIsPublished) {
+  auto m = Make();
+  const std::string old_id = m->StartSearch(Params())->session_id;
+  ASSERT_TRUE(ModelStore(store_dir_).Publish(kDefaultModelName, *LoadDefaultModel(), {}).ok());
+  registry_->Refresh();
+  absl::StatusOr<StartResult> fresh = m->StartSearch(Params());
+  EXPECT_EQ(fresh->model_version, 2);
+  // The old session still answers with the version it pinned (its model stays loaded).
+  EXPECT_TRUE(m->Observe(old_id, {{0, 0}, 30, 1}).ok());
+}
+
+}  // namespace
+}  // namespace radsearch::planner

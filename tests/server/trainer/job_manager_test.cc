@@ -1,0 +1,181 @@
+#include "server/trainer/job_manager.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "models/nn/binary_io.h"
+#include "models/sim/scenarios.h"
+#include "server/common/proto_convert.h"
+#include "tests/support/test_store.h"
+
+namespace radsearch::trainer {
+namespace {
+
+class JobManagerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    spdlog::set_level(spdlog::level::warn);
+    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+  }
+  JobManager::Options Options() {
+    JobManager::Options o;
+    o.store_dir = store_dir_;
+    o.recipe = testing::TinyRecipe();
+    o.threads = 1;
+    o.eval_searches = 5;
+    return o;
+  }
+  static v1::FineTuneRequest Request(std::int64_t episodes = 40) {
+    v1::FineTuneRequest r;
+    *r.add_layouts() = server::AreaToProto(OneWallArea());
+    r.set_episodes(episodes);
+    return r;
+  }
+  // Waits until the job has ended (or 60 s passed) and returns it.
+  static v1::Job WaitForEnd(const JobManager& m, const std::string& id) {
+    std::int64_t rev = -1;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    v1::Job job;
+    while (std::chrono::steady_clock::now() < deadline) {
+      job = *m.WaitForChange(id, rev, std::chrono::milliseconds(200), &rev);
+      if (JobManager::Ended(job.state())) break;
+    }
+    return job;
+  }
+  testing::ScratchDir dir_;
+  std::string store_dir_;
+};
+
+TEST_F(JobManagerTest, AJobRunsAndPublishes) {
+  auto m = *JobManager::Create(Options());
+  absl::StatusOr<v1::Job> job = m->Submit(Request());
+  ASSERT_TRUE(job.ok()) << job.status();
+  EXPECT_EQ(job->job_id(), "job-000001");
+  EXPECT_EQ(job->state(), v1::JOB_STATE_QUEUED);
+  EXPECT_EQ(job->request().base_model(), kDefaultModelName);
+  const v1::Job done = WaitForEnd(*m, job->job_id());
+  ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.message();
+  EXPECT_EQ(done.result_model(), kDefaultModelName);
+  EXPECT_EQ(done.result_version(), 2);
+  EXPECT_EQ(done.episodes_done(), 40);
+  EXPECT_FALSE(done.evaluation_json().empty());
+  absl::StatusOr<ModelVersion> v = ModelStore(store_dir_).Find(kDefaultModelName, 2);
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_EQ(v->metadata["layout_hashes"][0], OneWallArea().Hash());
+  EXPECT_EQ(m->List().size(), 1u);
+}
+
+TEST_F(JobManagerTest, BadRequestsAreRefused) {
+  auto m = *JobManager::Create(Options());
+  v1::FineTuneRequest r = Request();
+  r.clear_layouts();
+  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  r = Request();
+  r.mutable_layouts(0)->set_width(100);
+  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  r = Request();
+  r.set_episodes(-1);
+  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  r = Request();
+  r.set_base_model("nope");
+  EXPECT_TRUE(absl::IsNotFound(m->Submit(r).status()));
+  r = Request();
+  r.set_output_model("bad/name");
+  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  EXPECT_TRUE(absl::IsNotFound(m->Get("job-999999").status()));
+  EXPECT_TRUE(absl::IsNotFound(m->Cancel("job-999999").status()));
+  EXPECT_TRUE(m->List().empty());
+}
+
+TEST_F(JobManagerTest, CancelQueuedAndRunningJobs) {
+  auto m = *JobManager::Create(Options());
+  const std::string running = m->Submit(Request(100000))->job_id();
+  const std::string queued = m->Submit(Request())->job_id();
+  absl::StatusOr<v1::Job> c = m->Cancel(queued);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->state(), v1::JOB_STATE_CANCELLED);
+  EXPECT_TRUE(absl::IsFailedPrecondition(m->Cancel(queued).status()));
+  // Let the long one start, then cancel it.
+  std::int64_t rev = -1;
+  for (int i = 0; i < 100; ++i) {
+    if (m->WaitForChange(running, rev, std::chrono::milliseconds(100), &rev)->episodes_done() > 0)
+      break;
+  }
+  ASSERT_TRUE(m->Cancel(running).ok());
+  const v1::Job done = WaitForEnd(*m, running);
+  EXPECT_EQ(done.state(), v1::JOB_STATE_CANCELLED);
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);  // Nothing published.
+}
+
+TEST_F(JobManagerTest, QueueLimit) {
+  JobManager::Options o = Options();
+  o.max_queued = 1;
+  auto m = *JobManager::Create(o);
+  ASSERT_TRUE(m->Submit(Request(100000)).ok());
+  // The first may already be running; fill the queue, then one more is refused.
+  absl::Status last;
+  for (int i = 0; i < 3 && last.ok(); ++i) last = m->Submit(Request()).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(last)) << last;
+}
+
+TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
+  std::string id;
+  std::int64_t stopped_at = 0;
+  {
+    auto m = *JobManager::Create(Options());
+    id = m->Submit(Request(120))->job_id();
+    std::int64_t rev = -1;
+    for (int i = 0; i < 300; ++i) {
+      stopped_at = m->WaitForChange(id, rev, std::chrono::milliseconds(100), &rev)->episodes_done();
+      if (stopped_at >= 30) break;
+    }
+    ASSERT_GE(stopped_at, 30);
+  }  // Destroyed mid-job: the job checkpoints and stays running in the journal.
+  EXPECT_TRUE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/train/checkpoint.bin"));
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
+  auto m = *JobManager::Create(Options());
+  const v1::Job before = *m->Get(id);
+  EXPECT_NE(before.message().find("resum"), std::string::npos) << before.message();
+  const v1::Job done = WaitForEnd(*m, id);
+  ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.message();
+  EXPECT_EQ(done.episodes_done(), 120);
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 2u);
+  // New jobs get new ids after a restart.
+  EXPECT_EQ(m->Submit(Request())->job_id(), "job-000002");
+}
+
+TEST_F(JobManagerTest, AJobThatHadPublishedIsNotRunTwice) {
+  // A journal that says "running" for a job whose model is already in the store (the
+  // trainer died between publishing and journaling).
+  ASSERT_TRUE(ModelStore(store_dir_)
+                  .Publish(kDefaultModelName, *LoadDefaultModel(), {{"job_id", "job-000007"}})
+                  .ok());
+  v1::Job job;
+  job.set_job_id("job-000007");
+  job.set_state(v1::JOB_STATE_RUNNING);
+  *job.mutable_request() = Request();
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(job, &json).ok());
+  std::filesystem::create_directories(store_dir_ + "/.jobs/job-000007");
+  ASSERT_TRUE(nn::WriteFileAtomic(store_dir_ + "/.jobs/job-000007/job.json", json).ok());
+  auto m = *JobManager::Create(Options());
+  const v1::Job recovered = *m->Get("job-000007");
+  EXPECT_EQ(recovered.state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(recovered.result_version(), 2);
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 2u);
+  EXPECT_EQ(m->Submit(Request())->job_id(), "job-000008");
+}
+
+TEST_F(JobManagerTest, AnUnreadableJournalEntryIsLeftAlone) {
+  std::filesystem::create_directories(store_dir_ + "/.jobs/job-000003");
+  ASSERT_TRUE(nn::WriteFileAtomic(store_dir_ + "/.jobs/job-000003/job.json", "{not json").ok());
+  absl::StatusOr<std::unique_ptr<JobManager>> m = JobManager::Create(Options());
+  ASSERT_TRUE(m.ok());
+  EXPECT_TRUE((*m)->List().empty());
+}
+
+}  // namespace
+}  // namespace radsearch::trainer
