@@ -1,0 +1,56 @@
+#include "client/load_generator.h"
+
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include "client/planner_client.h"
+#include "server/planner/planner_server.h"
+
+namespace radsearch::client {
+namespace {
+
+class LoadGeneratorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    spdlog::set_level(spdlog::level::warn);
+    planner::PlannerOptions o;
+    o.listen = "127.0.0.1:0";
+    server_ = *planner::PlannerServer::Create(o);
+    channel_ = MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
+  }
+  std::unique_ptr<planner::PlannerServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+};
+
+TEST_F(LoadGeneratorTest, ManySessionsSearchAndAreMeasured) {
+  LoadOptions o;
+  o.sessions = 8;
+  o.seconds = 0.5;
+  o.warmup_seconds = 0.1;
+  absl::StatusOr<LoadReport> r = RunLoad(channel_, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->errors, 0) << r->first_error;
+  EXPECT_GT(r->observations, 0);
+  EXPECT_GT(r->searches, 0);
+  EXPECT_GT(r->p50_us, 0.0);
+  EXPECT_LE(r->p50_us, r->p99_us);
+  EXPECT_LE(r->p99_us, r->max_us);
+  EXPECT_NEAR(r->observations_per_second * r->seconds, static_cast<double>(r->observations), 1.0);
+  // Every search was ended: nothing is left on the server.
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+TEST_F(LoadGeneratorTest, BadOptionsAndAnUnknownPolicyAreErrors) {
+  LoadOptions o;
+  o.sessions = 0;
+  EXPECT_TRUE(absl::IsInvalidArgument(RunLoad(channel_, o).status()));
+  o.sessions = 2;
+  o.seconds = 0;
+  EXPECT_TRUE(absl::IsInvalidArgument(RunLoad(channel_, o).status()));
+  o.seconds = 0.2;
+  o.policy = "teleport";
+  EXPECT_TRUE(absl::IsNotFound(RunLoad(channel_, o).status()));
+}
+
+}  // namespace
+}  // namespace radsearch::client

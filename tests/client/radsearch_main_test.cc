@@ -1,0 +1,166 @@
+// The radsearch CLI binary against real planner and trainer servers on 127.0.0.1.
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "server/planner/planner_server.h"
+#include "server/trainer/trainer_server.h"
+#include "tests/support/test_store.h"
+
+namespace radsearch::client {
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+Result RunCli(const std::string& args, const std::string& scratch) {
+  const std::string err_file = scratch + "/stderr.txt";
+  const std::string cmd = std::string(RADSEARCH_CLI_BIN) + " " + args + " 2>" + err_file;
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  FILE* e = fopen(err_file.c_str(), "r");
+  while (e != nullptr && (n = fread(buf, 1, sizeof(buf), e)) > 0) r.err.append(buf, n);
+  if (e != nullptr) fclose(e);
+  return r;
+}
+
+class RadsearchCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    spdlog::set_level(spdlog::level::warn);
+    const std::string store = testing::CopyShippedStore(dir_.str() + "/store");
+    planner::PlannerOptions po;
+    po.listen = "127.0.0.1:0";
+    po.store_dir = store;
+    po.poll_seconds = 0.05;
+    planner_ = *planner::PlannerServer::Create(po);
+    trainer::TrainerOptions to;
+    to.listen = "127.0.0.1:0";
+    to.jobs.store_dir = store;
+    to.jobs.recipe = testing::TinyRecipe();
+    to.jobs.threads = 1;
+    to.jobs.eval_searches = 3;
+    trainer_ = *trainer::TrainerServer::Create(to);
+    planner_addr_ = " --server 127.0.0.1:" + std::to_string(planner_->port());
+    trainer_addr_ = " --server 127.0.0.1:" + std::to_string(trainer_->port());
+  }
+  Result Cli(const std::string& args) { return RunCli(args, dir_.str()); }
+  testing::ScratchDir dir_;
+  std::unique_ptr<planner::PlannerServer> planner_;
+  std::unique_ptr<trainer::TrainerServer> trainer_;
+  std::string planner_addr_, trainer_addr_;
+};
+
+TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
+  for (const char* cmd : {"", "search", "policies", "models", "models list", "models show",
+                          "health", "finetune", "jobs", "jobs watch", "bench"}) {
+    const Result r = Cli(std::string(cmd) + " --help");
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
+  }
+  const Result none = Cli("");
+  EXPECT_EQ(none.code, 2);
+  const Result bad = Cli("fly");
+  EXPECT_EQ(bad.code, 2);
+}
+
+TEST_F(RadsearchCliTest, SearchJsonMatchesTheLabContract) {
+  const Result r =
+      Cli("search --layout one-wall --source 8.2,2.3 --intensity 1000 --json" + planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"policy", "found", "steps", "path", "estimate"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["found"].get<bool>());
+  EXPECT_TRUE(j["source_reached"].get<bool>());
+  EXPECT_EQ(j["model"], kDefaultModelName);
+  EXPECT_EQ(j["path"].size(), j["steps"].get<size_t>() + 1);
+  EXPECT_NEAR(j["estimate"]["x"].get<double>(), 8.2, 0.3);
+}
+
+TEST_F(RadsearchCliTest, SearchDrawsTheMapWithoutATerminal) {
+  const Result r =
+      Cli("search --layout empty --source 6,6 --intensity 2000 --policy bayes" + planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("found the source's node"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final estimate"), std::string::npos) << r.out;
+}
+
+TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
+  Result r = Cli("search --layout no-such-layout --source 1,1" + planner_addr_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("radsearch:"), std::string::npos);
+  r = Cli("search --layout one-wall --source 5,0 --intensity 1000" + planner_addr_);
+  EXPECT_EQ(r.code, 1) << r.out;
+  r = Cli("search --layout one-wall --source 8,2 --policy teleport" + planner_addr_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("NOT_FOUND"), std::string::npos) << r.err;
+  r = Cli("health --server 127.0.0.1:1");
+  EXPECT_EQ(r.code, 1);
+}
+
+TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
+  Result r = Cli("models list --json" + planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json models = nlohmann::json::parse(r.out);
+  ASSERT_EQ(models.size(), 1u);
+  EXPECT_TRUE(models[0]["default"].get<bool>());
+  r = Cli("models show" + planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out).contains("metadata"));
+  r = Cli("models list" + planner_addr_);
+  EXPECT_NE(r.out.find(kDefaultModelName), std::string::npos);
+  r = Cli("policies --json" + planner_addr_);
+  ASSERT_EQ(r.code, 0);
+  EXPECT_GE(nlohmann::json::parse(r.out).size(), 6u);
+  r = Cli("health" + planner_addr_);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("SERVING"), std::string::npos);
+}
+
+TEST_F(RadsearchCliTest, FinetuneWaitThenThePlannerServesTheLayout) {
+  Result r = Cli("finetune --layout one-wall --episodes 20 --wait --json" + trainer_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json job = nlohmann::json::parse(r.out);
+  EXPECT_EQ(job["state"], "succeeded");
+  EXPECT_EQ(job["result_version"], 2);
+  r = Cli("jobs list --json" + trainer_addr_);
+  EXPECT_EQ(nlohmann::json::parse(r.out).size(), 1u);
+  r = Cli("jobs show " + job["job_id"].get<std::string>() + trainer_addr_);
+  EXPECT_EQ(r.code, 0);
+  r = Cli("jobs cancel " + job["job_id"].get<std::string>() + trainer_addr_);
+  EXPECT_EQ(r.code, 1);  // Already ended.
+  // The planner picks the version up and serves it for one-wall only.
+  for (int i = 0; i < 100 && planner_->registry().List().size() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  r = Cli("search --layout one-wall --source 8,2 --intensity 2000 --json" + planner_addr_);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["model_version"], 2);
+  r = Cli("search --layout empty --source 8,2 --intensity 2000 --json" + planner_addr_);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["model_version"], 1);
+}
+
+TEST_F(RadsearchCliTest, BenchPrintsLatencyAndThroughput) {
+  const Result r = Cli("bench --sessions 4 --seconds 0.3 --json" + planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["observations"].get<int>(), 0);
+  EXPECT_EQ(j["errors"], 0);
+  EXPECT_GT(j["observe_latency_us"]["p50"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace radsearch::client
