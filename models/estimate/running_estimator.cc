@@ -68,14 +68,19 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   kernels.clear();
   for (const NodeTotals& v : nodes) kernels.emplace_back(grid.KernelFrom(v.node), n);
 
-  // The profile intensity of every candidate: log L(mu) is concave and its slope convex
-  // and decreasing in mu, so Newton steps from the left of the root stay left of it and
-  // converge monotonically; a step that overshoots to mu < 0 is clamped back to 0+.
-  // Candidates whose slope at 0 is not positive have mu = 0 (no source helps there).
+  // The profile intensity of every candidate solves h(mu) = C with
+  // h(mu) = sum_j M_j k_j / (b + mu k_j) (decreasing, convex) and C = sum_j T_j k_j. Newton
+  // runs on 1 / h(mu) = 1 / C instead: 1 / h is increasing, concave and nearly linear in
+  // mu (exactly linear with one visited node), so each step lands at or left of the root
+  // and the next ones climb to it monotonically in a few steps. Candidates whose slope at 0
+  // (h(0) - C) is not positive have mu = 0 (no source helps there).
   ArrayXd slope0 = ArrayXd::Zero(n);
+  ArrayXd dwell_gain = ArrayXd::Zero(n);  // C
   for (size_t j = 0; j < nodes.size(); ++j) {
     slope0 += kernels[j] * (nodes[j].counts / b - nodes[j].dwell);
+    dwell_gain += nodes[j].dwell * kernels[j];
   }
+  dwell_gain = dwell_gain.max(1e-300);
   // Start from the last answer or else from the moment estimate (M / T - b) / k of the
   // visited node with the largest kernel.
   ArrayXd mu = ArrayXd::Constant(n, 1.0);
@@ -102,9 +107,13 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
       slope += nodes[j].counts * ratio - nodes[j].dwell * kernels[j];
       curvature -= nodes[j].counts * ratio.square();
     }
-    const ArrayXd step = (curvature < 0.0).select(-slope / curvature, 0.0);
-    const ArrayXd next = (mu + step).max(1e-3 * mu.min(1.0)).min(options.max_intensity_cps);
-    const double change = (active * (next - mu).abs() / mu.max(1.0)).maxCoeff();
+    // slope = h - C and curvature = h'; the step on 1 / h is -h (h - C) / (C h').
+    const ArrayXd h = slope + dwell_gain;
+    const ArrayXd step = (curvature < 0.0).select(-h * slope / (dwell_gain * curvature), 0.0);
+    // A step may at most divide mu by 4 (it overshot from the right of the root).
+    const ArrayXd next = (mu + step).max(0.25 * mu).min(options.max_intensity_cps);
+    // Converged to 1e-5 relative, or to 1e-3 cps for intensities far below background.
+    const double change = (active * (next - mu).abs() / mu.max(100.0)).maxCoeff();
     mu = next;
     if (change <= 1e-5) break;
   }
