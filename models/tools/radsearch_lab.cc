@@ -16,6 +16,7 @@
 #include "models/eval/search_json.h"
 #include "models/eval/search_runner.h"
 #include "models/eval/text_map.h"
+#include "models/experiments/reproduce.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
@@ -320,6 +321,24 @@ int RunPolicies(bool json) {
   return 0;
 }
 
+int RunReproduce(experiments::ReproduceOptions o, int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  args[0] = "radsearch-lab";
+  o.command = absl::StrJoin(args, " ");
+  const auto t0 = std::chrono::steady_clock::now();
+  o.progress = [t0](const std::string& line) {
+    std::fprintf(stderr, "[%5.0f s] %s\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                 line.c_str());
+  };
+  if (absl::Status s = experiments::Reproduce(o); !s.ok()) {
+    std::fprintf(stderr, "radsearch-lab reproduce: %s\n", std::string(s.message()).c_str());
+    return 1;
+  }
+  std::printf("wrote %s/REPORT.md\n", o.out_dir.c_str());
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "radsearch-lab: simulate radiation source searches offline and evaluate search policies.\n"
@@ -369,7 +388,28 @@ int Main(int argc, char** argv) {
   CLI::App* pol = app.add_subcommand("policies", "List the navigators");
   pol->add_flag("--json", policies_json, "Print JSON");
 
+  experiments::ReproduceOptions repro;
+  repro.layout_dir = RADSEARCH_LAYOUT_DIR;
+  CLI::App* rep = app.add_subcommand(
+      "reproduce",
+      "Run the paper's experiments for every navigator (search: Figures 8-9, gs-tuning: A1, "
+      "trap1: 10, trap2: 11 with a 6,000-episode fine-tune, estimate: Table 1) and write CSV "
+      "tables, SVG plots and REPORT.md into --out");
+  rep->add_option("--out", repro.out_dir, "Output folder")->required();
+  rep->add_option("--only", repro.only,
+                  "One experiment: search, gs-tuning, trap1, trap2 or estimate");
+  rep->add_option("--seed", repro.seed, "Seeds every search and the bootstrap")
+      ->capture_default_str();
+  rep->add_flag("--quick", repro.quick, "Reduced runs and a short fine-tune (about a minute)");
+  rep->add_option("--threads", repro.threads, "Worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  rep->add_option("--navigators", repro.navigators, "Navigators (registry names)")
+      ->delimiter(',')
+      ->capture_default_str();
+
   if (std::optional<int> done = ParseCommandLine(app, argc, argv, "radsearch-lab")) return *done;
+  if (rep->parsed()) return RunReproduce(repro, argc, argv);
   if (sim->parsed()) return RunSimulate(sim_flags, source);
   if (eval->parsed()) return RunEvaluate(eval_flags, eval_extra);
   if (tune->parsed()) return RunTuneGradient(tune_flags, tune_extra, qs);

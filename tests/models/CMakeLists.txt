@@ -45,3 +45,13 @@ radsearch_test(store_model_store_test SOURCES store/model_store_test.cc LIBS rad
 
 radsearch_test(policy_bayes_policy_test SOURCES policy/bayes_policy_test.cc LIBS radsearch_policy radsearch_eval)
 target_compile_definitions(policy_bayes_policy_test PRIVATE ${RADSEARCH_TEST_DEFS})
+
+foreach(t metrics svg_plot reproduce)
+  radsearch_test(experiments_${t}_test SOURCES experiments/${t}_test.cc LIBS radsearch_experiments)
+  target_compile_definitions(experiments_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
+endforeach()
+
+# The whole reproduction in its reduced form, as CI runs it.
+add_test(NAME tools_reproduce_quick
+         COMMAND radsearch-lab reproduce --quick --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce-quick)
+set_tests_properties(tools_reproduce_quick PROPERTIES TIMEOUT 300)
