@@ -35,8 +35,13 @@ using Clock = std::chrono::steady_clock;
 constexpr int kBootstrapResamples = 2000;
 
 // One experiment's contribution to the report.
+struct Headline {
+  std::string experiment, figure, paper, ours;
+};
+
 struct Section {
   std::string markdown;
+  std::vector<Headline> headline;  // Rows of the report's summary table.
 };
 
 class Runner {
@@ -166,6 +171,19 @@ absl::StatusOr<Section> Runner::Search() {
                             m.at(400.0), m.at(800.0),
                             Pct(static_cast<double>(high[nav].first) / high[nav].second), vs);
     }
+    if (mean_at.count("dqn") && mean_at.count("gradient")) {
+      const bool wall = layout == "one-wall";
+      sec.headline.push_back(
+          {"search", absl::StrCat("dqn / gradient mean time, ", layout, ", 800 cps"),
+           wall ? "about 0.5" : "at most 0.75",
+           absl::StrFormat("%.2f", mean_at["dqn"][800.0] / mean_at["gradient"][800.0])});
+      for (const std::string nav : {"dqn", "gradient"}) {
+        sec.headline.push_back({"search", absl::StrCat(nav, " failures, ", layout, ", >= 800 cps"),
+                                nav == std::string("dqn") ? (wall ? "about 5 %" : "< 2 %")
+                                                          : (wall ? "> 30 %" : "< 2 %"),
+                                Pct(static_cast<double>(high[nav].first) / high[nav].second)});
+      }
+    }
     RETURN_IF_ERROR_OR(Write(absl::StrCat("search-time-", layout, ".svg"), RenderLinePlot(time)));
     RETURN_IF_ERROR_OR(
         Write(absl::StrCat("search-failures-", layout, ".svg"), RenderLinePlot(fail)));
@@ -192,6 +210,7 @@ absl::StatusOr<Section> Runner::GsTuning() {
   std::string csv = "area,q,t_moves,share_finished\n";
   std::string summary = "area,q,searches,mean_steps,failure_rate\n";
   std::string table = "| area | q | mean time | failures |\n|---|---|---|---|\n";
+  std::vector<Headline> headline;
   for (const std::string layout : {"empty", "one-wall"}) {
     absl::StatusOr<Area> area = Layout(layout);
     if (!area.ok()) return area.status();
@@ -203,6 +222,7 @@ absl::StatusOr<Section> Runner::GsTuning() {
         0.0,
         1.0};
     const TestScenarios scenarios(*area, {0, 0}, 1000.0);
+    double best_q = 0.0, best_steps = 1e300;
     for (double q : qs) {
       PolicyOptions po;
       po.q = q;
@@ -222,18 +242,26 @@ absl::StatusOr<Section> Runner::GsTuning() {
                             s->failure_rate);
       absl::StrAppendFormat(&table, "| %s | %.2f | %.2f | %s |\n", layout, q, s->mean_steps,
                             Pct(s->failure_rate));
+      if (s->mean_steps < best_steps) {
+        best_steps = s->mean_steps;
+        best_q = q;
+      }
     }
+    headline.push_back({"gs-tuning", absl::StrCat("fastest q, ", layout),
+                        layout == "empty" ? "0.16" : "0.35", absl::StrFormat("%.2f", best_q)});
     Progress(absl::StrCat("gs-tuning: ", layout, " done"));
     RETURN_IF_ERROR_OR(Write(absl::StrCat("gs-tuning-", layout, ".svg"), RenderLinePlot(plot)));
   }
   RETURN_IF_ERROR_OR(Write("gs-tuning.csv", csv));
   RETURN_IF_ERROR_OR(Write("gs-tuning-summary.csv", summary));
-  return Section{absl::StrCat(
-      "## gs-tuning: the gradient search's temperature q (paper Figure A1)\n\n", runs,
-      " searches at 1000 cps from (0, 0) per q.\n\n", table,
-      "\nThe paper chose q = 0.16 without a wall and 0.35 with one (the defaults here).\n\n"
-      "![](gs-tuning-empty.svg)\n![](gs-tuning-one-wall.svg)\n\nTables: `gs-tuning.csv`, "
-      "`gs-tuning-summary.csv`.\n")};
+  return Section{
+      absl::StrCat(
+          "## gs-tuning: the gradient search's temperature q (paper Figure A1)\n\n", runs,
+          " searches at 1000 cps from (0, 0) per q.\n\n", table,
+          "\nThe paper chose q = 0.16 without a wall and 0.35 with one (the defaults here).\n\n"
+          "![](gs-tuning-empty.svg)\n![](gs-tuning-one-wall.svg)\n\nTables: `gs-tuning.csv`, "
+          "`gs-tuning-summary.csv`.\n"),
+      headline};
 }
 
 // Trap test 1 (walls of 0..8 m from the left border at y = 5, trapped below y = 4) or
@@ -246,6 +274,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
   std::vector<std::pair<std::string, PolicyOptions>> navs;
   for (const std::string& n : o_.navigators) navs.push_back({n, {}});
   std::string extra;
+  std::int64_t finetune_episodes = 0;
   if (second) {
     // The paper's 6,000-episode fine-tune on trap2, through the trainer's code.
     absl::StatusOr<Area> trap2 = Layout("trap2");
@@ -262,6 +291,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
     fo.base_model = kDefaultModelName;
     fo.layouts = {*trap2};
     fo.episodes = o_.quick ? 200 : 6000;
+    finetune_episodes = fo.episodes;
     fo.work_dir = o_.out_dir + "/trap2-finetune/train";
     fo.threads = o_.threads;
     fo.eval_searches = o_.quick ? 10 : 100;
@@ -299,6 +329,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
                 0.0,
                 1.0};
   std::map<std::string, std::string> rows;
+  std::map<std::string, std::vector<double>> trapped_by;  // Per navigator, per layout.
   for (const auto& [nav, po] : navs) {
     Series series{nav};
     for (const std::string& layout : layouts) {
@@ -316,6 +347,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
       }
       trapped /= runs;
       steps /= runs;
+      trapped_by[nav].push_back(trapped);
       absl::StrAppendFormat(&csv, "%s,%s,%d,%.4f,%.4f,%.3f\n", layout, nav, runs, trapped,
                             static_cast<double>(found) / runs, steps);
       if (second) {
@@ -338,6 +370,40 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
   for (const auto& [nav, po] : navs) {
     table += second ? rows[nav] : absl::StrCat("| ", nav, " |", rows[nav], "\n");
   }
+  std::vector<Headline> headline;
+  auto have = [&](const char* n) { return trapped_by.count(n) > 0; };
+  if (second) {
+    if (have("dqn"))
+      headline.push_back({"trap2", "dqn relative trapped time", "1.0",
+                          absl::StrFormat("%.2f", trapped_by["dqn"][0])});
+    if (have("dqn-finetuned"))
+      headline.push_back({"trap2",
+                          absl::StrFormat("after a %lld-episode fine-tune (paper: 6,000)",
+                                          static_cast<long long>(finetune_episodes)),
+                          "0.63", absl::StrFormat("%.2f", trapped_by["dqn-finetuned"][0])});
+    if (have("gradient"))
+      headline.push_back(
+          {"trap2", "gradient", "0.999", absl::StrFormat("%.3f", trapped_by["gradient"][0])});
+    if (have("oracle"))
+      headline.push_back({"trap2", "oracle (the shortest path's own share)", "-",
+                          absl::StrFormat("%.2f", trapped_by["oracle"][0])});
+  } else {
+    if (have("dqn")) {
+      const auto& d = trapped_by["dqn"];
+      headline.push_back(
+          {"trap1", "dqn relative trapped time, no wall", "0.27", absl::StrFormat("%.2f", d[0])});
+      headline.push_back({"trap1", "dqn, walls of 2-8 m (mean)", "about 0.46",
+                          absl::StrFormat("%.2f", (d[1] + d[2] + d[3] + d[4]) / 4)});
+    }
+    if (have("gradient")) {
+      const auto& g = trapped_by["gradient"];
+      headline.push_back({"trap1", "gradient, 0 m -> 8 m", "0.5 -> 0.9",
+                          absl::StrFormat("%.2f -> %.2f", g[0], g[4])});
+    }
+    if (have("oracle"))
+      headline.push_back({"trap1", "oracle, no wall (the shortest path's own share)", "-",
+                          absl::StrFormat("%.2f", trapped_by["oracle"][0])});
+  }
   RETURN_IF_ERROR_OR(Write(name + ".csv", csv));
   if (second) {
     std::error_code ec;
@@ -356,23 +422,28 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
       absl::StrAppend(&images, "![](trap2-path-trap2-", nav, ".svg) ");
   }
   if (second) {
-    return Section{absl::StrCat(
-        "## trap2: the unseen double wall (paper Figure 11)\n\n", runs,
-        " searches from (0, 0), source at (0.2, 8.8), 1000 cps; trapped = the share of moves in "
-        "the lower 60 % of the area (y <= 5).\n\n",
-        extra, table,
-        "\nThe paper: its Q-network stays trapped (1.0) until fine-tuned (0.63 after 6,000 "
-        "episodes); the gradient search 0.999.\n\n",
-        images, "\n\nTable: `trap2.csv`.\n")};
+    return Section{
+        absl::StrCat(
+            "## trap2: the unseen double wall (paper Figure 11)\n\n", runs,
+            " searches from (0, 0), source at (0.2, 8.8), 1000 cps; trapped = the share of moves "
+            "in "
+            "the lower 60 % of the area (y <= 5).\n\n",
+            extra, table,
+            "\nThe paper: its Q-network stays trapped (1.0) until fine-tuned (0.63 after 6,000 "
+            "episodes); the gradient search 0.999.\n\n",
+            images, "\n\nTable: `trap2.csv`.\n"),
+        headline};
   }
-  return Section{absl::StrCat(
-      "## trap1: walls from the left border (paper Figure 10)\n\n", runs,
-      " searches per wall length from (0, 0), source at (0.2, 8.8), 1000 cps; trapped = the "
-      "share of moves with y <= 4.\n\n",
-      table,
-      "\nThe paper: QL 0.27 without a wall and about 0.46 with walls of 2-8 m; GS from 0.5 to "
-      "0.9.\n\n",
-      images, "\n\nTable: `trap1.csv`.\n")};
+  return Section{
+      absl::StrCat(
+          "## trap1: walls from the left border (paper Figure 10)\n\n", runs,
+          " searches per wall length from (0, 0), source at (0.2, 8.8), 1000 cps; trapped = the "
+          "share of moves with y <= 4.\n\n",
+          table,
+          "\nThe paper: QL 0.27 without a wall and about 0.46 with walls of 2-8 m; GS from 0.5 to "
+          "0.9.\n\n",
+          images, "\n\nTable: `trap1.csv`.\n"),
+      headline};
 }
 
 absl::StatusOr<Section> Runner::Estimate() {
@@ -389,13 +460,13 @@ absl::StatusOr<Section> Runner::Estimate() {
                                                     {"uniform3", "54 | 0.013 | 0.011 | 1.7 %"}};
   absl::StatusOr<Area> area = Layout("empty");
   if (!area.ok()) return area.status();
+  std::vector<Headline> headline;
   std::string csv =
       "navigator,source_x,source_y,runs,mean_steps,estimates_with_signal,"
       "error_x_m,error_y_m,error_intensity\n";
   std::string table =
-      "| navigator | mean time | x error (m) | y error (m) | intensity error | paper: time | x | y "
-      "| "
-      "intensity |\n|---|---|---|---|---|---|---|---|---|\n";
+      "| navigator | mean time | x error (m) | y error (m) | intensity error | paper: time | x | "
+      "y | intensity |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& nav : navs) {
     double t = 0, ex = 0, ey = 0, ei = 0;
     for (double y : coords) {
@@ -412,21 +483,32 @@ absl::StatusOr<Section> Runner::Estimate() {
         ei += s->mean_error_intensity / 9;
       }
     }
+    if (nav == "dqn" || nav == "gradient") {
+      headline.push_back({"estimate", nav + " mean search time, 9 sources, 500 cps",
+                          nav == "dqn" ? "15.82" : "33.63", absl::StrFormat("%.2f", t)});
+    }
+    if (nav == "dqn") {
+      headline.push_back({"estimate", "dqn x / y error (m), intensity error",
+                          "0.057 / 0.064, 6.3 %",
+                          absl::StrFormat("%.3f / %.3f, %s", ex, ey, Pct(ei))});
+    }
     const auto p = paper.find(nav);
     absl::StrAppendFormat(&table, "| %s | %.2f | %.3f | %.3f | %s | %s |\n", nav, t, ex, ey,
                           Pct(ei), p == paper.end() ? "- | - | - | -" : p->second);
     Progress(absl::StrCat("estimate: ", nav, " done"));
   }
   RETURN_IF_ERROR_OR(Write("estimate.csv", csv));
-  return Section{absl::StrCat(
-      "## estimate: localisation after the search (paper Table 1)\n\n"
-      "No wall, 500 cps, start (0, 0), sources at x, y in {1.7, 4.6, 7.5} (a 3 x 3 spread: the "
-      "paper shows its nine positions only as a picture), ",
-      runs,
-      " searches each; after each search the maximum-likelihood estimate of position and "
-      "intensity from all its measurements. Errors are mean absolute errors over searches "
-      "with a signal, averaged over the nine positions.\n\n",
-      table, "\nTable: `estimate.csv` (one row per navigator and source position).\n")};
+  return Section{
+      absl::StrCat(
+          "## estimate: localisation after the search (paper Table 1)\n\n"
+          "No wall, 500 cps, start (0, 0), sources at x, y in {1.7, 4.6, 7.5} (a 3 x 3 spread: the "
+          "paper shows its nine positions only as a picture), ",
+          runs,
+          " searches each; after each search the maximum-likelihood estimate of position and "
+          "intensity from all its measurements. Errors are mean absolute errors over searches "
+          "with a signal, averaged over the nine positions.\n\n",
+          table, "\nTable: `estimate.csv` (one row per navigator and source position).\n"),
+      headline};
 }
 
 }  // namespace
@@ -449,6 +531,9 @@ absl::Status Reproduce(const ReproduceOptions& options) {
   Runner runner(options);
   const Clock::time_point t0 = Clock::now();
   std::string body;
+  std::string summary =
+      "## Headline: ours beside the paper\n\n| experiment | figure | paper | ours |\n"
+      "|---|---|---|---|\n";
   for (const std::string& name : names) {
     if (!options.only.empty() && options.only != name) continue;
     const Clock::time_point t = Clock::now();
@@ -458,6 +543,10 @@ absl::Status Reproduce(const ReproduceOptions& options) {
                                 : name == "trap2"     ? runner.Trap(true)
                                                       : runner.Estimate();
     if (!s.ok()) return s.status();
+    for (const Headline& h : s->headline) {
+      absl::StrAppend(&summary, "| ", h.experiment, " | ", h.figure, " | ", h.paper, " | ", h.ours,
+                      " |\n");
+    }
     absl::StrAppendFormat(&body, "%s\nRun time: %.0f s.\n\n", s->markdown,
                           std::chrono::duration<double>(Clock::now() - t).count());
   }
@@ -477,7 +566,7 @@ absl::Status Reproduce(const ReproduceOptions& options) {
       options.quick ? " (--quick: reduced runs, not the full protocol)" : "", model,
       MachineDescription(), std::chrono::duration<double>(Clock::now() - t0).count(),
       absl::StrJoin(options.navigators, ", "));
-  return nn::WriteFileAtomic(options.out_dir + "/REPORT.md", header + body);
+  return nn::WriteFileAtomic(options.out_dir + "/REPORT.md", header + summary + "\n" + body);
 }
 
 }  // namespace radsearch::experiments

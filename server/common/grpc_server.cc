@@ -1,12 +1,17 @@
 #include "server/common/grpc_server.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <thread>
+#include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 
 namespace radsearch::server {
 
@@ -70,6 +75,27 @@ std::string WaitForTerminationSignal() {
   while (sigwait(&set, &sig) != 0) {
   }
   return sig == SIGINT ? "SIGINT" : "SIGTERM";
+}
+
+absl::Status PinToCpus(const std::string& list) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const int cpus = static_cast<int>(std::thread::hardware_concurrency());
+  auto bad = [&list](const std::string& why) {
+    return absl::InvalidArgumentError(absl::StrCat("--cpus '", list, "': ", why));
+  };
+  for (absl::string_view part : absl::StrSplit(list, ',')) {
+    std::vector<absl::string_view> range = absl::StrSplit(part, absl::MaxSplits('-', 1));
+    int lo = 0, hi = 0;
+    if (!absl::SimpleAtoi(range[0], &lo) ||
+        !absl::SimpleAtoi(range.size() > 1 ? range[1] : range[0], &hi) || lo < 0 || hi < lo) {
+      return bad("expected CPU numbers like 1, 0,2 or 0-3");
+    }
+    if (hi >= cpus) return bad(absl::StrCat("this machine has CPUs 0..", cpus - 1));
+    for (int c = lo; c <= hi; ++c) CPU_SET(c, &set);
+  }
+  if (sched_setaffinity(0, sizeof(set), &set) != 0) return bad("sched_setaffinity failed");
+  return absl::OkStatus();
 }
 
 absl::Status SetLogLevel(const std::string& level) {

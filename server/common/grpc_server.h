@@ -5,7 +5,9 @@
 
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,8 +52,38 @@ void BlockTerminationSignals();
 // Waits for SIGINT or SIGTERM (blocked by BlockTerminationSignals) and returns its name.
 std::string WaitForTerminationSignal();
 
+// Restricts this process (the calling thread and every thread it starts later) to the
+// CPUs of `list`: "1", "0,2" or "0-3". Keeping a server's threads on one core spares it the
+// migrations that cost a loopback call about 15 % of its latency on a small machine.
+// INVALID_ARGUMENT for a bad list or CPUs this machine does not have.
+absl::Status PinToCpus(const std::string& list);
+
 // "trace", "debug", "info", "warn", "error", "critical" or "off".
 absl::Status SetLogLevel(const std::string& level);
+
+// The end of a server binary's main(), after its flags are parsed: sets `log_level`,
+// creates the server, waits for SIGINT or SIGTERM (blocked first thing in main() by
+// BlockTerminationSignals), logs `stopping(server)`, shuts the server down and returns the
+// exit code: 0, 1 when the server cannot start, 2 for a bad log level.
+template <typename Server>
+int ServeUntilSignal(const std::string& name, const std::string& log_level,
+                     const std::function<absl::StatusOr<std::unique_ptr<Server>>()>& create,
+                     const std::function<std::string(Server&)>& stopping) {
+  if (absl::Status s = SetLogLevel(log_level); !s.ok()) {
+    spdlog::critical("{}", s.ToString());
+    return 2;
+  }
+  absl::StatusOr<std::unique_ptr<Server>> server = create();
+  if (!server.ok()) {
+    spdlog::critical("cannot start the {}: {}", name, server.status().ToString());
+    return 1;
+  }
+  const std::string signal = WaitForTerminationSignal();
+  spdlog::info("{} received: {}", signal, stopping(**server));
+  (*server)->Shutdown();
+  spdlog::info("{} stopped", name);
+  return 0;
+}
 
 }  // namespace radsearch::server
 

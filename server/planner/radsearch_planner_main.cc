@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "absl/strings/str_cat.h"
 #include "server/common/grpc_server.h"
 #include "server/planner/planner_server.h"
 
@@ -40,22 +41,22 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
+  std::string cpus;
+  app.add_option("--cpus", cpus,
+                 "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
   CLI11_PARSE(app, argc, argv);
+  if (!cpus.empty()) {
+    if (absl::Status s = radsearch::server::PinToCpus(cpus); !s.ok()) {
+      spdlog::critical("{}", s.ToString());
+      return 2;
+    }
+  }
 
-  if (absl::Status s = radsearch::server::SetLogLevel(log_level); !s.ok()) {
-    spdlog::critical("{}", std::string(s.message()));
-    return 2;
-  }
-  absl::StatusOr<std::unique_ptr<radsearch::planner::PlannerServer>> server =
-      radsearch::planner::PlannerServer::Create(options);
-  if (!server.ok()) {
-    spdlog::critical("cannot start the planner: {}", server.status().ToString());
-    return 1;
-  }
-  const std::string signal = radsearch::server::WaitForTerminationSignal();
-  spdlog::info("{} received: finishing running calls and shutting down ({} live sessions)", signal,
-               (*server)->sessions().live_sessions());
-  (*server)->Shutdown();
-  spdlog::info("planner stopped");
-  return 0;
+  using radsearch::planner::PlannerServer;
+  return radsearch::server::ServeUntilSignal<PlannerServer>(
+      "planner", log_level, [&options] { return PlannerServer::Create(options); },
+      [](PlannerServer& s) {
+        return absl::StrCat("finishing running calls and shutting down (",
+                            s.sessions().live_sessions(), " live sessions)");
+      });
 }

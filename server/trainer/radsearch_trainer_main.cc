@@ -43,12 +43,17 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
+  std::string cpus;
+  app.add_option("--cpus", cpus,
+                 "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
   CLI11_PARSE(app, argc, argv);
-
-  if (absl::Status s = radsearch::server::SetLogLevel(log_level); !s.ok()) {
-    spdlog::critical("{}", std::string(s.message()));
-    return 2;
+  if (!cpus.empty()) {
+    if (absl::Status s = radsearch::server::PinToCpus(cpus); !s.ok()) {
+      spdlog::critical("{}", s.ToString());
+      return 2;
+    }
   }
+
   if (!recipe.empty()) {
     absl::StatusOr<radsearch::rl::TrainConfig> config =
         radsearch::rl::FineTuneRecipeFromFile(recipe);
@@ -58,15 +63,10 @@ int main(int argc, char** argv) {
     }
     options.jobs.recipe = *config;
   }
-  absl::StatusOr<std::unique_ptr<radsearch::trainer::TrainerServer>> server =
-      radsearch::trainer::TrainerServer::Create(options);
-  if (!server.ok()) {
-    spdlog::critical("cannot start the trainer: {}", server.status().ToString());
-    return 1;
-  }
-  const std::string signal = radsearch::server::WaitForTerminationSignal();
-  spdlog::info("{} received: stopping (a running job checkpoints and resumes on restart)", signal);
-  (*server)->Shutdown();
-  spdlog::info("trainer stopped");
-  return 0;
+  using radsearch::trainer::TrainerServer;
+  return radsearch::server::ServeUntilSignal<TrainerServer>(
+      "trainer", log_level, [&options] { return TrainerServer::Create(options); },
+      [](TrainerServer&) {
+        return std::string("stopping (a running job checkpoints and resumes on restart)");
+      });
 }

@@ -1,6 +1,9 @@
 #include "server/common/grpc_server.h"
 
 #include <gtest/gtest.h>
+#include <sched.h>
+
+#include <thread>
 
 #include "client/planner_client.h"
 
@@ -31,6 +34,19 @@ TEST(GrpcServerTest, ABusyPortIsAnError) {
   o.listen = "127.0.0.1:" + std::to_string((*first)->port());
   absl::StatusOr<std::unique_ptr<GrpcServer>> second = GrpcServer::Start(o);
   EXPECT_FALSE(second.ok());
+}
+
+TEST(GrpcServerTest, CpuLists) {
+  EXPECT_TRUE(absl::IsInvalidArgument(PinToCpus("x")));
+  EXPECT_TRUE(absl::IsInvalidArgument(PinToCpus("3-1")));
+  EXPECT_TRUE(absl::IsInvalidArgument(PinToCpus("4096")));
+  EXPECT_TRUE(absl::IsInvalidArgument(PinToCpus("-1")));
+  // All CPUs of this machine: a valid list that changes nothing.
+  const int n = static_cast<int>(std::thread::hardware_concurrency());
+  EXPECT_TRUE(PinToCpus("0-" + std::to_string(n - 1)).ok());
+  cpu_set_t set;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(set), &set), 0);
+  EXPECT_EQ(CPU_COUNT(&set), n);
 }
 
 TEST(GrpcServerTest, LogLevels) {
