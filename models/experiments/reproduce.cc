@@ -467,8 +467,14 @@ absl::StatusOr<Section> Runner::Estimate() {
   std::string table =
       "| navigator | mean time | x error (m) | y error (m) | intensity error | paper: time | x | "
       "y | intensity |\n|---|---|---|---|---|---|---|---|---|\n";
+  std::string per_source = "| navigator |";
+  for (double y : coords) {
+    for (double x : coords) absl::StrAppendFormat(&per_source, " (%.1f, %.1f) |", x, y);
+  }
+  per_source += "\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& nav : navs) {
     double t = 0, ex = 0, ey = 0, ei = 0;
+    absl::StrAppend(&per_source, "| ", nav, " |");
     for (double y : coords) {
       for (double x : coords) {
         const TestScenarios scenarios(*area, {0, 0}, 500.0, Point{x, y});
@@ -477,12 +483,14 @@ absl::StatusOr<Section> Runner::Estimate() {
         absl::StrAppendFormat(&csv, "%s,%.1f,%.1f,%d,%.3f,%d,%.4f,%.4f,%.4f\n", nav, x, y, runs,
                               s->mean_steps, s->estimates_with_signal, s->mean_error_x,
                               s->mean_error_y, s->mean_error_intensity);
+        absl::StrAppendFormat(&per_source, " %.2f |", s->mean_steps);
         t += s->mean_steps / 9;
         ex += s->mean_error_x / 9;
         ey += s->mean_error_y / 9;
         ei += s->mean_error_intensity / 9;
       }
     }
+    per_source += "\n";
     if (nav == "dqn" || nav == "gradient") {
       headline.push_back({"estimate", nav + " mean search time, 9 sources, 500 cps",
                           nav == "dqn" ? "15.82" : "33.63", absl::StrFormat("%.2f", t)});
@@ -507,7 +515,12 @@ absl::StatusOr<Section> Runner::Estimate() {
           " searches each; after each search the maximum-likelihood estimate of position and "
           "intensity from all its measurements. Errors are mean absolute errors over searches "
           "with a signal, averaged over the nine positions.\n\n",
-          table, "\nTable: `estimate.csv` (one row per navigator and source position).\n"),
+          table, "\nMean search time per source position (moves):\n\n", per_source,
+          "\nThe paper's per-source times t1..t9 (its numbering of a pictured layout, not mapped "
+          "to "
+          "these positions): QL 7.85 16.70 22.35 6.90 15.70 17.75 15.65 16.75 22.70; GS 11.2 17.2 "
+          "31.3 17.85 21.15 52.1 38.8 37.0 76.05.\n\n"
+          "Table: `estimate.csv` (one row per navigator and source position).\n"),
       headline};
 }
 

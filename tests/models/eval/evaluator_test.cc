@@ -16,6 +16,21 @@ TEST(EvaluatorTest, SummarizeCountsFailuresAtTheirSteps) {
   EXPECT_DOUBLE_EQ(s.mean_oracle_steps, 7.0);
 }
 
+TEST(EvaluatorTest, SummarizeAveragesEstimateErrorsOverSearchesWithASignal) {
+  std::vector<EpisodeOutcome> o(4);
+  o[0] = {10, true, 8, 0.0, true, true, 0.1, 0.3, 0.02};
+  o[1] = {12, true, 8, 0.0, true, true, 0.3, 0.1, 0.06};
+  o[2] = {100, false, 8, 0.0, true, false, 9.0, 9.0, 1.0};  // No signal: left out.
+  o[3] = {9, true, 8, 0.0, false, false, 0.0, 0.0, 0.0};    // Not estimated.
+  const EvaluationSummary s = Summarize(o);
+  EXPECT_EQ(s.estimates, 3);
+  EXPECT_EQ(s.estimates_with_signal, 2);
+  EXPECT_NEAR(s.mean_error_x, 0.2, 1e-12);
+  EXPECT_NEAR(s.mean_error_y, 0.2, 1e-12);
+  EXPECT_NEAR(s.mean_error_intensity, 0.04, 1e-12);
+  EXPECT_NEAR(s.failure_rate, 0.25, 1e-12);
+}
+
 TEST(EvaluatorTest, OracleMatchesItsOwnLowerBound) {
   TestScenarios scenarios(Area::Empty(10, 10), {0, 0}, 500.0);
   EvaluationOptions o;
