@@ -98,6 +98,15 @@ absl::Status PinToCpus(const std::string& list) {
   return absl::OkStatus();
 }
 
+void AddServerFlags(CLI::App& app, std::string* listen, ServerFlags* flags) {
+  app.add_option("--listen", *listen, "host:port to listen on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--log-level", flags->log_level, "trace, debug, info, warn, error, critical, off")
+      ->capture_default_str();
+  app.add_option("--cpus", flags->cpus,
+                 "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
+}
+
 absl::Status SetLogLevel(const std::string& level) {
   const spdlog::level::level_enum l = spdlog::level::from_str(level);
   if (l == spdlog::level::off && level != "off") {

@@ -7,6 +7,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
 #include <string>
@@ -61,15 +62,27 @@ absl::Status PinToCpus(const std::string& list);
 // "trace", "debug", "info", "warn", "error", "critical" or "off".
 absl::Status SetLogLevel(const std::string& level);
 
-// The end of a server binary's main(), after its flags are parsed: sets `log_level`,
-// creates the server, waits for SIGINT or SIGTERM (blocked first thing in main() by
-// BlockTerminationSignals), logs `stopping(server)`, shuts the server down and returns the
-// exit code: 0, 1 when the server cannot start, 2 for a bad log level.
+// The flags every server binary has, besides its own.
+struct ServerFlags {
+  std::string log_level = "info";
+  std::string cpus;  // Empty: all CPUs.
+};
+
+// Adds --listen (into `listen`), --log-level and --cpus to `app`.
+void AddServerFlags(CLI::App& app, std::string* listen, ServerFlags* flags);
+
+// The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
+// pinning before any thread starts, the log level), creates the server, waits for SIGINT
+// or SIGTERM (blocked first thing in main() by BlockTerminationSignals), logs
+// `stopping(server)`, shuts the server down and returns the exit code: 0, 1 when the
+// server cannot start, 2 for bad flags.
 template <typename Server>
-int ServeUntilSignal(const std::string& name, const std::string& log_level,
+int ServeUntilSignal(const std::string& name, const ServerFlags& flags,
                      const std::function<absl::StatusOr<std::unique_ptr<Server>>()>& create,
                      const std::function<std::string(Server&)>& stopping) {
-  if (absl::Status s = SetLogLevel(log_level); !s.ok()) {
+  absl::Status s = flags.cpus.empty() ? absl::OkStatus() : PinToCpus(flags.cpus);
+  if (s.ok()) s = SetLogLevel(flags.log_level);
+  if (!s.ok()) {
     spdlog::critical("{}", s.ToString());
     return 2;
   }

@@ -10,14 +10,13 @@
 int main(int argc, char** argv) {
   radsearch::server::BlockTerminationSignals();
   radsearch::planner::PlannerOptions options;
-  std::string log_level = "info";
+  radsearch::server::ServerFlags server_flags;
   CLI::App app{
       "radsearch-planner: the search-planning server. Holds the trained models of a model "
       "store and steers live searches (gRPC radsearch.v1.SearchPlanner and ModelRegistry, "
       "plus grpc.health.v1 and server reflection). New model versions published into the "
       "store are picked up without a restart. Stops cleanly on SIGINT / SIGTERM."};
-  app.add_option("--listen", options.listen, "host:port to listen on (port 0: any free port)")
-      ->capture_default_str();
+  radsearch::server::AddServerFlags(app, &options.listen, &server_flags);
   app.add_option("--store", options.store_dir,
                  "model store folder (<store>/<model>/<version>/); default: the shipped one");
   app.add_option("--default-model", options.default_model,
@@ -39,22 +38,11 @@ int main(int argc, char** argv) {
                  "how often the store is rescanned for new versions")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
-      ->capture_default_str();
-  std::string cpus;
-  app.add_option("--cpus", cpus,
-                 "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
   CLI11_PARSE(app, argc, argv);
-  if (!cpus.empty()) {
-    if (absl::Status s = radsearch::server::PinToCpus(cpus); !s.ok()) {
-      spdlog::critical("{}", s.ToString());
-      return 2;
-    }
-  }
 
   using radsearch::planner::PlannerServer;
   return radsearch::server::ServeUntilSignal<PlannerServer>(
-      "planner", log_level, [&options] { return PlannerServer::Create(options); },
+      "planner", server_flags, [&options] { return PlannerServer::Create(options); },
       [](PlannerServer& s) {
         return absl::StrCat("finishing running calls and shutting down (",
                             s.sessions().live_sessions(), " live sessions)");

@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   radsearch::server::BlockTerminationSignals();
   radsearch::trainer::TrainerOptions options;
-  std::string log_level = "info";
+  radsearch::server::ServerFlags server_flags;
   CLI::App app{
       "radsearch-trainer: the fine-tuning server (gRPC radsearch.v1.Trainer, plus "
       "grpc.health.v1 and server reflection). Runs submitted jobs one at a time: double DQN "
@@ -17,8 +17,7 @@ int main(int argc, char** argv) {
       "then a base-vs-tuned evaluation, then an atomic publish of the next version into the "
       "store, tagged with the layouts. Jobs are journaled in <store>/.jobs: a trainer stopped "
       "or killed at any moment resumes its jobs when started again on the same store."};
-  app.add_option("--listen", options.listen, "host:port to listen on (port 0: any free port)")
-      ->capture_default_str();
+  radsearch::server::AddServerFlags(app, &options.listen, &server_flags);
   app.add_option("--store", options.jobs.store_dir,
                  "model store folder shared with the planner (required)")
       ->required();
@@ -41,18 +40,7 @@ int main(int argc, char** argv) {
                  "without layouts; each request sets the layouts, episodes and seed; default: "
                  "the recipe of models/rl/configs/finetune-trap2.json")
       ->check(CLI::ExistingFile);
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
-      ->capture_default_str();
-  std::string cpus;
-  app.add_option("--cpus", cpus,
-                 "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
   CLI11_PARSE(app, argc, argv);
-  if (!cpus.empty()) {
-    if (absl::Status s = radsearch::server::PinToCpus(cpus); !s.ok()) {
-      spdlog::critical("{}", s.ToString());
-      return 2;
-    }
-  }
 
   if (!recipe.empty()) {
     absl::StatusOr<radsearch::rl::TrainConfig> config =
@@ -65,7 +53,7 @@ int main(int argc, char** argv) {
   }
   using radsearch::trainer::TrainerServer;
   return radsearch::server::ServeUntilSignal<TrainerServer>(
-      "trainer", log_level, [&options] { return TrainerServer::Create(options); },
+      "trainer", server_flags, [&options] { return TrainerServer::Create(options); },
       [](TrainerServer&) {
         return std::string("stopping (a running job checkpoints and resumes on restart)");
       });

@@ -49,6 +49,32 @@ TEST(GrpcServerTest, CpuLists) {
   EXPECT_EQ(CPU_COUNT(&set), n);
 }
 
+TEST(GrpcServerTest, ServerFlags) {
+  CLI::App app;
+  std::string listen = "127.0.0.1:1";
+  ServerFlags flags;
+  AddServerFlags(app, &listen, &flags);
+  const char* argv[] = {"server", "--listen", "127.0.0.1:0", "--log-level", "warn", "--cpus", "0"};
+  app.parse(7, const_cast<char**>(argv));
+  EXPECT_EQ(listen, "127.0.0.1:0");
+  EXPECT_EQ(flags.log_level, "warn");
+  EXPECT_EQ(flags.cpus, "0");
+  // A server that cannot start is exit code 1; bad flags are 2.
+  ServerFlags bad;
+  bad.log_level = "loud";
+  EXPECT_EQ(ServeUntilSignal<GrpcServer>(
+                "test", bad, [] { return GrpcServer::Start({}); },
+                [](GrpcServer&) { return std::string(); }),
+            2);
+  GrpcServerOptions busy;
+  busy.listen = "256.1.1.1:0";
+  EXPECT_EQ(ServeUntilSignal<GrpcServer>(
+                "test", ServerFlags(), [&busy] { return GrpcServer::Start(busy); },
+                [](GrpcServer&) { return std::string(); }),
+            1);
+  SetLogLevel("info").IgnoreError();
+}
+
 TEST(GrpcServerTest, LogLevels) {
   EXPECT_TRUE(SetLogLevel("debug").ok());
   EXPECT_TRUE(SetLogLevel("off").ok());
