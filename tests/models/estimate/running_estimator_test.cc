@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "models/sim/radiation_field.h"
@@ -142,6 +143,8 @@ TEST(RunningEstimatorTest, FalseStopsAreRare) {
       ASSERT_TRUE(state.Observe(s.measurement).ok());
     }
   }
+  std::printf("stopping rule on %d searches: %d stopped at the source, %d at a wrong node\n",
+              searches, stopped_at_source, false_stops);
   EXPECT_LE(false_stops, searches / 20) << false_stops << " false stops in " << searches;
   EXPECT_GE(stopped_at_source, searches * 7 / 10);
 }
