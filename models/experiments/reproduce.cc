@@ -308,10 +308,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
     extra = absl::StrFormat(
         "The fine-tuned model: %lld episodes from the shipped model (recipe "
         "`models/rl/configs/finetune-trap2.json`, seed %llu), %.0f s on this machine including "
-        "its evaluation. It is not kept (the run folder `trap2-finetune/` is removed). Its row is "
-        "not yet reproducible run to run: repeated runs of the fine-tune gave trapped times from "
-        "0.71 to 0.79 (a timing dependence in the trainer, not yet found); every other row "
-        "repeats exactly.\n\n",
+        "its evaluation. It is not kept (the run folder `trap2-finetune/` is removed).\n\n",
         static_cast<long long>(fo.episodes),
         static_cast<unsigned long long>(rl::FineTuneRecipe().seed), seconds);
     Progress(absl::StrCat("trap2: fine-tuned in ", static_cast<int>(seconds), " s"));

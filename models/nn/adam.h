@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "models/nn/layer.h"
+
 namespace radsearch::nn {
 
 class Adam {
@@ -27,16 +29,16 @@ class Adam {
   void set_learning_rate(float lr) { options_.learning_rate = lr; }
 
   // State for checkpoints.
-  std::vector<float>& m() { return m_; }
-  std::vector<float>& v() { return v_; }
-  const std::vector<float>& m() const { return m_; }
-  const std::vector<float>& v() const { return v_; }
+  nn::FloatVector& m() { return m_; }
+  nn::FloatVector& v() { return v_; }
+  const nn::FloatVector& m() const { return m_; }
+  const nn::FloatVector& v() const { return v_; }
   void set_steps(std::int64_t t) { t_ = t; }
 
  private:
   Options options_;
-  std::vector<float> m_;
-  std::vector<float> v_;
+  nn::FloatVector m_;
+  nn::FloatVector v_;
   std::int64_t t_ = 0;
 };
 

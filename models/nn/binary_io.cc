@@ -32,7 +32,7 @@ bool ByteReader::Raw(void* p, size_t n) {
   return true;
 }
 
-bool ByteReader::Floats(std::vector<float>* v, std::uint64_t max_count) {
+bool ByteReader::Floats(nn::FloatVector* v, std::uint64_t max_count) {
   std::uint64_t n = 0;
   if (!U64(&n) || n > max_count || remaining() < n * sizeof(float)) return false;
   v->resize(n);

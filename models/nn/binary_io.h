@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "models/nn/layer.h"
+
 #include "absl/status/statusor.h"
 
 namespace radsearch::nn {
@@ -23,7 +25,7 @@ class ByteWriter {
   void U64(std::uint64_t v) { Raw(&v, sizeof v); }
   void F32(float v) { Raw(&v, sizeof v); }
   void F64(double v) { Raw(&v, sizeof v); }
-  void Floats(const std::vector<float>& v) {
+  void Floats(const nn::FloatVector& v) {
     U64(v.size());
     Raw(v.data(), v.size() * sizeof(float));
   }
@@ -47,7 +49,7 @@ class ByteReader {
   bool F32(float* v) { return Raw(v, sizeof *v); }
   bool F64(double* v) { return Raw(v, sizeof *v); }
   // Refuses counts above `max_count`, so a corrupt length cannot allocate without bound.
-  bool Floats(std::vector<float>* v, std::uint64_t max_count);
+  bool Floats(nn::FloatVector* v, std::uint64_t max_count);
   bool Bytes(std::string* s, std::uint64_t max_size);
   bool Raw(void* p, size_t n);
   size_t position() const { return pos_; }

@@ -18,7 +18,7 @@ namespace {
 
 // Copies each sample into a zero border of one node: (h + 2) x (w + 2) x c, so that every
 // 3 x 3 patch row is 3 * c contiguous floats.
-void PadInput(const float* x, int batch, int h, int w, int c, std::vector<float>* padded) {
+void PadInput(const float* x, int batch, int h, int w, int c, nn::FloatVector* padded) {
   const int pw = w + 2;
   const size_t per = static_cast<size_t>(h + 2) * pw * c;
   padded->assign(per * batch, 0.0f);
@@ -159,7 +159,7 @@ bool UsePlanar(const Dims& d) { return d.c <= 4 && d.w + 2 <= kLanes && (d.co ==
 
 template <int CO>
 void PlanarForward(const Dims& d, const float* weights, const float* bias, const float* x,
-                   std::vector<float>* planes, float* y) {
+                   nn::FloatVector* planes, float* y) {
   const int pw = d.w + 2;
   const int ph = d.h + 2;
   const size_t plane = static_cast<size_t>(ph) * pw;
@@ -226,7 +226,7 @@ void Conv2d::Backward(const float* params, const float* x, const float*, const f
   // dL/dx is a same-padded convolution of dL/dy with the kernel flipped in both axes and
   // its channel roles swapped: W'(ci; 8 - tap, co) = W(co; tap, ci).
   const int c = in_.channels;
-  std::vector<float>& flipped = scratch->b;
+  nn::FloatVector& flipped = scratch->b;
   flipped.assign(static_cast<size_t>(c) * 9 * filters_ + c, 0.0f);  // + zero bias
   for (int tap = 0; tap < 9; ++tap) {
     for (int ci = 0; ci < c; ++ci) {
@@ -235,7 +235,7 @@ void Conv2d::Backward(const float* params, const float* x, const float*, const f
       }
     }
   }
-  std::vector<float>& padded_dy = scratch->c;
+  nn::FloatVector& padded_dy = scratch->c;
   PadInput(dy, batch, d.h, d.w, filters_, &padded_dy);
   const Dims back{batch, d.h, d.w, filters_, c};
   Convolve(back, flipped.data(), flipped.data() + static_cast<size_t>(c) * 9 * filters_,

@@ -19,15 +19,22 @@ struct Shape {
   int size() const { return height * width * channels; }
 };
 
+// The float buffers of the network (parameters, activations, gradients, optimiser state),
+// aligned for Eigen's widest packets. Eigen's kernels treat the unaligned head of a buffer
+// in scalar code and the rest in packets, whose rounding differs, so with ordinary heap
+// alignment the same seed could train a slightly different model in another process (a
+// different allocation history); with this alignment it trains the same one.
+using FloatVector = std::vector<float, Eigen::aligned_allocator<float>>;
+
 // Column-major matrices: a batch is a matrix with one column per sample.
 using MatrixMap = Eigen::Map<Eigen::MatrixXf>;
 using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
 
 // Buffers a layer keeps between Forward and Backward for one batch.
 struct LayerScratch {
-  std::vector<float> a;    // e.g. a padded copy of the input
-  std::vector<float> b;    // e.g. a transformed kernel
-  std::vector<float> c;    // e.g. a padded gradient
+  FloatVector a;    // e.g. a padded copy of the input
+  FloatVector b;    // e.g. a transformed kernel
+  FloatVector c;    // e.g. a padded gradient
   std::vector<int> index;  // e.g. max-pool argmax
 };
 

@@ -21,10 +21,10 @@ class QNetwork {
   // Buffers for one batch size; reused across calls.
   struct Workspace {
     int batch = 0;
-    std::vector<std::vector<float>> activations;  // Input (NHWC) and every layer's output.
+    std::vector<nn::FloatVector> activations;  // Input (NHWC) and every layer's output.
     std::vector<LayerScratch> scratch;
-    std::vector<float> grad_a;
-    std::vector<float> grad_b;
+    nn::FloatVector grad_a;
+    nn::FloatVector grad_b;
   };
 
   // Fails on an invalid spec. The parameters start at zero; call Init().
@@ -35,8 +35,8 @@ class QNetwork {
   int num_actions() const { return spec_->num_actions; }
   int param_count() const { return static_cast<int>(params_.size()); }
 
-  std::vector<float>& params() { return params_; }
-  const std::vector<float>& params() const { return params_; }
+  nn::FloatVector& params() { return params_; }
+  const nn::FloatVector& params() const { return params_; }
 
   // Glorot-uniform weights and zero biases from a seeded generator.
   void Init(std::uint64_t seed);
@@ -66,7 +66,7 @@ class QNetwork {
 
   std::shared_ptr<const NetworkSpec> spec_;
   std::shared_ptr<const Arch> arch_;
-  std::vector<float> params_;
+  nn::FloatVector params_;
 };
 
 }  // namespace radsearch::nn

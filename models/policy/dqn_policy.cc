@@ -36,7 +36,7 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
   struct Scratch {
     std::weak_ptr<const nn::QNetwork> network;
     nn::QNetwork::Workspace ws;
-    std::vector<float> input;
+    nn::FloatVector input;
   };
   thread_local Scratch scratch;
   if (scratch.network.lock() != network_) {

@@ -163,10 +163,10 @@ float DoubleDqnTrainer::Learn(const std::vector<std::int64_t>* records) {
     }
     online_.Backward(wk.dq.data(), &wk.current, wk.grads.data());
   });
-  std::vector<float>& grads = workers_[0].grads;
+  nn::FloatVector& grads = workers_[0].grads;
   double loss = workers_[0].loss;
   for (int w = 1; w < parts; ++w) {
-    const std::vector<float>& g = workers_[w].grads;
+    const nn::FloatVector& g = workers_[w].grads;
     for (size_t i = 0; i < grads.size(); ++i) grads[i] += g[i];
     loss += workers_[w].loss;
   }
@@ -305,7 +305,7 @@ absl::Status DoubleDqnTrainer::LoadCheckpoint() {
   std::string config;
   std::uint64_t episode = 0, steps = 0, updates = 0, adam_steps = 0;
   const std::uint64_t n = static_cast<std::uint64_t>(online_.param_count());
-  std::vector<float> m, v;
+  nn::FloatVector m, v;
   if (!r.U32(&version) || version != kCheckpointVersion) return bad("unsupported version");
   if (!r.Bytes(&config, 1 << 24) || !r.U64(&episode) || !r.U64(&steps) || !r.U64(&updates) ||
       !r.F64(&progress_.wall_seconds) || !r.F64(&progress_.best_validation_steps) ||

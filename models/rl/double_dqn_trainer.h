@@ -131,15 +131,15 @@ class DoubleDqnTrainer {
   TransitionBatch batch_;
   struct Worker {
     nn::QNetwork::Workspace next_online, next_target, current;
-    std::vector<float> grads, dq, targets;
+    nn::FloatVector grads, dq, targets;
     std::vector<unsigned char> allowed;
     std::unique_ptr<SearchState> scratch;
     double loss = 0.0;
   };
   std::vector<Worker> workers_;
   mutable nn::QNetwork::Workspace act_ws_;
-  mutable std::vector<float> act_input_;
-  std::vector<float> best_params_;
+  mutable nn::FloatVector act_input_;
+  nn::FloatVector best_params_;
   TrainProgress progress_;
 };
 

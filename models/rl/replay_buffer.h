@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "models/nn/layer.h"
 #include "models/sim/area.h"
 #include "models/sim/random.h"
 #include "models/sim/search_state.h"
@@ -16,11 +17,11 @@ namespace radsearch::rl {
 // A batch of n-step transitions laid out for the network.
 struct TransitionBatch {
   int size = 0;
-  std::vector<float> states;       // size x input floats: s_t
-  std::vector<float> next_states;  // size x input floats: s_{t+m}
+  nn::FloatVector states;       // size x input floats: s_t
+  nn::FloatVector next_states;  // size x input floats: s_{t+m}
   std::vector<int> actions;        // a_t
-  std::vector<float> returns;      // sum_{k<m} gamma^k r_{t+k}
-  std::vector<float> discounts;    // gamma^m, or 0 when the episode ended within the m steps
+  nn::FloatVector returns;      // sum_{k<m} gamma^k r_{t+k}
+  nn::FloatVector discounts;    // gamma^m, or 0 when the episode ended within the m steps
 };
 
 // A ring of 24-byte step records. A state is the detector's history, so it is rebuilt

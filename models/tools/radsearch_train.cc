@@ -104,7 +104,7 @@ int Benchmark(double seconds, int threads) {
     nn::QNetwork::Workspace ws;
     SearchState state(Area::Empty(10, 10));
     (void)state.Observe({{0, 0}, 30, 1});
-    std::vector<float> input(net.input_size());
+    nn::FloatVector input(net.input_size());
     std::int64_t n = 0;
     float sink = 0;
     const auto t0 = Clock::now();

@@ -141,7 +141,7 @@ TEST_F(TrainerTest, StopsWithACheckpointAndResumes) {
   EXPECT_EQ((*t)->Run().code(), absl::StatusCode::kCancelled);
   const std::int64_t updates = (*t)->progress().updates;
   EXPECT_GT(updates, 0);
-  const std::vector<float> params = (*t)->online().params();
+  const nn::FloatVector params = (*t)->online().params();
 
   DoubleDqnTrainer::Options r = Options();
   r.config.episodes = 120;
