@@ -8,9 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "models/nn/layer.h"
-
 #include "absl/status/statusor.h"
+#include "models/nn/layer.h"
 
 namespace radsearch::nn {
 

@@ -32,9 +32,9 @@ using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
 
 // Buffers a layer keeps between Forward and Backward for one batch.
 struct LayerScratch {
-  FloatVector a;    // e.g. a padded copy of the input
-  FloatVector b;    // e.g. a transformed kernel
-  FloatVector c;    // e.g. a padded gradient
+  FloatVector a;           // e.g. a padded copy of the input
+  FloatVector b;           // e.g. a transformed kernel
+  FloatVector c;           // e.g. a padded gradient
   std::vector<int> index;  // e.g. max-pool argmax
 };
 

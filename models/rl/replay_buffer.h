@@ -19,7 +19,7 @@ struct TransitionBatch {
   int size = 0;
   nn::FloatVector states;       // size x input floats: s_t
   nn::FloatVector next_states;  // size x input floats: s_{t+m}
-  std::vector<int> actions;        // a_t
+  std::vector<int> actions;     // a_t
   nn::FloatVector returns;      // sum_{k<m} gamma^k r_{t+k}
   nn::FloatVector discounts;    // gamma^m, or 0 when the episode ended within the m steps
 };

@@ -1,4 +1,4 @@
-add_library(radsearch_server_common grpc_server.cc proto_convert.cc status_util.cc)
+add_library(radsearch_server_common grpc_server.cc periodic_task.cc proto_convert.cc status_util.cc)
 target_include_directories(radsearch_server_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radsearch_server_common PUBLIC radsearch_proto radsearch_sim
   radsearch_estimate gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog absl::status

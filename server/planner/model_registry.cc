@@ -3,8 +3,6 @@
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
-#include <chrono>
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 
@@ -18,33 +16,15 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Create(Options opt
   }
   std::unique_ptr<ModelRegistry> registry(new ModelRegistry(std::move(options)));
   registry->Refresh();
-  if (registry->options_.poll_seconds > 0.0) {
-    registry->poller_ = std::thread([r = registry.get()] { r->PollLoop(); });
-  }
+  registry->poller_ = std::make_unique<server::PeriodicTask>(
+      registry->options_.poll_seconds, [r = registry.get()] { r->Refresh(); });
   return registry;
 }
 
 ModelRegistry::ModelRegistry(Options options)
     : options_(std::move(options)), store_(options_.store_dir) {}
 
-ModelRegistry::~ModelRegistry() {
-  {
-    std::lock_guard<std::mutex> lock(poll_mu_);
-    stopping_ = true;
-  }
-  poll_cv_.notify_all();
-  if (poller_.joinable()) poller_.join();
-}
-
-void ModelRegistry::PollLoop() {
-  const auto period = std::chrono::milliseconds(static_cast<int>(options_.poll_seconds * 1000));
-  std::unique_lock<std::mutex> lock(poll_mu_);
-  while (!poll_cv_.wait_for(lock, period, [this] { return stopping_; })) {
-    lock.unlock();
-    Refresh();
-    lock.lock();
-  }
-}
+ModelRegistry::~ModelRegistry() { poller_.reset(); }
 
 int ModelRegistry::Refresh() {
   std::vector<std::string> problems;

@@ -3,14 +3,12 @@
 #ifndef RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
 #define RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
 
-#include <condition_variable>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <set>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -18,6 +16,7 @@
 #include "models/nn/q_network.h"
 #include "models/sim/area.h"
 #include "models/store/model_store.h"
+#include "server/common/periodic_task.h"
 
 namespace radsearch::planner {
 
@@ -74,7 +73,6 @@ class ModelRegistry {
 
  private:
   explicit ModelRegistry(Options options);
-  void PollLoop();
   // Resolve's choice for version 0; requires mu_. `hash` empty: no tagged choice.
   absl::StatusOr<std::shared_ptr<const LoadedModel>> PickLocked(const std::string& chosen,
                                                                 bool any_model_tagged,
@@ -84,11 +82,8 @@ class ModelRegistry {
   ModelStore store_;
   mutable std::mutex mu_;
   std::map<std::pair<std::string, int>, std::shared_ptr<const LoadedModel>> models_;
-  std::set<std::string> reported_;  // Problems already logged.
-  std::mutex poll_mu_;
-  std::condition_variable poll_cv_;
-  bool stopping_ = false;
-  std::thread poller_;
+  std::set<std::string> reported_;                // Problems already logged.
+  std::unique_ptr<server::PeriodicTask> poller_;  // Last: stops first.
 };
 
 }  // namespace radsearch::planner

@@ -33,27 +33,11 @@ SessionManager::SessionManager(Options options, const ModelRegistry* registry)
   if (seed == 0)
     seed = (static_cast<std::uint64_t>(std::random_device()()) << 32) ^ std::random_device()();
   id_rng_.seed(seed);
-  if (options_.sweep_seconds > 0.0) sweeper_ = std::thread([this] { SweepLoop(); });
+  sweeper_ =
+      std::make_unique<server::PeriodicTask>(options_.sweep_seconds, [this] { SweepIdle(); });
 }
 
-SessionManager::~SessionManager() {
-  {
-    std::lock_guard<std::mutex> lock(sweep_mu_);
-    stopping_ = true;
-  }
-  sweep_cv_.notify_all();
-  if (sweeper_.joinable()) sweeper_.join();
-}
-
-void SessionManager::SweepLoop() {
-  const auto period = std::chrono::milliseconds(static_cast<int>(options_.sweep_seconds * 1000));
-  std::unique_lock<std::mutex> lock(sweep_mu_);
-  while (!sweep_cv_.wait_for(lock, period, [this] { return stopping_; })) {
-    lock.unlock();
-    SweepIdle();
-    lock.lock();
-  }
-}
+SessionManager::~SessionManager() { sweeper_.reset(); }
 
 SessionManager::Shard& SessionManager::ShardOf(const std::string& id) {
   return shards_[std::hash<std::string>()(id) % kShards];

@@ -6,7 +6,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -15,7 +14,6 @@
 #include <optional>
 #include <random>
 #include <string>
-#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -23,6 +21,7 @@
 #include "models/estimate/running_estimator.h"
 #include "models/policy/policy.h"
 #include "models/sim/search_state.h"
+#include "server/common/periodic_task.h"
 #include "server/planner/model_registry.h"
 
 namespace radsearch::planner {
@@ -123,7 +122,6 @@ class SessionManager {
   std::shared_ptr<Session> Find(const std::string& id);
   std::shared_ptr<const CandidateGrid> GridFor(const Area& area);
   std::string NewId();
-  void SweepLoop();
 
   Options options_;
   const ModelRegistry* registry_;
@@ -135,10 +133,7 @@ class SessionManager {
   // By area hash, with the time of last use (a counter) for the LRU.
   std::map<std::string, std::pair<std::shared_ptr<const CandidateGrid>, std::uint64_t>> grids_;
   std::uint64_t grid_clock_ = 0;
-  std::mutex sweep_mu_;
-  std::condition_variable sweep_cv_;
-  bool stopping_ = false;
-  std::thread sweeper_;
+  std::unique_ptr<server::PeriodicTask> sweeper_;  // Last: stops first.
 };
 
 }  // namespace radsearch::planner
