@@ -20,7 +20,8 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "posterior-expected shortest path, with an information bonus (no training)"},
+              "posterior-expected shortest path, with an information bonus (no training)",
+              /*evaluation_only=*/false, /*uses_model=*/false, /*large_state=*/true},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
                if (o.info_weight) bo.info_weight = *o.info_weight;

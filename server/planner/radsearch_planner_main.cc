@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
                  "live sessions at most; more are refused with RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-large-sessions", options.sessions.max_large_sessions,
+                 "of them, sessions of policies with a large state (bayes: ~1 MB each)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--session-idle-timeout", options.sessions.idle_timeout_seconds,
                  "seconds after which an untouched session is freed")
       ->capture_default_str()

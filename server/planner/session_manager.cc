@@ -23,6 +23,7 @@ struct SessionManager::Session {
   std::optional<SourceEstimate> last_estimate;  // Of the latest Observe.
   std::unique_ptr<float[]> warm;                // Per candidate: the last profile intensity.
   int max_steps = 0;
+  bool large = false;  // Counted in large_live_.
   bool ended = false;
   Clock::time_point last_active;
 };
@@ -148,9 +149,17 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->max_steps = max_steps;
   session->last_active = options_.clock();
 
-  // Reserve a slot; a race past the cap is undone here.
+  // Reserve the slots; a race past a cap is undone here.
+  session->large = info->large_state;
+  if (session->large && large_live_.fetch_add(1) >= options_.max_large_sessions) {
+    large_live_.fetch_sub(1);
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the planner holds its maximum of ", options_.max_large_sessions, " live '", policy_name,
+        "' sessions (each keeps a large posterior); end finished searches or use another policy"));
+  }
   if (live_.fetch_add(1) >= options_.max_sessions) {
     live_.fetch_sub(1);
+    if (session->large) large_live_.fetch_sub(1);
     return absl::ResourceExhaustedError(
         absl::StrCat("the planner holds its maximum of ", options_.max_sessions, " live sessions"));
   }
@@ -222,6 +231,7 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
     shard.sessions.erase(it);
   }
   live_.fetch_sub(1);
+  if (s->large) large_live_.fetch_sub(1);
   std::lock_guard<std::mutex> lock(s->mu);
   EndResult r;
   r.steps = s->state.steps();
@@ -257,9 +267,11 @@ int SessionManager::SweepIdle() {
       if (session_lock.owns_lock() && now - it->second->last_active > timeout) {
         spdlog::info("session {} freed after {:.0f} s idle ({} moves)", it->first,
                      options_.idle_timeout_seconds, it->second->state.steps());
+        const bool large = it->second->large;
         session_lock.unlock();
         it = shard.sessions.erase(it);
         live_.fetch_sub(1);
+        if (large) large_live_.fetch_sub(1);
         ++freed;
       } else {
         ++it;

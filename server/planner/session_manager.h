@@ -64,7 +64,10 @@ struct EndResult {
 class SessionManager {
  public:
   struct Options {
-    int max_sessions = 10000;             // Live sessions; more: RESOURCE_EXHAUSTED.
+    int max_sessions = 10000;  // Live sessions; more: RESOURCE_EXHAUSTED.
+    // Of them, sessions of policies with a large state (PolicyInfo::large_state: bayes
+    // keeps ~1 MB of posterior and grows by ~40 KB per visited node on 10 x 10).
+    int max_large_sessions = 256;
     double idle_timeout_seconds = 600.0;  // A session untouched this long is freed.
     std::string default_policy = "dqn";
     double default_background_cps = 25.0;
@@ -127,6 +130,7 @@ class SessionManager {
   const ModelRegistry* registry_;
   Shard shards_[kShards];
   std::atomic<int> live_{0};
+  std::atomic<int> large_live_{0};
   std::mutex id_mu_;
   std::mt19937_64 id_rng_;
   std::mutex grid_mu_;

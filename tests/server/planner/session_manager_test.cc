@@ -214,6 +214,25 @@ TEST_F(SessionManagerTest, CapOnLiveSessions) {
   EXPECT_TRUE(m->StartSearch(Params()).ok());
 }
 
+TEST_F(SessionManagerTest, LargeStateSessionsHaveTheirOwnCap) {
+  SessionManager::Options o;
+  o.max_large_sessions = 2;
+  o.idle_timeout_seconds = 60;
+  auto m = Make(o);
+  const std::string first = m->StartSearch(Params("bayes"))->session_id;
+  ASSERT_TRUE(m->StartSearch(Params("bayes")).ok());
+  const absl::Status full = m->StartSearch(Params("bayes")).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
+  EXPECT_NE(full.message().find("bayes"), std::string::npos);
+  EXPECT_TRUE(m->StartSearch(Params("dqn")).ok());  // Other policies are not held back.
+  ASSERT_TRUE(m->EndSearch(first).ok());
+  EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
+  now_ += std::chrono::seconds(120);
+  EXPECT_EQ(m->SweepIdle(), 3);
+  EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
+  EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
+}
+
 TEST_F(SessionManagerTest, IdleSessionsAreFreed) {
   SessionManager::Options o;
   o.idle_timeout_seconds = 60;
