@@ -19,14 +19,8 @@
 #include "models/rl/fine_tune.h"
 #include "models/sim/random.h"
 #include "models/sim/scenarios.h"
+#include "models/sim/status_macros.h"
 #include "models/store/model_store.h"
-
-// Returns the status of `expr` when it is not OK.
-#define RETURN_IF_ERROR_OR(expr)         \
-  do {                                   \
-    const absl::Status status_ = (expr); \
-    if (!status_.ok()) return status_;   \
-  } while (0)
 
 namespace radsearch::experiments {
 namespace {
@@ -184,11 +178,12 @@ absl::StatusOr<Section> Runner::Search() {
                                 Pct(static_cast<double>(high[nav].first) / high[nav].second)});
       }
     }
-    RETURN_IF_ERROR_OR(Write(absl::StrCat("search-time-", layout, ".svg"), RenderLinePlot(time)));
-    RETURN_IF_ERROR_OR(
+    RADSEARCH_RETURN_IF_ERROR(
+        Write(absl::StrCat("search-time-", layout, ".svg"), RenderLinePlot(time)));
+    RADSEARCH_RETURN_IF_ERROR(
         Write(absl::StrCat("search-failures-", layout, ".svg"), RenderLinePlot(fail)));
   }
-  RETURN_IF_ERROR_OR(Write("search.csv", csv));
+  RADSEARCH_RETURN_IF_ERROR(Write("search.csv", csv));
   sec.markdown = absl::StrCat(
       "## search: mean search time and failure rate (paper Figures 8 and 9)\n\n", runs,
       " sources per intensity (50 * 2^k cps, k = 0..9), drawn uniformly over the free area, start "
@@ -250,10 +245,11 @@ absl::StatusOr<Section> Runner::GsTuning() {
     headline.push_back({"gs-tuning", absl::StrCat("fastest q, ", layout),
                         layout == "empty" ? "0.16" : "0.35", absl::StrFormat("%.2f", best_q)});
     Progress(absl::StrCat("gs-tuning: ", layout, " done"));
-    RETURN_IF_ERROR_OR(Write(absl::StrCat("gs-tuning-", layout, ".svg"), RenderLinePlot(plot)));
+    RADSEARCH_RETURN_IF_ERROR(
+        Write(absl::StrCat("gs-tuning-", layout, ".svg"), RenderLinePlot(plot)));
   }
-  RETURN_IF_ERROR_OR(Write("gs-tuning.csv", csv));
-  RETURN_IF_ERROR_OR(Write("gs-tuning-summary.csv", summary));
+  RADSEARCH_RETURN_IF_ERROR(Write("gs-tuning.csv", csv));
+  RADSEARCH_RETURN_IF_ERROR(Write("gs-tuning-summary.csv", summary));
   return Section{
       absl::StrCat(
           "## gs-tuning: the gradient search's temperature q (paper Figure A1)\n\n", runs,
@@ -361,7 +357,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
       PathMap map{absl::StrFormat("%s, %s: first of %d searches (%s)", layout, nav, runs,
                                   recs->front().found ? "found" : "not found"),
                   *area, recs->front().path, source};
-      RETURN_IF_ERROR_OR(
+      RADSEARCH_RETURN_IF_ERROR(
           Write(absl::StrCat(name, "-path-", layout, "-", nav, ".svg"), RenderPathMap(map)));
     }
     if (!second) plot.series.push_back(series);
@@ -404,14 +400,14 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
       headline.push_back({"trap1", "oracle, no wall (the shortest path's own share)", "-",
                           absl::StrFormat("%.2f", trapped_by["oracle"][0])});
   }
-  RETURN_IF_ERROR_OR(Write(name + ".csv", csv));
+  RADSEARCH_RETURN_IF_ERROR(Write(name + ".csv", csv));
   if (second) {
     std::error_code ec;
     std::filesystem::remove_all(o_.out_dir + "/trap2-finetune", ec);
   }
   std::string images;
   if (!second) {
-    RETURN_IF_ERROR_OR(Write("trap1.svg", RenderLinePlot(plot)));
+    RADSEARCH_RETURN_IF_ERROR(Write("trap1.svg", RenderLinePlot(plot)));
     images = "![](trap1.svg)\n\nExample paths (8 m wall): ";
     for (const auto& [nav, po] : navs) {
       absl::StrAppend(&images, "![](trap1-path-trap1-8m-", nav, ".svg) ");
@@ -505,7 +501,7 @@ absl::StatusOr<Section> Runner::Estimate() {
                           Pct(ei), p == paper.end() ? "- | - | - | -" : p->second);
     Progress(absl::StrCat("estimate: ", nav, " done"));
   }
-  RETURN_IF_ERROR_OR(Write("estimate.csv", csv));
+  RADSEARCH_RETURN_IF_ERROR(Write("estimate.csv", csv));
   return Section{
       absl::StrCat(
           "## estimate: localisation after the search (paper Table 1)\n\n"

@@ -22,15 +22,6 @@ namespace {
 
 std::string Hex64(std::uint64_t v) { return absl::StrFormat("%016x", v); }
 
-std::string NowIso8601() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 void FsyncPath(const std::string& path, bool dir) {
   const int fd = ::open(path.c_str(), (dir ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
   if (fd >= 0) {
@@ -40,6 +31,15 @@ void FsyncPath(const std::string& path, bool dir) {
 }
 
 }  // namespace
+
+std::string NowIso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
 
 bool ModelStore::ValidName(const std::string& name) {
   if (name.empty() || name.size() > 64 || name[0] == '.') return false;

@@ -57,6 +57,9 @@ class ModelStore {
   std::string root_;
 };
 
+// The store's timestamps ("created"): now in UTC, ISO 8601 to the second.
+std::string NowIso8601();
+
 }  // namespace radsearch
 
 #endif  // RADSEARCH_MODELS_STORE_MODEL_STORE_H_

@@ -5,6 +5,7 @@
 #include <grpcpp/support/status.h>
 
 #include "absl/status/status.h"
+#include "models/sim/status_macros.h"  // RADSEARCH_RETURN_IF_ERROR, re-exported.
 
 namespace radsearch::server {
 
@@ -16,12 +17,5 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 absl::Status FromGrpcStatus(const grpc::Status& status);
 
 }  // namespace radsearch::server
-
-// Returns the status of `expr` from the enclosing function when it is not OK.
-#define RADSEARCH_RETURN_IF_ERROR(expr)                    \
-  do {                                                     \
-    const absl::Status radsearch_status_ = (expr);         \
-    if (!radsearch_status_.ok()) return radsearch_status_; \
-  } while (0)
 
 #endif  // RADSEARCH_SERVER_COMMON_STATUS_UTIL_H_

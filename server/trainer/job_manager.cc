@@ -19,15 +19,6 @@ constexpr char kJobFile[] = "job.json";
 constexpr char kTrainDir[] = "train";
 constexpr std::int64_t kDefaultEpisodes = 6000;
 
-std::string NowIso8601() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 absl::StatusOr<std::vector<Area>> Layouts(const v1::FineTuneRequest& request) {
   if (request.layouts().empty()) {
     return absl::InvalidArgumentError("FineTuneRequest has no layouts");

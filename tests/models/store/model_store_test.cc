@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 namespace radsearch {
 namespace {
@@ -21,6 +22,13 @@ class ModelStoreTest : public ::testing::Test {
   std::filesystem::path root_;
   nn::QNetwork net_ = *nn::QNetwork::Create(nn::NetworkSpec());
 };
+
+TEST(NowIso8601Test, IsUtcToTheSecond) {
+  const std::string t = NowIso8601();
+  EXPECT_TRUE(std::regex_match(
+      t, std::regex(R"(20[0-9]{2}-[01][0-9]-[0-3][0-9]T[0-2][0-9]:[0-5][0-9]:[0-6][0-9]Z)")))
+      << t;
+}
 
 TEST_F(ModelStoreTest, PublishesIncreasingVersionsAndLoadsThem) {
   ModelStore store(root_.string());

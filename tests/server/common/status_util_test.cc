@@ -24,19 +24,5 @@ TEST(StatusUtilTest, BoundsLongMessages) {
   EXPECT_EQ(s.error_message().substr(s.error_message().size() - 3), "...");
 }
 
-absl::Status FailsAtSecond(int* reached) {
-  RADSEARCH_RETURN_IF_ERROR(absl::OkStatus());
-  *reached = 1;
-  RADSEARCH_RETURN_IF_ERROR(absl::InternalError("second"));
-  *reached = 2;
-  return absl::OkStatus();
-}
-
-TEST(StatusUtilTest, ReturnIfErrorReturnsTheFirstError) {
-  int reached = 0;
-  EXPECT_EQ(FailsAtSecond(&reached).message(), "second");
-  EXPECT_EQ(reached, 1);
-}
-
 }  // namespace
 }  // namespace radsearch::server
