@@ -61,6 +61,11 @@ class PolicyRegistry {
 
   std::vector<PolicyInfo> List() const;
   bool Contains(const std::string& name) const { return entries_.count(name) > 0; }
+  // The description of `name`, or null for an unknown policy.
+  const PolicyInfo* Find(const std::string& name) const {
+    auto it = entries_.find(name);
+    return it == entries_.end() ? nullptr : &it->second.info;
+  }
 
   void Register(PolicyInfo info, PolicyFactory factory);
 

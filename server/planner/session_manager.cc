@@ -95,11 +95,8 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   }
   const std::string policy_name = params.policy.empty() ? options_.default_policy : params.policy;
   const PolicyRegistry& policies = PolicyRegistry::Global();
-  std::optional<PolicyInfo> info;
-  for (const PolicyInfo& p : policies.List()) {
-    if (p.name == policy_name) info = p;
-  }
-  if (!info || info->evaluation_only) {
+  const PolicyInfo* info = policies.Find(policy_name);
+  if (info == nullptr || info->evaluation_only) {
     std::string names;
     for (const PolicyInfo& p : policies.List()) {
       if (!p.evaluation_only) absl::StrAppend(&names, names.empty() ? "" : ", ", p.name);

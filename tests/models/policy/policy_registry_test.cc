@@ -34,5 +34,15 @@ TEST(PolicyRegistryTest, RejectsBadOptions) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST(PolicyRegistryTest, FindDescribesKnownPoliciesOnly) {
+  const PolicyRegistry& r = PolicyRegistry::Global();
+  ASSERT_NE(r.Find("dqn"), nullptr);
+  EXPECT_TRUE(r.Find("dqn")->uses_model);
+  EXPECT_TRUE(r.Find("bayes")->large_state);
+  EXPECT_TRUE(r.Find("oracle")->evaluation_only);
+  EXPECT_FALSE(r.Find("gradient")->large_state);
+  EXPECT_EQ(r.Find("teleport"), nullptr);
+}
+
 }  // namespace
 }  // namespace radsearch
