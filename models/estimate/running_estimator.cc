@@ -97,7 +97,7 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
     }
   }
   const ArrayXd active = (slope0 > 0.0).cast<double>();
-  ArrayXd slope(n), curvature(n), lambda(n), ratio(n);
+  ArrayXd slope(n), curvature(n), lambda(n), ratio(n), step(n), next(n);  // Reused each step.
   for (int iter = 0; iter < 100; ++iter) {
     slope.setZero();
     curvature.setZero();
@@ -108,13 +108,12 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
       curvature -= nodes[j].counts * ratio.square();
     }
     // slope = h - C and curvature = h'; the step on 1 / h is -h (h - C) / (C h').
-    const ArrayXd h = slope + dwell_gain;
-    const ArrayXd step = (curvature < 0.0).select(-h * slope / (dwell_gain * curvature), 0.0);
+    step = (curvature < 0.0).select(-(slope + dwell_gain) * slope / (dwell_gain * curvature), 0.0);
     // A step may at most divide mu by 4 (it overshot from the right of the root).
-    const ArrayXd next = (mu + step).max(0.25 * mu).min(options.max_intensity_cps);
+    next = (mu + step).max(0.25 * mu).min(options.max_intensity_cps);
     // Converged to 1e-5 relative, or to 1e-3 cps for intensities far below background.
     const double change = (active * (next - mu).abs() / mu.max(100.0)).maxCoeff();
-    mu = next;
+    mu.swap(next);
     if (change <= 1e-5) break;
   }
   mu = (slope0 > 0.0).select(mu, 0.0);
@@ -153,7 +152,8 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   static constexpr double kNodeSpread = 0.28867513459481287;  // 1 / sqrt(12) m
   est.sigma_x = std::max(std::sqrt(sxx / total), kNodeSpread);
   est.sigma_y = std::max(std::sqrt(syy / total), kNodeSpread);
-  std::vector<double> gains(nodes.size());
+  thread_local std::vector<double> gains;
+  gains.resize(nodes.size());
   for (size_t j = 0; j < nodes.size(); ++j) gains[j] = kernels[j][best];
   const double info = IntensityInformation(nodes, gains.data(), b, mu[best]);
   if (info > 0.0) est.sigma_intensity = 1.0 / std::sqrt(info);

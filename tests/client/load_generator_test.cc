@@ -1,10 +1,10 @@
 #include "client/load_generator.h"
 
 #include <gtest/gtest.h>
-#include <spdlog/spdlog.h>
 
 #include "client/planner_client.h"
 #include "server/planner/planner_server.h"
+#include "tests/support/loopback.h"
 
 namespace radsearch::client {
 namespace {
@@ -12,11 +12,8 @@ namespace {
 class LoadGeneratorTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    spdlog::set_level(spdlog::level::warn);
-    planner::PlannerOptions o;
-    o.listen = "127.0.0.1:0";
-    server_ = *planner::PlannerServer::Create(o);
-    channel_ = MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
+    server_ = testing::StartPlanner();
+    channel_ = MakeChannel(testing::Loopback(server_->port()));
   }
   std::unique_ptr<planner::PlannerServer> server_;
   std::shared_ptr<grpc::Channel> channel_;

@@ -1,10 +1,10 @@
 #include "client/planner_client.h"
 
 #include <gtest/gtest.h>
-#include <spdlog/spdlog.h>
 
 #include "models/sim/scenarios.h"
 #include "server/planner/planner_server.h"
+#include "tests/support/loopback.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::client {
@@ -13,12 +13,8 @@ namespace {
 class PlannerClientTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    spdlog::set_level(spdlog::level::warn);
-    planner::PlannerOptions o;
-    o.listen = "127.0.0.1:0";
-    server_ = *planner::PlannerServer::Create(o);
-    client_ = std::make_unique<PlannerClient>(
-        MakeChannel("127.0.0.1:" + std::to_string(server_->port())));
+    server_ = testing::StartPlanner();
+    client_ = std::make_unique<PlannerClient>(MakeChannel(testing::Loopback(server_->port())));
   }
   std::unique_ptr<planner::PlannerServer> server_;
   std::unique_ptr<PlannerClient> client_;

@@ -2,7 +2,6 @@
 #include "server/planner/planner_service.h"
 
 #include <gtest/gtest.h>
-#include <spdlog/spdlog.h>
 
 #include <fstream>
 #include <thread>
@@ -11,6 +10,7 @@
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
 #include "server/planner/planner_server.h"
+#include "tests/support/loopback.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -22,15 +22,13 @@ using server::CellToProto;
 class PlannerServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    spdlog::set_level(spdlog::level::warn);
     store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
     PlannerOptions o;
-    o.listen = "127.0.0.1:0";
     o.store_dir = store_dir_;
     o.poll_seconds = 0.05;
     o.sessions.max_sessions = 100;
-    server_ = *PlannerServer::Create(o);
-    channel_ = client::MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
+    server_ = testing::StartPlanner(o);
+    channel_ = client::MakeChannel(testing::Loopback(server_->port()));
     client_ = std::make_unique<client::PlannerClient>(channel_);
   }
   static v1::StartSearchRequest Start(const Area& area = OneWallArea()) {
