@@ -3,9 +3,12 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "models/nn/denormals.h"
+
 namespace radsearch::nn {
 
 void Adam::Step(float* params, const float* grads) {
+  const ScopedFlushDenormals flush;
   ++t_;
   const double b1t = 1.0 - std::pow(double(options_.beta1), double(t_));
   const double b2t = 1.0 - std::pow(double(options_.beta2), double(t_));

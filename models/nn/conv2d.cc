@@ -163,7 +163,10 @@ void PlanarForward(const Dims& d, const float* weights, const float* bias, const
   const int pw = d.w + 2;
   const int ph = d.h + 2;
   const size_t plane = static_cast<size_t>(ph) * pw;
-  planes->assign(plane * d.c * d.batch + kLanes, 0.0f);  // Slack: rows are read 16 wide.
+  // Slack at the end: rows are read 16 wide. The border stays zero between calls (only
+  // the interior is written), so the buffer is cleared only when its size changes.
+  const size_t size = plane * d.c * d.batch + kLanes;
+  if (planes->size() != size) planes->assign(size, 0.0f);
   for (int s = 0; s < d.batch; ++s) {
     const float* xs = x + static_cast<size_t>(s) * d.h * d.w * d.c;
     float* ps = planes->data() + plane * d.c * s;
@@ -188,9 +191,13 @@ void PlanarForward(const Dims& d, const float* weights, const float* bias, const
           }
         }
       }
+      // Lanes (positions) to channels-last through a small buffer: whole-vector stores,
+      // then a transposition the compiler vectorises, instead of one extraction per value.
+      alignas(64) float rows[CO][kLanes];
+      for (int o = 0; o < CO; ++o) Eigen::Map<Lane, Eigen::Aligned64>{rows[o]} = acc[o];
       float* out = y + static_cast<size_t>(s * d.h + py) * d.w * d.co;
       for (int px = 0; px < d.w; ++px) {
-        for (int o = 0; o < CO; ++o) out[px * CO + o] = acc[o][px];
+        for (int o = 0; o < CO; ++o) out[px * CO + o] = rows[o][px];
       }
     }
   }
@@ -203,9 +210,9 @@ void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
   const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
   if (UsePlanar(d)) {
     if (filters_ == 8) {
-      PlanarForward<8>(d, params, params + filters_ * patch(), x, &scratch->c, y);
+      PlanarForward<8>(d, params, params + filters_ * patch(), x, &scratch->planes, y);
     } else {
-      PlanarForward<16>(d, params, params + filters_ * patch(), x, &scratch->c, y);
+      PlanarForward<16>(d, params, params + filters_ * patch(), x, &scratch->planes, y);
     }
     scratch->a.clear();  // Backward pads the input itself.
     return;

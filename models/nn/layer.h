@@ -35,6 +35,7 @@ struct LayerScratch {
   FloatVector a;           // e.g. a padded copy of the input
   FloatVector b;           // e.g. a transformed kernel
   FloatVector c;           // e.g. a padded gradient
+  FloatVector planes;      // e.g. the input as padded planes (kept zero-bordered between calls)
   std::vector<int> index;  // e.g. max-pool argmax
 };
 

@@ -33,7 +33,10 @@ void MaxPool2x2::Backward(const float*, const float* x, const float* y, const fl
   const Shape out = output_shape();
   const int c = in_.channels;
   const int in_row = in_.width * c;
-  std::fill(dx, dx + static_cast<size_t>(in_.size()) * batch, 0.0f);
+  // Every input of a window is written below; only a dropped odd row or column needs zeros.
+  if (in_.height % 2 != 0 || in_.width % 2 != 0) {
+    std::fill(dx, dx + static_cast<size_t>(in_.size()) * batch, 0.0f);
+  }
   for (int s = 0; s < batch; ++s) {
     const float* xs = x + static_cast<size_t>(s) * in_.size();
     float* dxs = dx + static_cast<size_t>(s) * in_.size();
@@ -42,15 +45,26 @@ void MaxPool2x2::Backward(const float*, const float* x, const float* y, const fl
     for (int oy = 0; oy < out.height; ++oy) {
       for (int ox = 0; ox < out.width; ++ox) {
         const int base = (2 * oy) * in_row + 2 * ox * c;
-        const int window[4] = {base, base + c, base + in_row, base + in_row + c};
-        const int o = (oy * out.width + ox) * c;
+        const float* a0 = xs + base;
+        const float* a1 = a0 + c;
+        const float* b0 = a0 + in_row;
+        const float* b1 = b0 + c;
+        float* da0 = dxs + base;
+        float* da1 = da0 + c;
+        float* db0 = da0 + in_row;
+        float* db1 = db0 + c;
+        const float* m = ys + (oy * out.width + ox) * c;
+        const float* g = dys + (oy * out.width + ox) * c;
+        // Branch-free "first input equal to the maximum", so that the loop vectorises.
         for (int ch = 0; ch < c; ++ch) {
-          for (int k = 0; k < 4; ++k) {
-            if (xs[window[k] + ch] == ys[o + ch]) {
-              dxs[window[k] + ch] += dys[o + ch];
-              break;
-            }
-          }
+          const bool t0 = a0[ch] == m[ch];
+          const bool t1 = !t0 && a1[ch] == m[ch];
+          const bool t2 = !t0 && !t1 && b0[ch] == m[ch];
+          const bool t3 = !t0 && !t1 && !t2 && b1[ch] == m[ch];
+          da0[ch] = t0 ? g[ch] : 0.0f;
+          da1[ch] = t1 ? g[ch] : 0.0f;
+          db0[ch] = t2 ? g[ch] : 0.0f;
+          db1[ch] = t3 ? g[ch] : 0.0f;
         }
       }
     }

@@ -5,6 +5,7 @@
 
 #include "models/nn/activation.h"
 #include "models/nn/conv2d.h"
+#include "models/nn/denormals.h"
 #include "models/nn/dense.h"
 #include "models/nn/max_pool.h"
 
@@ -71,6 +72,7 @@ void QNetwork::Prepare(int batch, Workspace* ws) const {
 }
 
 const float* QNetwork::Forward(const float* input, int batch, Workspace* ws) const {
+  const ScopedFlushDenormals flush;
   Prepare(batch, ws);
   // Planes (c, y, x) to channels-last (y, x, c).
   const int c = spec_->input_channels;
@@ -92,6 +94,7 @@ const float* QNetwork::Forward(const float* input, int batch, Workspace* ws) con
 }
 
 void QNetwork::Backward(const float* dq, Workspace* ws, float* grads) const {
+  const ScopedFlushDenormals flush;
   const auto& layers = arch_->layers;
   const int batch = ws->batch;
   const float* dy = dq;
@@ -109,7 +112,8 @@ double QNetwork::L2Loss() const {
   double sum = 0.0;
   for (size_t i = 0; i < arch_->layers.size(); ++i) {
     const float* w = params_.data() + arch_->offsets[i];
-    for (int j = 0; j < arch_->layers[i]->l2_count(); ++j) sum += double(w[j]) * w[j];
+    const int n = arch_->layers[i]->l2_count();
+    for (int j = 0; j < n; ++j) sum += double(w[j]) * w[j];
   }
   return 0.5 * sum;
 }
@@ -118,8 +122,9 @@ void QNetwork::AddL2Gradient(float scale, float* grads) const {
   if (scale == 0.0f) return;
   for (size_t i = 0; i < arch_->layers.size(); ++i) {
     const int off = arch_->offsets[i];
-    for (int j = 0; j < arch_->layers[i]->l2_count(); ++j)
-      grads[off + j] += scale * params_[off + j];
+    const int n = arch_->layers[i]->l2_count();
+    Eigen::Map<Eigen::ArrayXf>(grads + off, n) +=
+        scale * Eigen::Map<const Eigen::ArrayXf>(params_.data() + off, n);
   }
 }
 

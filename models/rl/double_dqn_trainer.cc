@@ -121,7 +121,8 @@ void DoubleDqnTrainer::DoubleDqnTargets(const float* online_next_q, const float*
   }
 }
 
-float DoubleDqnTrainer::Learn(const std::vector<std::int64_t>* records) {
+float DoubleDqnTrainer::Learn(const ReplayBuffer* replay,
+                              const std::vector<std::int64_t>* records) {
   const int b = batch_.size;
   const int parts = std::min(pool_.size(), b);
   const int in = online_.input_size();
@@ -137,7 +138,7 @@ float DoubleDqnTrainer::Learn(const std::vector<std::int64_t>* records) {
     const int hi = b * (w + 1) / parts;
     const int n = hi - lo;
     if (records) {
-      replay_.Write(*records, lo, hi, config_.n_step, config_.gamma, width, height,
+      replay->Write(*records, lo, hi, config_.n_step, config_.gamma, width, height,
                     wk.scratch.get(), &batch_);
     }
     const float* next = batch_.next_states.data() + static_cast<size_t>(lo) * in;
@@ -178,7 +179,14 @@ float DoubleDqnTrainer::Learn(const std::vector<std::int64_t>* records) {
 
 float DoubleDqnTrainer::Update(const TransitionBatch& batch) {
   batch_ = batch;
-  return Learn(nullptr);
+  return Learn(nullptr, nullptr);
+}
+
+std::optional<float> DoubleDqnTrainer::UpdateFromReplay(const ReplayBuffer& replay, Rng& rng) {
+  replay.SampleRecords(rng, config_.batch_size, &records_);
+  if (static_cast<int>(records_.size()) != config_.batch_size) return std::nullopt;
+  ReplayBuffer::Resize(config_.batch_size, online_.input_size(), &batch_);
+  return Learn(&replay, &records_);
 }
 
 int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) const {
@@ -416,7 +424,6 @@ absl::Status DoubleDqnTrainer::Run() {
   // Streams keyed by the episode this run starts at, so a resumed run is reproducible.
   Rng act_rng = MakeRng(config_.seed, 0xac70000 + first_episode);
   Rng sample_rng = MakeRng(config_.seed, 0x5a30000 + first_episode);
-  ReplayBuffer::Resize(config_.batch_size, online_.input_size(), &batch_);
 
   while (progress_.episode < config_.episodes) {
     if (options_.should_stop && options_.should_stop()) {
@@ -441,10 +448,8 @@ absl::Status DoubleDqnTrainer::Run() {
       ++progress_.env_steps;
       if (replay_.size() >= config_.learning_starts &&
           progress_.env_steps % config_.train_every_steps == 0) {
-        replay_.SampleRecords(sample_rng, config_.batch_size, &records_);
-        if (static_cast<int>(records_.size()) == config_.batch_size) {
-          const float loss = Learn(&records_);
-          progress_.loss = progress_.updates <= 1 ? loss : 0.99 * progress_.loss + 0.01 * loss;
+        if (const std::optional<float> loss = UpdateFromReplay(replay_, sample_rng)) {
+          progress_.loss = progress_.updates <= 1 ? *loss : 0.99 * progress_.loss + 0.01 * *loss;
         }
       }
       if (progress_.env_steps % config_.target_update_steps == 0) SyncTarget();

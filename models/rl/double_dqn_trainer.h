@@ -87,8 +87,13 @@ class DoubleDqnTrainer {
   // should_stop said so.
   absl::Status Run();
 
-  // One gradient step on a ready batch; returns the mean Huber loss. (Run samples its own.)
+  // One gradient step on a ready batch; returns the mean Huber loss.
   float Update(const TransitionBatch& batch);
+
+  // One gradient step as Run takes it: config.batch_size records drawn from `replay` with
+  // `rng`, their states rebuilt on the learner threads. Returns the mean Huber loss, or
+  // nullopt (no step) when the replay has fewer sampleable transitions than a batch.
+  std::optional<float> UpdateFromReplay(const ReplayBuffer& replay, Rng& rng);
 
   // Double-DQN targets: a* = argmax over the allowed moves of online_next_q (allowed[i*4+a]
   // != 0; all moves when `allowed` is null), y = returns + discounts * target_next_q[a*].
@@ -111,7 +116,8 @@ class DoubleDqnTrainer {
  private:
   explicit DoubleDqnTrainer(Options options, nn::QNetwork online);
   int Act(const SearchState& state, double epsilon, Rng& rng) const;
-  float Learn(const std::vector<std::int64_t>* records);
+  // A gradient step on batch_, or on `records` of `replay` rebuilt into batch_ in parallel.
+  float Learn(const ReplayBuffer* replay, const std::vector<std::int64_t>* records);
   absl::Status SaveCheckpoint() const;
   absl::Status LoadCheckpoint();
   absl::Status WriteCurveHeader(bool keep_rows_up_to_episode) const;

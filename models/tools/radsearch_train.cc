@@ -117,7 +117,8 @@ int Benchmark(double seconds, int threads) {
     std::printf("single-state inference (input planes + forward): %.2f us%s\n",
                 1e6 * elapsed(t0) / n, sink == 12345.f ? " " : "");
   }
-  // Double-DQN updates per second: batch 32, the authors' network, replay sampling included.
+  // Double-DQN updates per second: batch 32, the authors' network, replay sampling included
+  // (the records drawn on one thread, their states rebuilt on the learner threads).
   for (int t : {1, threads}) {
     rl::TrainConfig c = config;
     c.threads = t;
@@ -145,21 +146,15 @@ int Benchmark(double seconds, int threads) {
         replay.Add(a, static_cast<float>(r.reward), r.measurement, env.found());
       }
     }
-    rl::TransitionBatch batch;
     std::int64_t n = 0;
-    double sample_secs = 0;
     const auto t0 = Clock::now();
     while (elapsed(t0) < seconds) {
-      const auto s0 = Clock::now();
-      replay.Sample(rng, 32, 1, 0.9, 12, 12, &batch);
-      sample_secs += elapsed(s0);
-      (*trainer)->Update(batch);
-      ++n;
+      for (int i = 0; i < 100; ++i) n += (*trainer)->UpdateFromReplay(replay, rng) ? 1 : 0;
     }
     std::printf(
-        "double-DQN updates/s (batch 32, %d learner thread%s; single-threaded sampling %.0f us of "
-        "each): %.0f\n",
-        t, t == 1 ? "" : "s", 1e6 * sample_secs / n, n / elapsed(t0));
+        "double-DQN updates/s (batch 32 sampled from the replay and rebuilt, as in training; %d "
+        "learner thread%s): %.0f\n",
+        t, t == 1 ? "" : "s", n / elapsed(t0));
   }
   std::printf("replay memory for 2,500,000 transitions: %.0f MiB\n",
               rl::ReplayBuffer(2500000).MemoryBytes() / 1048576.0);

@@ -22,5 +22,24 @@ TEST(MaxPoolTest, GradientsMatchFiniteDifferences) {
   CheckLayerGradients(MaxPool2x2({4, 6, 3}), 2, 3, 2e-2f, 1e-3f);
 }
 
+TEST(MaxPoolTest, GradientGoesToTheFirstMaximumAndNowhereElse) {
+  // 3 x 4, one channel: the odd last row is dropped. Window 0 ties (5 at two places),
+  // window 1 has its maximum last.
+  const MaxPool2x2 pool({3, 4, 1});
+  const std::vector<float> x = {5, 1, 2, 0,   //
+                                5, 3, 4, 7,   //
+                                9, 9, 9, 9};  // dropped
+  std::vector<float> y(2);
+  LayerScratch s;
+  pool.Forward(nullptr, x.data(), y.data(), 1, &s);
+  const std::vector<float> dy = {10, 20};
+  std::vector<float> dx(12, -1.0f);  // stale values must not survive
+  pool.Backward(nullptr, x.data(), y.data(), dy.data(), dx.data(), nullptr, 1, &s);
+  const std::vector<float> want = {10, 0, 0, 0,   //
+                                   0,  0, 0, 20,  //
+                                   0,  0, 0, 0};
+  EXPECT_EQ(dx, want);
+}
+
 }  // namespace
 }  // namespace radsearch::nn
