@@ -22,6 +22,12 @@ DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_
     : network_(std::move(network)), revisit_penalty_(revisit_penalty) {}
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
+  const int planes = network_->spec().input_channels;
+  if (planes != SearchState::kNumPlanes && planes != SearchState::kMaxPlanes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("this dqn model takes ", planes, " input planes; the search state has ",
+                     SearchState::kNumPlanes, " or ", SearchState::kMaxPlanes));
+  }
   if (area.width() > max_width() || area.height() > max_height()) {
     return absl::InvalidArgumentError(
         absl::StrCat("area is ", area.width(), " x ", area.height(),
@@ -44,8 +50,9 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
     scratch.ws = nn::QNetwork::Workspace();
     scratch.input.assign(static_cast<size_t>(network_->input_size()), 0.0f);
   }
-  state.WriteNetworkInput(scratch.input.data(), network_->spec().input_width,
-                          network_->spec().input_height);
+  const nn::NetworkSpec& spec = network_->spec();
+  state.WriteNetworkInput(scratch.input.data(), spec.input_width, spec.input_height,
+                          spec.input_channels);
   const float* q = network_->Forward(scratch.input.data(), 1, &scratch.ws);
   return {q[0], q[1], q[2], q[3]};
 }

@@ -126,8 +126,7 @@ float DoubleDqnTrainer::Learn(const ReplayBuffer* replay,
   const int b = batch_.size;
   const int parts = std::min(pool_.size(), b);
   const int in = online_.input_size();
-  const int width = config_.network.input_width;
-  const int height = config_.network.input_height;
+  const NetworkInputShape shape = InputShape();
   const float delta = config_.huber_delta;
   pool_.Run([&](int w) {
     Worker& wk = workers_[w];
@@ -138,8 +137,8 @@ float DoubleDqnTrainer::Learn(const ReplayBuffer* replay,
     const int hi = b * (w + 1) / parts;
     const int n = hi - lo;
     if (records) {
-      replay->Write(*records, lo, hi, config_.n_step, config_.gamma, width, height,
-                    wk.scratch.get(), &batch_);
+      replay->Write(*records, lo, hi, config_.n_step, config_.gamma, shape, wk.scratch.get(),
+                    &batch_);
     }
     const float* next = batch_.next_states.data() + static_cast<size_t>(lo) * in;
     const float* qn_online = online_.Forward(next, n, &wk.next_online);
@@ -147,7 +146,8 @@ float DoubleDqnTrainer::Learn(const ReplayBuffer* replay,
     wk.allowed.assign(static_cast<size_t>(n) * kNumMoves, 1);
     if (config_.mask_invalid_moves) {
       for (int i = 0; i < n; ++i)
-        AllowedMoves(next + static_cast<size_t>(i) * in, width, height, &wk.allowed[i * kNumMoves]);
+        AllowedMoves(next + static_cast<size_t>(i) * in, shape.width, shape.height,
+                     &wk.allowed[i * kNumMoves]);
     }
     wk.targets.resize(n);
     DoubleDqnTargets(qn_online, qn_target, batch_.returns.data() + lo, batch_.discounts.data() + lo,
@@ -204,8 +204,8 @@ int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) co
     }
     return n > 0 ? choices[UniformInt(rng, 0, n - 1)] : UniformInt(rng, 0, kNumMoves - 1);
   }
-  state.WriteNetworkInput(act_input_.data(), config_.network.input_width,
-                          config_.network.input_height);
+  const NetworkInputShape shape = InputShape();
+  state.WriteNetworkInput(act_input_.data(), shape.width, shape.height, shape.planes);
   const float* q = online_.Forward(act_input_.data(), 1, &act_ws_);
   return config_.mask_invalid_moves ? MaskedArgmax(q, state.area(), state.position())
                                     : static_cast<int>(std::max_element(q, q + kNumMoves) - q);

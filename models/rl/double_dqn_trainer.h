@@ -116,6 +116,10 @@ class DoubleDqnTrainer {
  private:
   explicit DoubleDqnTrainer(Options options, nn::QNetwork online);
   int Act(const SearchState& state, double epsilon, Rng& rng) const;
+  NetworkInputShape InputShape() const {
+    return {config_.network.input_width, config_.network.input_height,
+            config_.network.input_channels};
+  }
   // A gradient step on batch_, or on `records` of `replay` rebuilt into batch_ in parallel.
   float Learn(const ReplayBuffer* replay, const std::vector<std::int64_t>* records);
   absl::Status SaveCheckpoint() const;

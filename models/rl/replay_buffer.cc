@@ -60,9 +60,9 @@ std::size_t ReplayBuffer::MemoryBytes() const {
   return bytes;
 }
 
-void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma, int input_width,
-                                   int input_height, SearchState* scratch, float* state,
-                                   float* next_state, int* action, float* ret,
+void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma,
+                                   const NetworkInputShape& input, SearchState* scratch,
+                                   float* state, float* next_state, int* action, float* ret,
                                    float* discount) const {
   const Record& head = At(record);
   const std::int64_t start = record - head.back;
@@ -73,7 +73,7 @@ void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma
     (void)scratch->Observe({{r.x, r.y}, r.counts, r.dwell});
   };
   for (std::int64_t g = start; g < record; ++g) observe(g);
-  scratch->WriteNetworkInput(state, input_width, input_height);
+  scratch->WriteNetworkInput(state, input.width, input.height, input.planes);
   *action = head.action;
   double total = 0.0;
   double scale = 1.0;
@@ -91,7 +91,7 @@ void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma
       break;
     }
   }
-  scratch->WriteNetworkInput(next_state, input_width, input_height);
+  scratch->WriteNetworkInput(next_state, input.width, input.height, input.planes);
   *ret = static_cast<float>(total);
   *discount = ended ? 0.0f : static_cast<float>(scale);
 }
@@ -121,25 +121,25 @@ void ReplayBuffer::SampleRecords(Rng& rng, int batch, std::vector<std::int64_t>*
 }
 
 void ReplayBuffer::Write(const std::vector<std::int64_t>& records, int begin, int end, int n_step,
-                         double gamma, int input_width, int input_height, SearchState* scratch,
+                         double gamma, const NetworkInputShape& input, SearchState* scratch,
                          TransitionBatch* out) const {
-  const size_t input = static_cast<size_t>(SearchState::kNumPlanes) * input_width * input_height;
+  const size_t size = static_cast<size_t>(input.size());
   for (int i = begin; i < end; ++i) {
-    WriteTransition(records[i], n_step, gamma, input_width, input_height, scratch,
-                    out->states.data() + i * input, out->next_states.data() + i * input,
-                    &out->actions[i], &out->returns[i], &out->discounts[i]);
+    WriteTransition(records[i], n_step, gamma, input, scratch, out->states.data() + i * size,
+                    out->next_states.data() + i * size, &out->actions[i], &out->returns[i],
+                    &out->discounts[i]);
   }
 }
 
-void ReplayBuffer::Sample(Rng& rng, int batch, int n_step, double gamma, int input_width,
-                          int input_height, TransitionBatch* out) const {
+void ReplayBuffer::Sample(Rng& rng, int batch, int n_step, double gamma,
+                          const NetworkInputShape& input, TransitionBatch* out) const {
   std::vector<std::int64_t> records;
   SampleRecords(rng, batch, &records);
   const int n = static_cast<int>(records.size());
-  Resize(n, SearchState::kNumPlanes * input_width * input_height, out);
+  Resize(n, input.size(), out);
   if (n == 0) return;
   SearchState scratch(areas_.front());
-  Write(records, 0, n, n_step, gamma, input_width, input_height, &scratch, out);
+  Write(records, 0, n, n_step, gamma, input, &scratch, out);
 }
 
 }  // namespace radsearch::rl

@@ -52,7 +52,7 @@ class ReplayBuffer {
   // Draws `batch` transitions uniformly and writes them as n-step targets into `out`,
   // with inputs of `input_width` x `input_height` planes (areas padded with walls).
   // out->size is smaller than `batch` only when no transition is stored at all.
-  void Sample(Rng& rng, int batch, int n_step, double gamma, int input_width, int input_height,
+  void Sample(Rng& rng, int batch, int n_step, double gamma, const NetworkInputShape& input,
               TransitionBatch* out) const;
 
   // The two halves of Sample: draw the records (sequential, from `rng`), then rebuild
@@ -60,14 +60,14 @@ class ReplayBuffer {
   // ranges, each with its own scratch state).
   void SampleRecords(Rng& rng, int batch, std::vector<std::int64_t>* records) const;
   void Write(const std::vector<std::int64_t>& records, int begin, int end, int n_step, double gamma,
-             int input_width, int input_height, SearchState* scratch, TransitionBatch* out) const;
+             const NetworkInputShape& input, SearchState* scratch, TransitionBatch* out) const;
   static void Resize(int batch, int input_size, TransitionBatch* out);
 
   // Rebuilds the states of transition `record` (the record holding its next measurement)
   // into `state` / `next_state`: exposed for tests.
-  void WriteTransition(std::int64_t record, int n_step, double gamma, int input_width,
-                       int input_height, SearchState* scratch, float* state, float* next_state,
-                       int* action, float* ret, float* discount) const;
+  void WriteTransition(std::int64_t record, int n_step, double gamma,
+                       const NetworkInputShape& input, SearchState* scratch, float* state,
+                       float* next_state, int* action, float* ret, float* discount) const;
 
  private:
   struct Record {

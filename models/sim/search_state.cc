@@ -101,14 +101,16 @@ int SearchState::MeasurementCount(Cell c) const {
   return area_.InBounds(c) ? num_measurements_[NodeIndex(c)] : 0;
 }
 
-void SearchState::WriteNetworkInput(float* out, int out_width, int out_height) const {
+void SearchState::WriteNetworkInput(float* out, int out_width, int out_height, int planes) const {
   const int pw = out_width;
   const int ps = out_width * out_height;
   float* map = out;
   float* mean = out + ps;
   float* count = out + 2 * ps;
+  float* log_rate = planes > kNumPlanes ? out + 3 * ps : nullptr;
   std::fill(map, map + ps, kWallValue);
-  std::fill(mean, mean + 2 * ps, 0.0f);
+  std::fill(mean, mean + (planes - 1) * ps, 0.0f);
+  static const double log_top = std::log1p(kLogRateTop);
   for (int y = 0; y < area_.height(); ++y) {
     for (int x = 0; x < area_.width(); ++x) {
       if (area_.IsFree({x, y})) map[(y + 1) * pw + (x + 1)] = kFreeValue;
@@ -121,7 +123,9 @@ void SearchState::WriteNetworkInput(float* out, int out_width, int out_height) c
     if (num_measurements_[i] == 0) continue;
     const Cell c = area_.CellAt(i);
     const int pi = (c.y + 1) * pw + (c.x + 1);
-    mean[pi] = static_cast<float>(sum_counts_[i] / sum_dwell_[i] * mean_scale);
+    const double rate = sum_counts_[i] / sum_dwell_[i];
+    mean[pi] = static_cast<float>(rate * mean_scale);
+    if (log_rate) log_rate[pi] = static_cast<float>(std::log1p(rate) / log_top);
     count[pi] = static_cast<float>(num_measurements_[i] * count_scale);
   }
   if (started()) {

@@ -23,6 +23,14 @@ struct Measurement {
 inline constexpr double kMaxCountRateCps = 1e9;
 inline constexpr double kMaxDwellSeconds = 3600.0;
 
+// The size of a network input: planes of width x height (SearchState::WriteNetworkInput).
+struct NetworkInputShape {
+  int width = 0;
+  int height = 0;
+  int planes = 3;  // SearchState::kNumPlanes or kMaxPlanes
+  int size() const { return width * height * planes; }
+};
+
 // The detector's history on one area. Not thread-safe; one owner (an episode, a session).
 class SearchState {
  public:
@@ -30,7 +38,12 @@ class SearchState {
   static constexpr float kFreeValue = 0.0f;
   static constexpr float kWallValue = 1.0f;
   static constexpr float kDetectorValue = 2.0f;
-  static constexpr int kNumPlanes = 3;
+  static constexpr int kNumPlanes = 3;  // The paper's planes: map, relative rate, count.
+  // With the optional fourth plane: the absolute level, log(1 + rate) / log(1 + kLogRateTop)
+  // at visited nodes. The relative-rate plane cannot tell a far source from background
+  // (both look flat); this one can.
+  static constexpr int kMaxPlanes = 4;
+  static constexpr double kLogRateTop = 1e6;
 
   explicit SearchState(Area area);
 
@@ -82,7 +95,8 @@ class SearchState {
   // The same planes embedded in larger ones of out_width x out_height (>= the plane size):
   // the area sits at the lower-left, one border node in, and everything outside it is
   // wall. A smaller area thus looks to a network like a larger one with walls around it.
-  void WriteNetworkInput(float* out, int out_width, int out_height) const;
+  // `planes` is kNumPlanes, or kMaxPlanes for the log-rate plane after the others.
+  void WriteNetworkInput(float* out, int out_width, int out_height, int planes = kNumPlanes) const;
 
  private:
   int NodeIndex(Cell c) const { return area_.Index(c); }

@@ -5,8 +5,10 @@
 namespace radsearch {
 namespace {
 
-std::shared_ptr<const nn::QNetwork> Network(std::uint64_t seed) {
-  nn::QNetwork net = *nn::QNetwork::Create(nn::NetworkSpec());
+std::shared_ptr<const nn::QNetwork> Network(std::uint64_t seed, int planes = 3) {
+  nn::NetworkSpec spec;
+  spec.input_channels = planes;
+  nn::QNetwork net = *nn::QNetwork::Create(spec);
   net.Init(seed);
   return std::make_shared<const nn::QNetwork>(std::move(net));
 }
@@ -33,6 +35,29 @@ TEST(DqnPolicyTest, SmallerAreasArePaddedWithWalls) {
     ASSERT_TRUE(m.has_value());
     EXPECT_TRUE(small.IsFree(Neighbor(s.position(), *m)));  // Never into the border.
   }
+}
+
+TEST(DqnPolicyTest, AFourPlaneModelSeesTheLogRatePlane) {
+  DqnPolicy p(Network(1, SearchState::kMaxPlanes));
+  const Area area = Area::Empty(10, 10);
+  ASSERT_TRUE(p.Reset(area, {}).ok());
+  // The relative planes of these two states are equal (one node, at its own maximum);
+  // only the absolute level differs, and with it the Q-values.
+  SearchState weak(area);
+  SearchState strong(area);
+  ASSERT_TRUE(weak.Observe({{2, 2}, 25, 1}).ok());
+  ASSERT_TRUE(strong.Observe({{2, 2}, 5000, 1}).ok());
+  EXPECT_NE(p.QValues(weak), p.QValues(strong));
+  DqnPolicy paper(Network(1));
+  ASSERT_TRUE(paper.Reset(area, {}).ok());
+  EXPECT_EQ(paper.QValues(weak), paper.QValues(strong));
+}
+
+TEST(DqnPolicyTest, ModelsOfOtherPlaneCountsAreRefused) {
+  DqnPolicy p(Network(1, 5));
+  const absl::Status s = p.Reset(Area::Empty(10, 10), {});
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("5 input planes"), std::string::npos) << s;
 }
 
 TEST(DqnPolicyTest, LargerAreasAreRefusedNamingOtherPolicies) {

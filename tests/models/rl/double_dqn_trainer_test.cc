@@ -179,7 +179,7 @@ TEST_F(TrainerTest, UpdateLowersTheLossOnAFixedBatch) {
     }
   }
   TransitionBatch batch;
-  replay.Sample(rng, 16, 1, 0.9, 8, 4, &batch);
+  replay.Sample(rng, 16, 1, 0.9, {8, 4}, &batch);
   const float first = (*t)->Update(batch);
   float last = first;
   for (int i = 0; i < 200; ++i) last = (*t)->Update(batch);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 namespace radsearch::rl {
@@ -40,7 +41,7 @@ TEST_F(ReplayBufferTest, RebuildsStatesExactlyFromMeasurements) {
   int action = -1;
   float ret = 0, disc = 0;
   // Record 2 holds the second move: s = after m0, m1; s' = after m2.
-  r.WriteTransition(2, 1, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  r.WriteTransition(2, 1, 0.9, {kW, kH}, &scratch, s.data(), s2.data(), &action, &ret, &disc);
   EXPECT_EQ(s, StateAfter(1));
   EXPECT_EQ(s2, StateAfter(2));
   EXPECT_EQ(action, 3);
@@ -57,12 +58,12 @@ TEST_F(ReplayBufferTest, NStepReturnsStopAtTerminalAndEpisodeEnd) {
   int action = -1;
   float ret = 0, disc = 0;
   // From the first move, 3 steps reach the terminal: 0.5 - 1.5 * 0.9 + 0.5 * 0.81, no bootstrap.
-  r.WriteTransition(1, 3, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  r.WriteTransition(1, 3, 0.9, {kW, kH}, &scratch, s.data(), s2.data(), &action, &ret, &disc);
   EXPECT_NEAR(ret, 0.5 - 1.35 + 0.405, 1e-6);
   EXPECT_FLOAT_EQ(disc, 0.0f);
   EXPECT_EQ(s2, StateAfter(3));
   // The second episode's last transition is not terminal: one step, then the episode ends.
-  r.WriteTransition(7, 3, 0.9, kW, kH, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  r.WriteTransition(7, 3, 0.9, {kW, kH}, &scratch, s.data(), s2.data(), &action, &ret, &disc);
   EXPECT_FLOAT_EQ(ret, 0.5f);
   EXPECT_FLOAT_EQ(disc, 0.9f);
 }
@@ -74,7 +75,7 @@ TEST_F(ReplayBufferTest, SamplesOnlyTransitionsWhoseEpisodeSurvives) {
   Rng rng(3);
   TransitionBatch batch;
   for (int i = 0; i < 50; ++i) {
-    r.Sample(rng, 8, 1, 0.9, kW, kH, &batch);
+    r.Sample(rng, 8, 1, 0.9, {kW, kH}, &batch);
     ASSERT_EQ(batch.size, 8);
     for (int k = 0; k < 8; ++k) {
       // Every state must be one of the three prefixes of the (identical) episodes.
@@ -85,11 +86,33 @@ TEST_F(ReplayBufferTest, SamplesOnlyTransitionsWhoseEpisodeSurvives) {
   }
 }
 
+TEST_F(ReplayBufferTest, RebuildsFourPlaneStatesForLogRateModels) {
+  ReplayBuffer r(100);
+  AddEpisode(&r, true);
+  Rng rng3(5);
+  Rng rng4(5);
+  TransitionBatch three;
+  TransitionBatch four;
+  r.Sample(rng3, 4, 1, 0.9, {kW, kH}, &three);
+  r.Sample(rng4, 4, 1, 0.9, {kW, kH, SearchState::kMaxPlanes}, &four);
+  ASSERT_EQ(four.size, 4);
+  const int plane = kW * kH;
+  ASSERT_EQ(four.states.size(), 4u * 4 * plane);
+  for (int k = 0; k < 4; ++k) {
+    // The same draws: the first three planes agree, the fourth carries the log rates.
+    EXPECT_TRUE(std::equal(three.states.begin() + k * 3 * plane,
+                           three.states.begin() + (k + 1) * 3 * plane,
+                           four.states.begin() + k * 4 * plane));
+    const auto log_plane = four.states.begin() + (k * 4 + 3) * plane;
+    EXPECT_GT(*std::max_element(log_plane, log_plane + plane), 0.0f);
+  }
+}
+
 TEST_F(ReplayBufferTest, EmptyBufferSamplesNothing) {
   ReplayBuffer r(10);
   Rng rng(1);
   TransitionBatch batch;
-  r.Sample(rng, 4, 1, 0.9, kW, kH, &batch);
+  r.Sample(rng, 4, 1, 0.9, {kW, kH}, &batch);
   EXPECT_EQ(batch.size, 0);
 }
 

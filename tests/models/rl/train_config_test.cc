@@ -52,6 +52,7 @@ TEST(TrainConfigTest, RefusesUnknownKeysAndBadValues) {
       R"({"scenario": {"width": 20}})",
       R"({"layout_share": 0.5})",
       R"({"gamma": "high"})",
+      R"({"network": {"input_channels": 2}})",
       R"([1, 2])",
   };
   for (const char* text : kBad) {

@@ -60,6 +60,24 @@ TEST_F(SearchStateTest, NetworkInputNormalisesEachMeasurementPlane) {
   EXPECT_FLOAT_EQ(at(0, 1, 0), SearchState::kFreeValue);
 }
 
+TEST_F(SearchStateTest, TheFourthPlaneIsTheLogRateAndLeavesTheOthersAlone) {
+  SearchState s(area_);
+  ASSERT_TRUE(s.Observe({{0, 0}, 50, 1}).ok());
+  ASSERT_TRUE(s.Observe({{1, 0}, 3000, 2}).ok());
+  const int ps = s.plane_size();
+  std::vector<float> three(3 * ps);
+  std::vector<float> four(4 * ps, -1.0f);  // stale values must be overwritten
+  s.WriteNetworkInput(three.data());
+  s.WriteNetworkInput(four.data(), s.plane_width(), s.plane_height(), SearchState::kMaxPlanes);
+  EXPECT_TRUE(std::equal(three.begin(), three.end(), four.begin()));
+  auto at = [&](int x, int y) { return four[3 * ps + (y + 1) * 5 + (x + 1)]; };
+  const double top = std::log1p(SearchState::kLogRateTop);
+  EXPECT_FLOAT_EQ(at(0, 0), static_cast<float>(std::log1p(50.0) / top));
+  EXPECT_FLOAT_EQ(at(1, 0), static_cast<float>(std::log1p(1500.0) / top));  // counts / dwell
+  EXPECT_FLOAT_EQ(at(2, 2), 0.0f);                                          // unvisited
+  EXPECT_FLOAT_EQ(four[3 * ps], 0.0f);                                      // border
+}
+
 TEST_F(SearchStateTest, MaxFollowsAFallingMean) {
   SearchState s(area_);
   ASSERT_TRUE(s.Observe({{0, 0}, 100, 1}).ok());
