@@ -63,6 +63,14 @@ class ProgressPrinter {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// Whether the training config file sets "network" (false without a file).
+bool ConfigNamesNetwork(const std::string& config_path) {
+  if (config_path.empty()) return false;
+  std::ifstream in(config_path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains("network");
+}
+
 int Benchmark(double seconds, int threads) {
   using Clock = std::chrono::steady_clock;
   auto elapsed = [](Clock::time_point t0) {
@@ -249,7 +257,8 @@ int Main(int argc, char** argv) {
   app.add_option("--seed", seed, "Override the config's seed");
   app.add_option("--threads", threads, "Override the learner threads")->check(CLI::Range(1, 64));
   app.add_option("--base", base,
-                 "Start from this model file (fine-tuning) instead of random weights");
+                 "Start from this model file (fine-tuning) instead of random weights; a config "
+                 "without a \"network\" key takes the base's architecture");
   app.add_flag("--resume", resume, "Continue from --out/checkpoint.bin (the replay is refilled)");
   app.add_flag("--benchmark", benchmark, "Print learner and inference speed and exit");
   app.add_option("--benchmark-seconds", bench_seconds, "Seconds per benchmark figure")
@@ -291,6 +300,8 @@ int Main(int argc, char** argv) {
       std::fprintf(stderr, "radsearch-train: %s\n", std::string(net.status().message()).c_str());
       return 1;
     }
+    // A recipe without a "network" of its own (a fine-tuning recipe) trains the base's.
+    if (!ConfigNamesNetwork(config_path)) options.config.network = net->spec();
     options.base = *net;
   }
   ProgressPrinter printer;

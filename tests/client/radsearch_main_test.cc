@@ -1,7 +1,6 @@
 // The radsearch CLI binary against real planner and trainer servers on 127.0.0.1.
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -9,31 +8,16 @@
 
 #include "server/planner/planner_server.h"
 #include "server/trainer/trainer_server.h"
+#include "tests/support/run_command.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::client {
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using Result = testing::CommandResult;
 
-Result RunCli(const std::string& args, const std::string& scratch) {
-  const std::string err_file = scratch + "/stderr.txt";
-  const std::string cmd = std::string(RADSEARCH_CLI_BIN) + " " + args + " 2>" + err_file;
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  FILE* e = fopen(err_file.c_str(), "r");
-  while (e != nullptr && (n = fread(buf, 1, sizeof(buf), e)) > 0) r.err.append(buf, n);
-  if (e != nullptr) fclose(e);
-  return r;
+Result RunCli(const std::string& args) {
+  return testing::RunCommand(std::string(RADSEARCH_CLI_BIN) + " " + args);
 }
 
 class RadsearchCliTest : public ::testing::Test {
@@ -56,7 +40,7 @@ class RadsearchCliTest : public ::testing::Test {
     planner_addr_ = " --server 127.0.0.1:" + std::to_string(planner_->port());
     trainer_addr_ = " --server 127.0.0.1:" + std::to_string(trainer_->port());
   }
-  Result Cli(const std::string& args) { return RunCli(args, dir_.str()); }
+  Result Cli(const std::string& args) { return RunCli(args); }
   testing::ScratchDir dir_;
   std::unique_ptr<planner::PlannerServer> planner_;
   std::unique_ptr<trainer::TrainerServer> trainer_;

@@ -23,6 +23,12 @@ endforeach()
 radsearch_test(tools_lab_args_test SOURCES tools/lab_args_test.cc LIBS radsearch_tools_args)
 target_compile_definitions(tools_lab_args_test PRIVATE ${RADSEARCH_TEST_DEFS})
 
+radsearch_test(tools_radsearch_train_test SOURCES tools/radsearch_train_test.cc
+               LIBS radsearch_policy nlohmann_json::nlohmann_json)
+add_dependencies(tools_radsearch_train_test radsearch-train)
+target_compile_definitions(tools_radsearch_train_test PRIVATE
+  RADSEARCH_TRAIN_BIN="$<TARGET_FILE:radsearch-train>" ${RADSEARCH_TEST_DEFS})
+
 radsearch_test(tools_radsearch_lab_test SOURCES tools/radsearch_lab_test.cc
                LIBS nlohmann_json::nlohmann_json)
 add_dependencies(tools_radsearch_lab_test radsearch-lab)

@@ -1,11 +1,11 @@
 // Runs the radsearch-lab binary as a user would and checks its output contract.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "tests/support/run_command.h"
 
 namespace {
 
@@ -15,17 +15,9 @@ struct RunResult {
 };
 
 RunResult RunLab(const std::string& args, bool merge_stderr = false) {
-  const std::string cmd =
-      std::string(RADSEARCH_LAB_BIN) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const radsearch::testing::CommandResult c =
+      radsearch::testing::RunCommand(std::string(RADSEARCH_LAB_BIN) + " " + args);
+  return {c.code, merge_stderr ? c.out + c.err : c.out};
 }
 
 TEST(RadsearchLabTest, SimulateJsonContract) {

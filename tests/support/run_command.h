@@ -1,0 +1,48 @@
+// Runs a program as a user would (through the shell) and captures what it prints.
+#ifndef RADSEARCH_TESTS_SUPPORT_RUN_COMMAND_H_
+#define RADSEARCH_TESTS_SUPPORT_RUN_COMMAND_H_
+
+#include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+
+namespace radsearch::testing {
+
+struct CommandResult {
+  int code = -1;    // The exit status (-1 when the program did not exit normally).
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+inline std::string ReadAll(FILE* f) {
+  std::string s;
+  char buf[4096];
+  size_t n;
+  while (f != nullptr && (n = fread(buf, 1, sizeof(buf), f)) > 0) s.append(buf, n);
+  return s;
+}
+
+// `command` is a shell command line; its stderr goes through a temporary file.
+inline CommandResult RunCommand(const std::string& command) {
+  char err_path[] = "/tmp/radsearch_stderr_XXXXXX";
+  const int fd = mkstemp(err_path);
+  if (fd >= 0) close(fd);
+  CommandResult r;
+  FILE* p = popen((command + " 2>" + err_path).c_str(), "r");
+  if (p == nullptr) return r;
+  r.out = ReadAll(p);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  FILE* e = fopen(err_path, "r");
+  r.err = ReadAll(e);
+  if (e != nullptr) fclose(e);
+  unlink(err_path);
+  return r;
+}
+
+}  // namespace radsearch::testing
+
+#endif  // RADSEARCH_TESTS_SUPPORT_RUN_COMMAND_H_
