@@ -157,19 +157,28 @@ using Lane = Eigen::Array<float, kLanes, 1>;
 
 bool UsePlanar(const Dims& d) { return d.c <= 4 && d.w + 2 <= kLanes && (d.co == 8 || d.co == 16); }
 
-template <int CO>
-void PlanarForward(const Dims& d, const float* weights, const float* bias, const float* x,
-                   nn::FloatVector* planes, float* y) {
+// The padded planes of a batch: (h + 2) x (w + 2) per channel, channel after channel,
+// sample after sample, plus slack at the end (rows are read 16 wide). The border stays
+// zero between calls (only the interior is written), so the buffer is cleared only when
+// its size changes. `planar_input`: x is in plane order (channel, row, column) rather
+// than channels-last.
+void BuildPlanes(const Dims& d, const float* x, bool planar_input, nn::FloatVector* planes) {
   const int pw = d.w + 2;
-  const int ph = d.h + 2;
-  const size_t plane = static_cast<size_t>(ph) * pw;
-  // Slack at the end: rows are read 16 wide. The border stays zero between calls (only
-  // the interior is written), so the buffer is cleared only when its size changes.
+  const size_t plane = static_cast<size_t>(d.h + 2) * pw;
   const size_t size = plane * d.c * d.batch + kLanes;
   if (planes->size() != size) planes->assign(size, 0.0f);
   for (int s = 0; s < d.batch; ++s) {
     const float* xs = x + static_cast<size_t>(s) * d.h * d.w * d.c;
     float* ps = planes->data() + plane * d.c * s;
+    if (planar_input) {
+      for (int ci = 0; ci < d.c; ++ci) {
+        for (int py = 0; py < d.h; ++py) {
+          std::copy_n(xs + (static_cast<size_t>(ci) * d.h + py) * d.w, d.w,
+                      ps + ci * plane + (py + 1) * pw + 1);
+        }
+      }
+      continue;
+    }
     for (int py = 0; py < d.h; ++py) {
       for (int px = 0; px < d.w; ++px) {
         for (int ci = 0; ci < d.c; ++ci)
@@ -177,9 +186,16 @@ void PlanarForward(const Dims& d, const float* weights, const float* bias, const
       }
     }
   }
+}
+
+template <int CO>
+void PlanarForward(const Dims& d, const float* weights, const float* bias,
+                   const nn::FloatVector& planes, float* y) {
+  const int pw = d.w + 2;
+  const size_t plane = static_cast<size_t>(d.h + 2) * pw;
   Lane acc[CO];
   for (int s = 0; s < d.batch; ++s) {
-    const float* ps = planes->data() + plane * d.c * s;
+    const float* ps = planes.data() + plane * d.c * s;
     for (int py = 0; py < d.h; ++py) {
       for (int o = 0; o < CO; ++o) acc[o].setConstant(bias[o]);
       for (int ky = 0; ky < 3; ++ky) {
@@ -205,18 +221,30 @@ void PlanarForward(const Dims& d, const float* weights, const float* bias, const
 
 }  // namespace
 
+bool Conv2d::ForwardPlanar(const float* params, const float* x, bool planar_input, float* y,
+                           int batch, LayerScratch* scratch) const {
+  const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
+  if (!UsePlanar(d)) return false;
+  BuildPlanes(d, x, planar_input, &scratch->planes);
+  const float* bias = params + filters_ * patch();
+  if (filters_ == 8) {
+    PlanarForward<8>(d, params, bias, scratch->planes, y);
+  } else {
+    PlanarForward<16>(d, params, bias, scratch->planes, y);
+  }
+  scratch->a.clear();  // Backward pads the input itself.
+  return true;
+}
+
+bool Conv2d::ForwardFromPlanes(const float* params, const float* planes, float* y, int batch,
+                               LayerScratch* scratch) const {
+  return ForwardPlanar(params, planes, /*planar_input=*/true, y, batch, scratch);
+}
+
 void Conv2d::Forward(const float* params, const float* x, float* y, int batch,
                      LayerScratch* scratch) const {
+  if (ForwardPlanar(params, x, /*planar_input=*/false, y, batch, scratch)) return;
   const Dims d{batch, in_.height, in_.width, in_.channels, filters_};
-  if (UsePlanar(d)) {
-    if (filters_ == 8) {
-      PlanarForward<8>(d, params, params + filters_ * patch(), x, &scratch->planes, y);
-    } else {
-      PlanarForward<16>(d, params, params + filters_ * patch(), x, &scratch->planes, y);
-    }
-    scratch->a.clear();  // Backward pads the input itself.
-    return;
-  }
   PadInput(x, batch, d.h, d.w, d.c, &scratch->a);
   Convolve(d, params, params + filters_ * patch(), scratch->a.data(), y);
 }

@@ -22,8 +22,15 @@ class Conv2d final : public Layer {
                LayerScratch* scratch) const override;
   void Backward(const float* params, const float* x, const float* y, const float* dy, float* dx,
                 float* dparams, int batch, LayerScratch* scratch) const override;
+  // Forward from an input in plane order (channel, row, column; the network's input
+  // layout) instead of channels-last, where this shape has the planar kernel; false
+  // (nothing done) where it has not. Backward still takes the channels-last input.
+  bool ForwardFromPlanes(const float* params, const float* planes, float* y, int batch,
+                         LayerScratch* scratch) const;
 
  private:
+  bool ForwardPlanar(const float* params, const float* x, bool planar_input, float* y, int batch,
+                     LayerScratch* scratch) const;
   int patch() const { return 9 * in_.channels; }
   Shape in_;
   int filters_;  // At most 1024 (NetworkSpec::Validate).

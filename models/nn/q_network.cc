@@ -37,6 +37,7 @@ absl::StatusOr<QNetwork> QNetwork::Create(const NetworkSpec& spec) {
     AddActivation(d.activation, shape, &arch->layers);
   }
   arch->layers.push_back(std::make_unique<Dense>(shape, spec.num_actions));
+  arch->planar_first = dynamic_cast<const Conv2d*>(arch->layers.front().get());
   int total = 0;
   for (const auto& layer : arch->layers) {
     arch->offsets.push_back(total);
@@ -71,22 +72,38 @@ void QNetwork::Prepare(int batch, Workspace* ws) const {
   ws->grad_b.assign(widest * batch, 0.0f);
 }
 
+namespace {
+
+// Planes (c, y, x) to channels-last (y, x, c), sample after sample.
+void PlanesToChannelsLast(const float* in, int batch, int c, int hw, float* out) {
+  for (int s = 0; s < batch; ++s) {
+    const float* src = in + static_cast<size_t>(s) * c * hw;
+    float* dst = out + static_cast<size_t>(s) * c * hw;
+    for (int ch = 0; ch < c; ++ch) {
+      for (int p = 0; p < hw; ++p) dst[p * c + ch] = src[ch * hw + p];
+    }
+  }
+}
+
+}  // namespace
+
 const float* QNetwork::Forward(const float* input, int batch, Workspace* ws) const {
   const ScopedFlushDenormals flush;
   Prepare(batch, ws);
-  // Planes (c, y, x) to channels-last (y, x, c).
   const int c = spec_->input_channels;
   const int hw = spec_->input_height * spec_->input_width;
-  float* x0 = ws->activations[0].data();
-  for (int s = 0; s < batch; ++s) {
-    const float* in = input + static_cast<size_t>(s) * c * hw;
-    float* out = x0 + static_cast<size_t>(s) * c * hw;
-    for (int ch = 0; ch < c; ++ch) {
-      for (int p = 0; p < hw; ++p) out[p * c + ch] = in[ch * hw + p];
-    }
-  }
   const auto& layers = arch_->layers;
-  for (size_t i = 0; i < layers.size(); ++i) {
+  size_t first = 0;
+  ws->input_planar = arch_->planar_first != nullptr &&
+                     arch_->planar_first->ForwardFromPlanes(
+                         params_.data(), input, ws->activations[1].data(), batch, &ws->scratch[0]);
+  if (ws->input_planar) {
+    std::copy_n(input, static_cast<size_t>(batch) * c * hw, ws->activations[0].data());
+    first = 1;
+  } else {
+    PlanesToChannelsLast(input, batch, c, hw, ws->activations[0].data());
+  }
+  for (size_t i = first; i < layers.size(); ++i) {
     layers[i]->Forward(params_.data() + arch_->offsets[i], ws->activations[i].data(),
                        ws->activations[i + 1].data(), batch, &ws->scratch[i]);
   }
@@ -101,9 +118,15 @@ void QNetwork::Backward(const float* dq, Workspace* ws, float* grads) const {
   for (size_t k = layers.size(); k-- > 0;) {
     float* dx =
         (k == 0) ? nullptr : (dy == ws->grad_a.data() ? ws->grad_b.data() : ws->grad_a.data());
-    layers[k]->Backward(params_.data() + arch_->offsets[k], ws->activations[k].data(),
-                        ws->activations[k + 1].data(), dy, dx, grads + arch_->offsets[k], batch,
-                        &ws->scratch[k]);
+    const float* x = ws->activations[k].data();
+    if (k == 0 && ws->input_planar) {
+      ws->input_nhwc.resize(ws->activations[0].size());
+      PlanesToChannelsLast(x, batch, spec_->input_channels,
+                           spec_->input_height * spec_->input_width, ws->input_nhwc.data());
+      x = ws->input_nhwc.data();
+    }
+    layers[k]->Backward(params_.data() + arch_->offsets[k], x, ws->activations[k + 1].data(), dy,
+                        dx, grads + arch_->offsets[k], batch, &ws->scratch[k]);
     dy = dx;
   }
 }

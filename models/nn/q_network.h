@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/nn/conv2d.h"
 #include "models/nn/layer.h"
 #include "models/nn/network_spec.h"
 
@@ -21,7 +22,12 @@ class QNetwork {
   // Buffers for one batch size; reused across calls.
   struct Workspace {
     int batch = 0;
-    std::vector<nn::FloatVector> activations;  // Input (NHWC) and every layer's output.
+    // The input and every layer's output. The input is channels-last (NHWC), or in the
+    // caller's plane order when the first layer convolved the planes directly
+    // (input_planar); Backward then makes the channels-last copy it needs in input_nhwc.
+    std::vector<nn::FloatVector> activations;
+    bool input_planar = false;
+    nn::FloatVector input_nhwc;
     std::vector<LayerScratch> scratch;
     nn::FloatVector grad_a;
     nn::FloatVector grad_b;
@@ -58,7 +64,8 @@ class QNetwork {
  private:
   struct Arch {
     std::vector<std::unique_ptr<Layer>> layers;
-    std::vector<int> offsets;  // Each layer's first parameter.
+    std::vector<int> offsets;              // Each layer's first parameter.
+    const Conv2d* planar_first = nullptr;  // layers[0] when it is a convolution.
   };
   QNetwork(std::shared_ptr<const NetworkSpec> spec, std::shared_ptr<const Arch> arch, int params)
       : spec_(std::move(spec)), arch_(std::move(arch)), params_(params, 0.0f) {}

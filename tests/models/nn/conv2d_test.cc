@@ -95,5 +95,30 @@ TEST(Conv2dTest, EveryKernelMatchesTheDefinition) {
   }
 }
 
+TEST(Conv2dTest, ForwardFromPlanesMatchesForwardOnChannelsLast) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const Conv2d conv({12, 12, 4}, 8);
+  const int batch = 2;
+  const int hw = 144;
+  std::vector<float> params(conv.param_count()), planes(4 * hw * batch), nhwc(planes.size());
+  for (float& v : params) v = u(rng);
+  for (float& v : planes) v = u(rng);
+  for (int s = 0; s < batch; ++s) {
+    for (int c = 0; c < 4; ++c) {
+      for (int p = 0; p < hw; ++p) nhwc[(s * hw + p) * 4 + c] = planes[(s * 4 + c) * hw + p];
+    }
+  }
+  std::vector<float> a(8 * hw * batch), b(a.size());
+  LayerScratch s1, s2;
+  conv.Forward(params.data(), nhwc.data(), a.data(), batch, &s1);
+  ASSERT_TRUE(conv.ForwardFromPlanes(params.data(), planes.data(), b.data(), batch, &s2));
+  EXPECT_EQ(a, b);
+  // Shapes without the planar kernel say so and leave the work to Forward.
+  const Conv2d wide({6, 6, 8}, 16);
+  std::vector<float> p2(wide.param_count()), x2(288), y2(576);
+  EXPECT_FALSE(wide.ForwardFromPlanes(p2.data(), x2.data(), y2.data(), 1, &s1));
+}
+
 }  // namespace
 }  // namespace radsearch::nn
