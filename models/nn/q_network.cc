@@ -37,7 +37,7 @@ absl::StatusOr<QNetwork> QNetwork::Create(const NetworkSpec& spec) {
     AddActivation(d.activation, shape, &arch->layers);
   }
   arch->layers.push_back(std::make_unique<Dense>(shape, spec.num_actions));
-  arch->planar_first = dynamic_cast<const Conv2d*>(arch->layers.front().get());
+  arch->first_conv = dynamic_cast<const Conv2d*>(arch->layers.front().get());
   int total = 0;
   for (const auto& layer : arch->layers) {
     arch->offsets.push_back(total);
@@ -94,8 +94,8 @@ const float* QNetwork::Forward(const float* input, int batch, Workspace* ws) con
   const int hw = spec_->input_height * spec_->input_width;
   const auto& layers = arch_->layers;
   size_t first = 0;
-  ws->input_planar = arch_->planar_first != nullptr &&
-                     arch_->planar_first->ForwardFromPlanes(
+  ws->input_planar = arch_->first_conv != nullptr &&
+                     arch_->first_conv->ForwardFromPlanes(
                          params_.data(), input, ws->activations[1].data(), batch, &ws->scratch[0]);
   if (ws->input_planar) {
     std::copy_n(input, static_cast<size_t>(batch) * c * hw, ws->activations[0].data());

@@ -64,8 +64,8 @@ class QNetwork {
  private:
   struct Arch {
     std::vector<std::unique_ptr<Layer>> layers;
-    std::vector<int> offsets;              // Each layer's first parameter.
-    const Conv2d* planar_first = nullptr;  // layers[0] when it is a convolution.
+    std::vector<int> offsets;            // Each layer's first parameter.
+    const Conv2d* first_conv = nullptr;  // layers[0] when it is a convolution.
   };
   QNetwork(std::shared_ptr<const NetworkSpec> spec, std::shared_ptr<const Arch> arch, int params)
       : spec_(std::move(spec)), arch_(std::move(arch)), params_(params, 0.0f) {}
