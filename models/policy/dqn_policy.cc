@@ -23,7 +23,7 @@ DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
   const int planes = network_->spec().input_channels;
-  if (planes != SearchState::kNumPlanes && planes != SearchState::kMaxPlanes) {
+  if (!SearchState::WritesPlanes(planes)) {
     return absl::InvalidArgumentError(
         absl::StrCat("this dqn model takes ", planes, " input planes; the search state has ",
                      SearchState::kNumPlanes, " or ", SearchState::kMaxPlanes));

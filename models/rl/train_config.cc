@@ -251,8 +251,7 @@ absl::Status TrainConfig::Validate() const {
     return bad("evaluation and checkpoint periods must be >= 1");
   }
   if (threads < 1 || threads > 64) return bad("threads must be 1..64");
-  if (network.input_channels != SearchState::kNumPlanes &&
-      network.input_channels != SearchState::kMaxPlanes) {
+  if (!SearchState::WritesPlanes(network.input_channels)) {
     return bad("network input_channels must be 3 (the paper's planes) or 4 (+ log rate)");
   }
   return network.Validate();

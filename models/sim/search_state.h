@@ -23,14 +23,6 @@ struct Measurement {
 inline constexpr double kMaxCountRateCps = 1e9;
 inline constexpr double kMaxDwellSeconds = 3600.0;
 
-// The size of a network input: planes of width x height (SearchState::WriteNetworkInput).
-struct NetworkInputShape {
-  int width = 0;
-  int height = 0;
-  int planes = 3;  // SearchState::kNumPlanes or kMaxPlanes
-  int size() const { return width * height * planes; }
-};
-
 // The detector's history on one area. Not thread-safe; one owner (an episode, a session).
 class SearchState {
  public:
@@ -44,6 +36,10 @@ class SearchState {
   // (both look flat); this one can.
   static constexpr int kMaxPlanes = 4;
   static constexpr double kLogRateTop = 1e6;
+  // The plane counts WriteNetworkInput can write: a network taking another is refused.
+  static constexpr bool WritesPlanes(int planes) {
+    return planes == kNumPlanes || planes == kMaxPlanes;
+  }
 
   explicit SearchState(Area area);
 
@@ -95,7 +91,8 @@ class SearchState {
   // The same planes embedded in larger ones of out_width x out_height (>= the plane size):
   // the area sits at the lower-left, one border node in, and everything outside it is
   // wall. A smaller area thus looks to a network like a larger one with walls around it.
-  // `planes` is kNumPlanes, or kMaxPlanes for the log-rate plane after the others.
+  // `planes` is kNumPlanes, or kMaxPlanes for the log-rate plane after the others
+  // (WritesPlanes(planes) must hold).
   void WriteNetworkInput(float* out, int out_width, int out_height, int planes = kNumPlanes) const;
 
  private:
@@ -110,6 +107,14 @@ class SearchState {
   mutable double max_mean_rate_ = 0.0;
   mutable bool max_stale_ = false;
   int max_measurements_ = 0;
+};
+
+// The size of a network input: planes of width x height (SearchState::WriteNetworkInput).
+struct NetworkInputShape {
+  int width = 0;
+  int height = 0;
+  int planes = SearchState::kNumPlanes;  // SearchState::WritesPlanes(planes)
+  int size() const { return width * height * planes; }
 };
 
 }  // namespace radsearch
