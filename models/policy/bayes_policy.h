@@ -41,6 +41,7 @@ class BayesPolicy final : public Policy {
   std::string name() const override { return "bayes"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
+  bool KeepsPosterior() const override { return true; }
 
   // The posterior after the measurements seen so far (requires Reset).
   const SourcePosterior& posterior() const { return *posterior_; }

@@ -23,17 +23,19 @@ DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
   const int planes = network_->spec().input_channels;
-  if (!SearchState::WritesPlanes(planes)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("this dqn model takes ", planes, " input planes; the search state has ",
-                     SearchState::kNumPlanes, " or ", SearchState::kMaxPlanes));
+  if (!NetworkPlanesSupported(planes)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "this dqn model takes ", planes, " input planes; radsearch writes ",
+        SearchState::kNumPlanes, ", ", SearchState::kMaxPlanes, " or ", SourcePlane::kPlanes));
   }
   if (area.width() > max_width() || area.height() > max_height()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("area is ", area.width(), " x ", area.height(),
-                     " nodes but this dqn model takes at most ", max_width(), " x ", max_height(),
-                     "; policies that take any area: gradient, uniform1, uniform2, uniform3"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "area is ", area.width(), " x ", area.height(), " nodes but this dqn model takes at most ",
+        max_width(), " x ", max_height(),
+        "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
+  source_plane_.reset();
+  if (planes == SourcePlane::kPlanes) source_plane_.emplace().Reset(area);
   return absl::OkStatus();
 }
 
@@ -51,8 +53,13 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
     scratch.input.assign(static_cast<size_t>(network_->input_size()), 0.0f);
   }
   const nn::NetworkSpec& spec = network_->spec();
-  state.WriteNetworkInput(scratch.input.data(), spec.input_width, spec.input_height,
-                          spec.input_channels);
+  const std::uint8_t* source = nullptr;
+  if (source_plane_) {
+    source_plane_->CatchUp(state);
+    source = source_plane_->Values().data();
+  }
+  WriteNetworkInput(state, source, {spec.input_width, spec.input_height, spec.input_channels},
+                    scratch.input.data());
   const float* q = network_->Forward(scratch.input.data(), 1, &scratch.ws);
   return {q[0], q[1], q[2], q[3]};
 }

@@ -4,8 +4,10 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
+#include "models/estimate/source_plane.h"
 #include "models/nn/q_network.h"
 #include "models/policy/policy.h"
 
@@ -16,7 +18,9 @@ namespace radsearch {
 // than the network's input is padded with walls (SearchState::WriteNetworkInput); a
 // larger one is refused by Reset. The network is shared and never changed; the buffers of
 // a forward pass belong to the calling thread, so an idle policy holds no memory beyond
-// its pointer (a planner keeps thousands of them).
+// its pointer (a planner keeps thousands of them), except with a model that takes the
+// source plane: the policy then keeps that plane's posterior for its search (about 0.4 MB
+// on 10 x 10, updated once per measurement).
 class DqnPolicy final : public Policy {
  public:
   // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
@@ -31,8 +35,10 @@ class DqnPolicy final : public Policy {
   std::string name() const override { return "dqn"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
+  bool KeepsPosterior() const override { return source_plane_.has_value(); }
 
-  // Q-values of the four moves (indexed by Move) for `state`.
+  // Q-values of the four moves (indexed by Move) for `state` (of the search Reset began,
+  // when the model takes the source plane).
   std::array<float, kNumMoves> QValues(const SearchState& state);
 
   // The largest area (in nodes) the network takes.
@@ -42,6 +48,7 @@ class DqnPolicy final : public Policy {
  private:
   std::shared_ptr<const nn::QNetwork> network_;
   float revisit_penalty_;
+  std::optional<SourcePlane> source_plane_;  // Models with the source plane only.
 };
 
 // The index of the largest of `q` among the moves from `position` that stay on free

@@ -45,6 +45,10 @@ class Policy {
   // True when a search ends on reaching the source's node; false for fixed patterns that
   // always run to their end.
   virtual bool StopsAtSource() const { return true; }
+
+  // True when the policy keeps a posterior over the source for its search (hundreds of
+  // KB, not a few): a planner caps how many such searches it holds. Valid after Reset.
+  virtual bool KeepsPosterior() const { return false; }
 };
 
 }  // namespace radsearch

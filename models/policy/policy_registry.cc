@@ -20,7 +20,7 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "posterior-expected shortest path, with an information bonus (no training)",
+              "posterior-expected shortest path to the source (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false, /*large_state=*/true},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;

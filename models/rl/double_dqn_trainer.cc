@@ -73,7 +73,10 @@ DoubleDqnTrainer::DoubleDqnTrainer(Options options, nn::QNetwork online)
       adam_(online.param_count(),
             {config_.learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon}),
       epsilon_(config_.epsilon_start, config_.epsilon_end, config_.epsilon_decay_steps),
-      replay_(config_.replay_capacity),
+      replay_(config_.replay_capacity,
+              config_.network.input_channels == SourcePlane::kPlanes
+                  ? (config_.network.input_width - 2) * (config_.network.input_height - 2)
+                  : 0),
       pool_(config_.threads),
       workers_(config_.threads),
       act_input_(online.input_size()) {
@@ -189,7 +192,15 @@ std::optional<float> DoubleDqnTrainer::UpdateFromReplay(const ReplayBuffer& repl
   return Learn(&replay, &records_);
 }
 
-int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) const {
+const std::uint8_t* DoubleDqnTrainer::SourceValues(SourcePlane* plane,
+                                                   const SearchState& state) const {
+  if (!WithSourcePlane()) return nullptr;
+  plane->CatchUp(state);
+  return plane->Values().data();
+}
+
+int DoubleDqnTrainer::Act(const SearchState& state, const std::uint8_t* source, double epsilon,
+                          Rng& rng) const {
   unsigned char allowed[kNumMoves] = {1, 1, 1, 1};
   if (config_.mask_invalid_moves) {
     for (int a = 0; a < kNumMoves; ++a) {
@@ -204,8 +215,7 @@ int DoubleDqnTrainer::Act(const SearchState& state, double epsilon, Rng& rng) co
     }
     return n > 0 ? choices[UniformInt(rng, 0, n - 1)] : UniformInt(rng, 0, kNumMoves - 1);
   }
-  const NetworkInputShape shape = InputShape();
-  state.WriteNetworkInput(act_input_.data(), shape.width, shape.height, shape.planes);
+  WriteNetworkInput(state, source, InputShape(), act_input_.data());
   const float* q = online_.Forward(act_input_.data(), 1, &act_ws_);
   return config_.mask_invalid_moves ? MaskedArgmax(q, state.area(), state.position())
                                     : static_cast<int>(std::max_element(q, q + kNumMoves) - q);
@@ -217,15 +227,19 @@ EvalStats DoubleDqnTrainer::EvaluateEpsilon(std::uint64_t seed) const {
   stats.max_reward = -std::numeric_limits<double>::infinity();
   SearchEnv env(config_.EnvOptions());
   SearchState state(Area::Empty(2, 2));
+  SourcePlane plane;
   Rng rng = MakeRng(seed, 0xe5);
   for (int k = 0; k < config_.eval_episodes; ++k) {
     const Scenario sc = scenarios_->Generate(DeriveSeed(seed, k));
     if (!env.Reset(sc.area, sc.spec).ok()) continue;
     state.Reset(sc.area);
+    if (WithSourcePlane()) plane.Reset(sc.area);
     (void)state.Observe(env.first_measurement());
     double reward = 0.0;
     while (!env.done()) {
-      const StepResult r = env.Step(static_cast<Move>(Act(state, config_.eval_epsilon, rng)));
+      const std::uint8_t* source = SourceValues(&plane, state);
+      const StepResult r =
+          env.Step(static_cast<Move>(Act(state, source, config_.eval_epsilon, rng)));
       (void)state.Observe(r.measurement);
       reward += r.reward;
     }
@@ -421,6 +435,7 @@ absl::Status DoubleDqnTrainer::Run() {
 
   SearchEnv env(config_.EnvOptions());
   SearchState state(Area::Empty(2, 2));
+  SourcePlane plane;  // Used by networks with the source plane.
   // Streams keyed by the episode this run starts at, so a resumed run is reproducible.
   Rng act_rng = MakeRng(config_.seed, 0xac70000 + first_episode);
   Rng sample_rng = MakeRng(config_.seed, 0x5a30000 + first_episode);
@@ -437,14 +452,17 @@ absl::Status DoubleDqnTrainer::Run() {
           absl::StrCat("scenario of episode ", progress_.episode, ": ", s.message()));
     }
     state.Reset(sc.area);
+    if (WithSourcePlane()) plane.Reset(sc.area);
     (void)state.Observe(env.first_measurement());
-    replay_.BeginEpisode(sc.area, env.first_measurement());
+    const std::uint8_t* source = SourceValues(&plane, state);
+    replay_.BeginEpisode(sc.area, env.first_measurement(), source);
     while (!env.done()) {
       progress_.epsilon = epsilon_(progress_.env_steps);
-      const int action = Act(state, progress_.epsilon, act_rng);
+      const int action = Act(state, source, progress_.epsilon, act_rng);
       const StepResult r = env.Step(static_cast<Move>(action));
       (void)state.Observe(r.measurement);
-      replay_.Add(action, static_cast<float>(r.reward), r.measurement, env.found());
+      source = SourceValues(&plane, state);
+      replay_.Add(action, static_cast<float>(r.reward), r.measurement, env.found(), source);
       ++progress_.env_steps;
       if (replay_.size() >= config_.learning_starts &&
           progress_.env_steps % config_.train_every_steps == 0) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/estimate/source_plane.h"
 #include "models/nn/adam.h"
 #include "models/nn/q_network.h"
 #include "models/rl/epsilon_schedule.h"
@@ -115,7 +116,12 @@ class DoubleDqnTrainer {
 
  private:
   explicit DoubleDqnTrainer(Options options, nn::QNetwork online);
-  int Act(const SearchState& state, double epsilon, Rng& rng) const;
+  // `source` is the SourcePlane::Values of the state (null when the network has no
+  // source plane).
+  int Act(const SearchState& state, const std::uint8_t* source, double epsilon, Rng& rng) const;
+  bool WithSourcePlane() const { return config_.network.input_channels == SourcePlane::kPlanes; }
+  // The source plane of `state` from `plane` (brought up to date), or null without one.
+  const std::uint8_t* SourceValues(SourcePlane* plane, const SearchState& state) const;
   NetworkInputShape InputShape() const {
     return {config_.network.input_width, config_.network.input_height,
             config_.network.input_channels};

@@ -2,11 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "models/estimate/source_plane.h"
 
 namespace radsearch::rl {
 
-ReplayBuffer::ReplayBuffer(std::int64_t capacity)
-    : capacity_(std::max<std::int64_t>(capacity, 2)), ring_(static_cast<size_t>(capacity_)) {}
+ReplayBuffer::ReplayBuffer(std::int64_t capacity, int source_plane_nodes)
+    : capacity_(std::max<std::int64_t>(capacity, 2)),
+      ring_(static_cast<size_t>(capacity_)),
+      source_plane_nodes_(std::max(source_plane_nodes, 0)),
+      source_planes_(static_cast<size_t>(capacity_) * source_plane_nodes_) {}
 
 std::uint32_t ReplayBuffer::AreaIndex(const Area& area) {
   const std::string hash = area.Hash();
@@ -20,13 +26,18 @@ std::uint32_t ReplayBuffer::AreaIndex(const Area& area) {
   return index;
 }
 
-void ReplayBuffer::Push(const Record& r) {
+void ReplayBuffer::Push(const Record& r, const std::uint8_t* source_plane) {
+  if (source_plane_nodes_ > 0) {
+    const size_t nodes = static_cast<size_t>(areas_[r.area].num_nodes());
+    std::memcpy(const_cast<std::uint8_t*>(SourcePlaneAt(total_)), source_plane, nodes);
+  }
   ring_[static_cast<size_t>(total_ % capacity_)] = r;
   ++total_;
   stored_ = std::min(stored_ + 1, capacity_);
 }
 
-void ReplayBuffer::BeginEpisode(const Area& area, const Measurement& first) {
+void ReplayBuffer::BeginEpisode(const Area& area, const Measurement& first,
+                                const std::uint8_t* source_plane) {
   episode_area_ = AreaIndex(area);
   episode_start_ = total_;
   Record r;
@@ -35,10 +46,11 @@ void ReplayBuffer::BeginEpisode(const Area& area, const Measurement& first) {
   r.counts = static_cast<float>(first.counts);
   r.dwell = static_cast<float>(first.dwell_seconds);
   r.area = episode_area_;
-  Push(r);
+  Push(r, source_plane);
 }
 
-void ReplayBuffer::Add(int action, float reward, const Measurement& next, bool terminal) {
+void ReplayBuffer::Add(int action, float reward, const Measurement& next, bool terminal,
+                       const std::uint8_t* source_plane) {
   Record r;
   r.x = static_cast<std::uint8_t>(next.position.x);
   r.y = static_cast<std::uint8_t>(next.position.y);
@@ -49,13 +61,13 @@ void ReplayBuffer::Add(int action, float reward, const Measurement& next, bool t
   r.counts = static_cast<float>(next.counts);
   r.dwell = static_cast<float>(next.dwell_seconds);
   r.reward = reward;
-  Push(r);
+  Push(r, source_plane);
 }
 
 std::int64_t ReplayBuffer::size() const { return stored_; }
 
 std::size_t ReplayBuffer::MemoryBytes() const {
-  std::size_t bytes = ring_.capacity() * sizeof(Record);
+  std::size_t bytes = ring_.capacity() * sizeof(Record) + source_planes_.capacity();
   for (const Area& a : areas_) bytes += sizeof(Area) + static_cast<size_t>(a.num_nodes());
   return bytes;
 }
@@ -67,13 +79,19 @@ void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma
   const Record& head = At(record);
   const std::int64_t start = record - head.back;
   scratch->Reset(areas_[head.area]);
+  std::int64_t latest = start;  // The state's latest measurement: its source plane.
   auto observe = [&](std::int64_t g) {
     const Record& r = At(g);
     // Records come from the simulator and were valid when stored.
     (void)scratch->Observe({{r.x, r.y}, r.counts, r.dwell});
+    latest = g;
+  };
+  auto write = [&](float* out) {
+    WriteNetworkInput(*scratch, source_plane_nodes_ > 0 ? SourcePlaneAt(latest) : nullptr, input,
+                      out);
   };
   for (std::int64_t g = start; g < record; ++g) observe(g);
-  scratch->WriteNetworkInput(state, input.width, input.height, input.planes);
+  write(state);
   *action = head.action;
   double total = 0.0;
   double scale = 1.0;
@@ -91,7 +109,7 @@ void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma
       break;
     }
   }
-  scratch->WriteNetworkInput(next_state, input.width, input.height, input.planes);
+  write(next_state);
   *ret = static_cast<float>(total);
   *discount = ended ? 0.0f : static_cast<float>(scale);
 }

@@ -28,19 +28,28 @@ struct TransitionBatch {
 // from the episode's measurements when sampled; the paper's 2,500,000 transitions take
 // about 60 MB instead of 2 x 1.7 KB of float planes each. Areas are stored once each.
 // Eviction overwrites the oldest records; a transition whose episode start has been
-// overwritten is no longer sampled. Not thread-safe.
+// overwritten is no longer sampled. The source plane (SourcePlane), which a posterior
+// computes and the history alone cannot cheaply rebuild, is stored beside each record
+// when the buffer is made for it: one byte per area node. Not thread-safe.
 class ReplayBuffer {
  public:
-  // `capacity` records (one per measurement: about one per transition).
-  explicit ReplayBuffer(std::int64_t capacity);
+  // `capacity` records (one per measurement: about one per transition); with
+  // `source_plane_nodes` > 0 each record also keeps a source plane of up to that many
+  // nodes (areas of more nodes cannot be stored then).
+  explicit ReplayBuffer(std::int64_t capacity, int source_plane_nodes = 0);
 
-  // Starts an episode on `area` with the measurement at the start node.
-  void BeginEpisode(const Area& area, const Measurement& first);
+  // Starts an episode on `area` with the measurement at the start node. `source_plane`:
+  // the SourcePlane::Values after that measurement (area.num_nodes() bytes), required
+  // when the buffer keeps source planes, ignored otherwise.
+  void BeginEpisode(const Area& area, const Measurement& first,
+                    const std::uint8_t* source_plane = nullptr);
 
   // Adds the transition of the current episode: the action taken, its reward, the
   // measurement after it, and whether the episode ended in a terminal state (the source
-  // found; a step-limit cut-off is not terminal: the state does not hold the time).
-  void Add(int action, float reward, const Measurement& next, bool terminal);
+  // found; a step-limit cut-off is not terminal: the state does not hold the time);
+  // `source_plane` as for BeginEpisode, after `next`.
+  void Add(int action, float reward, const Measurement& next, bool terminal,
+           const std::uint8_t* source_plane = nullptr);
 
   // Transitions that can be sampled (an upper bound after wrap-around: some may belong
   // to partly overwritten episodes and be skipped by Sample).
@@ -50,7 +59,8 @@ class ReplayBuffer {
   std::size_t MemoryBytes() const;
 
   // Draws `batch` transitions uniformly and writes them as n-step targets into `out`,
-  // with inputs of `input_width` x `input_height` planes (areas padded with walls).
+  // with inputs of `input` planes (areas padded with walls); an input with the source
+  // plane needs a buffer that keeps it.
   // out->size is smaller than `batch` only when no transition is stored at all.
   void Sample(Rng& rng, int batch, int n_step, double gamma, const NetworkInputShape& input,
               TransitionBatch* out) const;
@@ -86,13 +96,18 @@ class ReplayBuffer {
 
   const Record& At(std::int64_t g) const { return ring_[static_cast<size_t>(g % capacity_)]; }
   bool Valid(std::int64_t g) const { return g >= total_ - stored_ && g < total_; }
-  void Push(const Record& r);
+  void Push(const Record& r, const std::uint8_t* source_plane);
+  const std::uint8_t* SourcePlaneAt(std::int64_t g) const {
+    return source_planes_.data() + static_cast<size_t>(g % capacity_) * source_plane_nodes_;
+  }
   std::uint32_t AreaIndex(const Area& area);
 
   std::int64_t capacity_;
   std::vector<Record> ring_;
-  std::int64_t total_ = 0;   // Records ever pushed.
-  std::int64_t stored_ = 0;  // Records held (<= capacity_).
+  int source_plane_nodes_;
+  std::vector<std::uint8_t> source_planes_;  // capacity_ x source_plane_nodes_
+  std::int64_t total_ = 0;                   // Records ever pushed.
+  std::int64_t stored_ = 0;                  // Records held (<= capacity_).
   std::int64_t episode_start_ = -1;
   std::uint32_t episode_area_ = 0;
   std::vector<Area> areas_;

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "models/estimate/source_plane.h"
 #include "models/sim/search_state.h"
 
 namespace radsearch::rl {
@@ -251,8 +252,10 @@ absl::Status TrainConfig::Validate() const {
     return bad("evaluation and checkpoint periods must be >= 1");
   }
   if (threads < 1 || threads > 64) return bad("threads must be 1..64");
-  if (!SearchState::WritesPlanes(network.input_channels)) {
-    return bad("network input_channels must be 3 (the paper's planes) or 4 (+ log rate)");
+  if (!NetworkPlanesSupported(network.input_channels)) {
+    return bad(
+        "network input_channels must be 3 (the paper's planes), 4 (+ log rate) or 5 (+ source "
+        "plane)");
   }
   return network.Validate();
 }

@@ -10,7 +10,10 @@
 #include <iostream>
 #include <thread>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "models/estimate/source_plane.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/machine.h"
 #include "models/nn/binary_io.h"
@@ -125,6 +128,35 @@ int Benchmark(double seconds, int threads) {
     std::printf("single-state inference (input planes + forward): %.2f us%s\n",
                 1e6 * elapsed(t0) / n, sink == 12345.f ? " " : "");
   }
+  // What a model with the source plane adds per move: the plane's posterior takes in the
+  // new measurement and is turned into the plane (random walks on the paper's test areas).
+  {
+    const TrainingScenarios gen;
+    SearchEnv env;
+    SearchState state(Area::Empty(2, 2));
+    SourcePlane plane;
+    Rng rng(3);
+    std::int64_t n = 0;
+    std::uint64_t episode = 0;
+    unsigned sink = 0;
+    double busy = 0.0;
+    while (busy < seconds) {
+      const Scenario sc = gen.Generate(episode++);
+      (void)env.Reset(sc.area, sc.spec);
+      state.Reset(sc.area);
+      (void)state.Observe(env.first_measurement());
+      const auto t0 = Clock::now();
+      plane.Reset(sc.area);
+      for (; !env.done(); ++n) {
+        plane.CatchUp(state);
+        sink += plane.Values()[0];
+        (void)state.Observe(env.Step(static_cast<Move>(rng() % 4)).measurement);
+      }
+      busy += elapsed(t0);
+    }
+    std::printf("source-plane update per move (models with the source plane): %.1f us%s\n",
+                1e6 * busy / n, sink == 12345u ? " " : "");
+  }
   // Double-DQN updates per second: batch 32, the authors' network, replay sampling included
   // (the records drawn on one thread, their states rebuilt on the learner threads).
   for (int t : {1, threads}) {
@@ -206,7 +238,8 @@ nlohmann::json EvaluateForMetadata(const std::shared_ptr<const nn::QNetwork>& ne
 }
 
 // Publishes a training run's best model into a model store with its metadata.
-int Publish(const std::string& run, const std::string& store_dir, const std::string& name) {
+int Publish(const std::string& run, const std::string& store_dir, const std::string& name,
+            int searches) {
   auto fail = [](const std::string& m) {
     std::fprintf(stderr, "radsearch-train: %s\n", m.c_str());
     return 1;
@@ -217,16 +250,21 @@ int Publish(const std::string& run, const std::string& store_dir, const std::str
   absl::StatusOr<std::string> summary = nn::ReadFile(run + "/summary.json");
   if (!config.ok() || !summary.ok())
     return fail("the run folder lacks config.json or summary.json (unfinished?)");
+  // The command that trained the run; a run without its command.txt is reproduced by its
+  // config.json (which holds every setting, the seed and the episode count included).
+  absl::StatusOr<std::string> command = nn::ReadFile(run + "/command.txt");
+  std::string command_line = command.ok()
+                                 ? std::string(absl::StripTrailingAsciiWhitespace(*command))
+                                 : "radsearch-train --config " + run + "/config.json --out RUN";
   auto shared = std::make_shared<const nn::QNetwork>(*net);
-  nlohmann::json metadata = {
-      {"base", nullptr},
-      {"layout_hashes", nlohmann::json::array()},
-      {"training",
-       {{"config", nlohmann::json::parse(*config)},
-        {"result", nlohmann::json::parse(*summary)},
-        {"machine", MachineDescription()},
-        {"command", "radsearch-train --config models/rl/configs/radsearch.json --out RUN"}}},
-      {"evaluation", EvaluateForMetadata(shared, 200)}};
+  nlohmann::json metadata = {{"base", nullptr},
+                             {"layout_hashes", nlohmann::json::array()},
+                             {"training",
+                              {{"config", nlohmann::json::parse(*config)},
+                               {"result", nlohmann::json::parse(*summary)},
+                               {"machine", MachineDescription()},
+                               {"command", command_line}}},
+                             {"evaluation", EvaluateForMetadata(shared, searches)}};
   const ModelStore store(store_dir);
   absl::StatusOr<ModelVersion> v = store.Publish(name, *net, metadata);
   if (!v.ok()) return fail(std::string(v.status().message()));
@@ -238,8 +276,8 @@ int Publish(const std::string& run, const std::string& store_dir, const std::str
 int Main(int argc, char** argv) {
   CLI::App app{
       "radsearch-train: train the search Q-network with double DQN (paper appendix B).\n"
-      "Writes config.json, curve.csv, checkpoint.bin, best.rsqn, last.rsqn and summary.json\n"
-      "into --out; --resume continues a stopped run from its checkpoint."};
+      "Writes command.txt, config.json, curve.csv, checkpoint.bin, best.rsqn, last.rsqn and\n"
+      "summary.json into --out; --resume continues a stopped run from its checkpoint."};
   std::string config_path;
   std::string out;
   std::string base;
@@ -271,9 +309,14 @@ int Main(int argc, char** argv) {
                  "with its config, training figures and a paired evaluation as metadata");
   app.add_option("--store", store, "Model store for --publish")->capture_default_str();
   app.add_option("--model", model_name, "Model name for --publish")->capture_default_str();
+  int publish_searches = 200;
+  app.add_option("--publish-searches", publish_searches,
+                 "Searches per area and intensity in --publish's paired evaluation")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   if (std::optional<int> done = ParseCommandLine(app, argc, argv, "radsearch-train")) return *done;
   if (benchmark) return Benchmark(bench_seconds, threads > 0 ? threads : 2);
-  if (!publish.empty()) return Publish(publish, store, model_name);
+  if (!publish.empty()) return Publish(publish, store, model_name, publish_searches);
   if (out.empty()) {
     std::fprintf(stderr, "radsearch-train: --out is required (see --help)\n");
     return 2;
@@ -315,8 +358,17 @@ int Main(int argc, char** argv) {
   std::fprintf(stderr, "radsearch-train: %s -> %s (seed %llu, %lld episodes, network %s) on %s\n",
                config_path.empty() ? "paper defaults" : config_path.c_str(), out.c_str(),
                static_cast<unsigned long long>(config.seed),
-               static_cast<long long>(config.episodes), config.network.ToString().c_str(),
+               static_cast<long long>(config.episodes), options.config.network.ToString().c_str(),
                MachineDescription().c_str());
+  if (!resume) {
+    // The command line, for the metadata of a model published from this run.
+    std::string line = "radsearch-train";
+    for (int i = 1; i < argc; ++i) absl::StrAppend(&line, " ", argv[i]);
+    if (absl::Status w = nn::WriteFileAtomic(out + "/command.txt", line + "\n"); !w.ok()) {
+      std::fprintf(stderr, "radsearch-train: %s\n", std::string(w.message()).c_str());
+      return 1;
+    }
+  }
   const absl::Status s = (*trainer)->Run();
   if (!s.ok()) {
     std::fprintf(stderr, "radsearch-train: %s\n", std::string(s.message()).c_str());

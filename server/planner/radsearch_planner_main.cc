@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--max-large-sessions", options.sessions.max_large_sessions,
-                 "of them, sessions of policies with a large state (bayes: ~1 MB each)")
+                 "of them, sessions that keep a posterior over the source (bayes: ~1 MB each; dqn "
+                 "with a source-plane model: ~0.3 MB)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--session-idle-timeout", options.sessions.idle_timeout_seconds,

@@ -147,12 +147,13 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->last_active = options_.clock();
 
   // Reserve the slots; a race past a cap is undone here.
-  session->large = info->large_state;
+  session->large = info->large_state || session->policy->KeepsPosterior();
   if (session->large && large_live_.fetch_add(1) >= options_.max_large_sessions) {
     large_live_.fetch_sub(1);
     return absl::ResourceExhaustedError(absl::StrCat(
         "the planner holds its maximum of ", options_.max_large_sessions, " live '", policy_name,
-        "' sessions (each keeps a large posterior); end finished searches or use another policy"));
+        "' sessions (each keeps a posterior over the source); end finished searches or use "
+        "another policy"));
   }
   if (live_.fetch_add(1) >= options_.max_sessions) {
     live_.fetch_sub(1);

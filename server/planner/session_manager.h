@@ -65,8 +65,9 @@ class SessionManager {
  public:
   struct Options {
     int max_sessions = 10000;  // Live sessions; more: RESOURCE_EXHAUSTED.
-    // Of them, sessions of policies with a large state (PolicyInfo::large_state: bayes
-    // keeps ~1 MB of posterior and grows by ~40 KB per visited node on 10 x 10).
+    // Of them, sessions that keep a posterior over the source (Policy::KeepsPosterior: bayes
+    // keeps ~1 MB and grows by ~40 KB per visited node on 10 x 10; dqn with a model that
+    // reads the source plane ~0.3 MB and ~6 KB per visited node).
     int max_large_sessions = 256;
     double idle_timeout_seconds = 600.0;  // A session untouched this long is freed.
     std::string default_policy = "dqn";

@@ -132,6 +132,7 @@ int Main(int argc, char** argv) {
   planner::PlannerOptions po;
   po.listen = "127.0.0.1:0";
   po.sessions.max_sessions = idle + 100;
+  po.sessions.max_large_sessions = idle + 100;  // A default model may keep a posterior.
   absl::StatusOr<std::unique_ptr<planner::PlannerServer>> server =
       planner::PlannerServer::Create(po);
   if (!server.ok()) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace radsearch {
 namespace {
 
@@ -53,11 +55,43 @@ TEST(DqnPolicyTest, AFourPlaneModelSeesTheLogRatePlane) {
   EXPECT_EQ(paper.QValues(weak), paper.QValues(strong));
 }
 
+TEST(DqnPolicyTest, AFivePlaneModelSeesThePosteriorOfItsOwnSearch) {
+  const std::shared_ptr<const nn::QNetwork> net = Network(2, SourcePlane::kPlanes);
+  DqnPolicy p(net);
+  const Area area = Area::Empty(10, 10);
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{0, 0}, 30, 1}).ok());
+  ASSERT_TRUE(s.Observe({{1, 0}, 60, 1}).ok());
+  ASSERT_TRUE(s.Observe({{2, 0}, 140, 1}).ok());
+  // What the policy feeds the network: the state's four planes and the source plane of
+  // a posterior that has taken in the same measurements.
+  auto direct = [&](const SearchState& state, const std::uint8_t* source) {
+    SourcePlane plane;
+    plane.Reset(area);
+    plane.CatchUp(state);
+    std::vector<float> in(net->input_size());
+    WriteNetworkInput(state, source ? source : plane.Values().data(),
+                      {12, 12, SourcePlane::kPlanes}, in.data());
+    nn::QNetwork::Workspace ws;
+    const float* q = net->Forward(in.data(), 1, &ws);
+    return std::array<float, kNumMoves>{q[0], q[1], q[2], q[3]};
+  };
+  ASSERT_TRUE(p.Reset(area, {}).ok());
+  EXPECT_EQ(p.QValues(s), direct(s, nullptr));
+  const std::vector<std::uint8_t> zeros(area.num_nodes(), 0);
+  EXPECT_NE(p.QValues(s), direct(s, zeros.data()));
+  // A new search starts a new posterior.
+  SearchState t(area);
+  ASSERT_TRUE(t.Observe({{5, 5}, 25, 1}).ok());
+  ASSERT_TRUE(p.Reset(area, {}).ok());
+  EXPECT_EQ(p.QValues(t), direct(t, nullptr));
+}
+
 TEST(DqnPolicyTest, ModelsOfOtherPlaneCountsAreRefused) {
-  DqnPolicy p(Network(1, 5));
+  DqnPolicy p(Network(1, 6));
   const absl::Status s = p.Reset(Area::Empty(10, 10), {});
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.message().find("5 input planes"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("6 input planes"), std::string::npos) << s;
 }
 
 TEST(DqnPolicyTest, LargerAreasAreRefusedNamingOtherPolicies) {
@@ -66,6 +100,7 @@ TEST(DqnPolicyTest, LargerAreasAreRefusedNamingOtherPolicies) {
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("at most 10 x 10"), std::string::npos) << s;
   EXPECT_NE(s.message().find("gradient"), std::string::npos);
+  EXPECT_NE(s.message().find("bayes"), std::string::npos);
 }
 
 TEST(DqnPolicyTest, RevisitPenaltySteersAwayFromVisitedNodes) {

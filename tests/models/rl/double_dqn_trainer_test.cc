@@ -106,8 +106,13 @@ class TrainerTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-TEST_F(TrainerTest, LearnsTheCorridorToOptimal) {
-  absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> t = DoubleDqnTrainer::Create(Options());
+class TrainerPlanesTest : public TrainerTest, public ::testing::WithParamInterface<int> {};
+
+// With each input the trainer can build: the paper's planes, + log rate, + source plane.
+TEST_P(TrainerPlanesTest, LearnsTheCorridorToOptimal) {
+  DoubleDqnTrainer::Options options = Options();
+  options.config.network.input_channels = GetParam();
+  absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> t = DoubleDqnTrainer::Create(options);
   ASSERT_TRUE(t.ok()) << t.status();
   ASSERT_TRUE((*t)->Run().ok());
   absl::StatusOr<nn::QNetwork> best = nn::LoadModel((dir_ / "best.rsqn").string());
@@ -130,6 +135,8 @@ TEST_F(TrainerTest, LearnsTheCorridorToOptimal) {
   EXPECT_TRUE((*t)->progress().done);
   EXPECT_EQ((*t)->progress().episode, 400);
 }
+
+INSTANTIATE_TEST_SUITE_P(Planes, TrainerPlanesTest, ::testing::Values(3, 4, 5));
 
 TEST_F(TrainerTest, StopsWithACheckpointAndResumes) {
   DoubleDqnTrainer::Options o = Options();

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "models/estimate/source_plane.h"
+
 namespace radsearch::rl {
 namespace {
 
@@ -106,6 +108,45 @@ TEST_F(ReplayBufferTest, RebuildsFourPlaneStatesForLogRateModels) {
     const auto log_plane = four.states.begin() + (k * 4 + 3) * plane;
     EXPECT_GT(*std::max_element(log_plane, log_plane + plane), 0.0f);
   }
+}
+
+TEST_F(ReplayBufferTest, KeepsTheSourcePlaneOfEachMeasurement) {
+  // Each measurement's plane is stored as given and comes back with the state it ends:
+  // here plane i has every node at 10 * (i + 1).
+  ReplayBuffer r(100, 100);
+  auto plane = [&](int i) { return std::vector<std::uint8_t>(100, 10 * (i + 1)); };
+  r.BeginEpisode(area_, m_[0], plane(0).data());
+  r.Add(3, 0.5f, m_[1], false, plane(1).data());
+  r.Add(3, -1.5f, m_[2], false, plane(2).data());
+  r.Add(0, 0.5f, m_[3], true, plane(3).data());
+  const NetworkInputShape shape{kW, kH, SourcePlane::kPlanes};
+  SearchState scratch(area_);
+  std::vector<float> s(shape.size()), s2(shape.size());
+  auto expect_state = [&](const std::vector<float>& got, int after) {
+    SearchState direct(area_);
+    for (int i = 0; i <= after; ++i) ASSERT_TRUE(direct.Observe(m_[i]).ok());
+    std::vector<float> want(shape.size());
+    WriteNetworkInput(direct, plane(after).data(), shape, want.data());
+    EXPECT_EQ(got, want) << "state after measurement " << after;
+  };
+  int action = -1;
+  float ret = 0, disc = 0;
+  r.WriteTransition(2, 1, 0.9, shape, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  expect_state(s, 1);
+  expect_state(s2, 2);
+  // An n-step target that ends at the terminal takes the terminal measurement's plane.
+  r.WriteTransition(1, 3, 0.9, shape, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  expect_state(s, 0);
+  expect_state(s2, 3);
+  EXPECT_FLOAT_EQ(disc, 0.0f);
+  // One that runs past the episode's last record takes the last one's.
+  r.WriteTransition(3, 3, 0.9, shape, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+  expect_state(s, 2);
+  expect_state(s2, 3);
+}
+
+TEST_F(ReplayBufferTest, SourcePlanesCountInTheMemory) {
+  EXPECT_EQ(ReplayBuffer(1000, 100).MemoryBytes(), ReplayBuffer(1000).MemoryBytes() + 100000);
 }
 
 TEST_F(ReplayBufferTest, EmptyBufferSamplesNothing) {

@@ -53,10 +53,15 @@ TEST(TrainConfigTest, RefusesUnknownKeysAndBadValues) {
       R"({"layout_share": 0.5})",
       R"({"gamma": "high"})",
       R"({"network": {"input_channels": 2}})",
+      R"({"network": {"input_channels": 6}})",
       R"([1, 2])",
   };
   for (const char* text : kBad) {
     EXPECT_FALSE(TrainConfig::FromJson(nlohmann::json::parse(text)).ok()) << text;
+  }
+  for (int planes : {3, 4, 5}) {
+    const nlohmann::json j = {{"network", {{"input_channels", planes}}}};
+    EXPECT_TRUE(TrainConfig::FromJson(j).ok()) << planes;
   }
   EXPECT_EQ(TrainConfig::FromFile("/nonexistent.json").status().code(),
             absl::StatusCode::kNotFound);

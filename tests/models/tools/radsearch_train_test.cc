@@ -65,12 +65,32 @@ TEST(RadsearchTrainTest, ATinyRunWritesItsFilesAndAFourPlaneBaseFineTunes) {
   EXPECT_NE(r.err.find("differs"), std::string::npos) << r.err;
 }
 
+TEST(RadsearchTrainTest, AFivePlaneRunPublishesWithTheCommandThatTrainedIt) {
+  const testing::ScratchDir dir;
+  const std::string run = dir.str() + "/run";
+  const std::string five =
+      WriteTinyConfig(dir.str() + "/five.json", R"(, "network": {"input_channels": 5})");
+  const std::string args = "--config " + five + " --out " + run + " --seed 4";
+  testing::CommandResult r = Train(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("12x12x5"), std::string::npos) << r.err;  // The banner names it.
+  r = Train("--publish " + run + " --store " + dir.str() + "/store --model tiny " +
+            "--publish-searches 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json meta = ReadJson(dir.str() + "/store/tiny/1/metadata.json");
+  EXPECT_EQ(meta["training"]["command"], "radsearch-train " + args);
+  EXPECT_EQ(meta["architecture"].get<std::string>().rfind("12x12x5", 0), 0u) << meta.dump();
+  EXPECT_EQ(meta["evaluation"].size(), 4u);
+  EXPECT_EQ(meta["evaluation"][0]["searches"], 2);
+}
+
 TEST(RadsearchTrainTest, BenchmarkPrintsTheLearnerFigures) {
   const testing::CommandResult r = Train("--benchmark --benchmark-seconds 0.05 --threads 2");
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* figure :
        {"environment steps/s", "single-state inference", "double-DQN updates/s (batch 32",
-        "2 learner threads", "replay memory for 2,500,000 transitions"}) {
+        "2 learner threads", "replay memory for 2,500,000 transitions",
+        "source-plane update per move"}) {
     EXPECT_NE(r.out.find(figure), std::string::npos) << figure << "\n" << r.out;
   }
 }

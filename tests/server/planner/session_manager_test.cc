@@ -7,6 +7,7 @@
 
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
+#include "models/store/model_store.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -224,13 +225,42 @@ TEST_F(SessionManagerTest, LargeStateSessionsHaveTheirOwnCap) {
   const absl::Status full = m->StartSearch(Params("bayes")).status();
   EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
   EXPECT_NE(full.message().find("bayes"), std::string::npos);
-  EXPECT_TRUE(m->StartSearch(Params("dqn")).ok());  // Other policies are not held back.
+  EXPECT_TRUE(m->StartSearch(Params("gradient")).ok());  // Other policies are not held back.
   ASSERT_TRUE(m->EndSearch(first).ok());
   EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
   now_ += std::chrono::seconds(120);
   EXPECT_EQ(m->SweepIdle(), 3);
   EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
   EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
+}
+
+TEST_F(SessionManagerTest, DqnSessionsWithTheSourcePlaneCountAsLarge) {
+  // Two models beside the shipped one: the paper's three planes, and five (the policy then
+  // keeps the source plane's posterior for its search).
+  const ModelStore store(store_dir_);
+  for (const auto& [name, planes] : {std::pair<const char*, int>{"three-planes", 3},
+                                     std::pair<const char*, int>{"five-planes", 5}}) {
+    nn::NetworkSpec spec;
+    spec.input_channels = planes;
+    nn::QNetwork net = *nn::QNetwork::Create(spec);
+    net.Init(1);
+    ASSERT_TRUE(store.Publish(name, net, nlohmann::json::object()).ok());
+  }
+  registry_->Refresh();
+  SessionManager::Options o;
+  o.max_large_sessions = 1;
+  auto m = Make(o);
+  StartParams five = Params("dqn");
+  five.model = "five-planes";
+  StartParams three = Params("dqn");
+  three.model = "three-planes";
+  const std::string first = m->StartSearch(five)->session_id;
+  const absl::Status full = m->StartSearch(five).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
+  EXPECT_TRUE(absl::IsResourceExhausted(m->StartSearch(Params("bayes")).status()));
+  EXPECT_TRUE(m->StartSearch(three).ok());
+  ASSERT_TRUE(m->EndSearch(first).ok());
+  EXPECT_TRUE(m->StartSearch(five).ok());
 }
 
 TEST_F(SessionManagerTest, IdleSessionsAreFreed) {
