@@ -11,6 +11,7 @@
 
 #include "models/policy/policy_registry.h"
 #include "models/rl/train_config.h"
+#include "models/store/model_store.h"
 
 namespace radsearch::testing {
 
@@ -33,10 +34,21 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
-// Copies the shipped store (models/pretrained) to `dir` unless `dir` exists; returns `dir`.
+// Makes `dir` (unless it exists) a store holding the shipped default model (the newest
+// version in models/pretrained, with its metadata) as version 1 of kDefaultModelName, so
+// that tests do not depend on how many versions ship; returns `dir`.
 inline std::string CopyShippedStore(const std::string& dir) {
   if (!std::filesystem::exists(dir)) {
-    std::filesystem::copy(PretrainedStoreDir(), dir, std::filesystem::copy_options::recursive);
+    const ModelStore shipped(PretrainedStoreDir());
+    const absl::StatusOr<ModelVersion> newest = shipped.Find(kDefaultModelName);
+    EXPECT_TRUE(newest.ok()) << newest.status();
+    if (!newest.ok()) return dir;
+    const absl::StatusOr<nn::QNetwork> net = shipped.Load(*newest);
+    EXPECT_TRUE(net.ok()) << net.status();
+    if (!net.ok()) return dir;
+    const absl::StatusOr<ModelVersion> v =
+        ModelStore(dir).Publish(kDefaultModelName, *net, newest->metadata);
+    EXPECT_TRUE(v.ok()) << v.status();
   }
   return dir;
 }
