@@ -19,7 +19,7 @@ namespace radsearch {
 // larger one is refused by Reset. The network is shared and never changed; the buffers of
 // a forward pass belong to the calling thread, so an idle policy holds no memory beyond
 // its pointer (a planner keeps thousands of them), except with a model that takes the
-// source plane: the policy then keeps that plane's posterior for its search (about 0.4 MB
+// source plane: the policy then keeps that plane's posterior for its search (about 0.3 MB
 // on 10 x 10, updated once per measurement).
 class DqnPolicy final : public Policy {
  public:
@@ -27,9 +27,11 @@ class DqnPolicy final : public Policy {
   // at the node it leads to (0 = the network's own choice). A greedy network can loop
   // between two nodes forever where its inputs barely change (behind a wall); this breaks
   // such loops at deployment. The registry's default, kDefaultRevisitPenalty, was chosen
-  // on the paired evaluation (seed 1): with 0.3 the shipped model fails 0 % instead of
-  // 2.5 % (empty, 500 cps) and 1.5 % instead of 22 % on the unseen trap2 area.
-  static constexpr float kDefaultRevisitPenalty = 0.3f;
+  // for the default model (dqn-10x10 v2) over 0.3, 0.45, 0.6, 0.8 and 1.0 on 400 searches
+  // with seed 2, so that the figures reported with seed 1 did not pick it: at 0.6 it fails
+  // 1 % on the unseen trap2 area at 1000 cps (0.3: 6 %; 0: 37 % with seed 1) and is as fast
+  // as with 0.3 on the paper's two areas (README: "How well it searches").
+  static constexpr float kDefaultRevisitPenalty = 0.6f;
   explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty = 0.0f);
 
   std::string name() const override { return "dqn"; }

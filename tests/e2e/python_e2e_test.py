@@ -92,8 +92,11 @@ class PlannerE2E(unittest.TestCase):
         status = health.Check(health_pb2.HealthCheckRequest(service="radsearch.v1.SearchPlanner"))
         self.assertEqual(status.status, health_pb2.HealthCheckResponse.SERVING)
         models = self.registry.ListModels(pb.ListModelsRequest()).models
-        self.assertEqual(models[0].name, "dqn-10x10")
-        self.assertTrue(models[0].is_default)
+        # The shipped store: every version of dqn-10x10, the newest one the default.
+        self.assertTrue(models)
+        self.assertTrue(all(m.name == "dqn-10x10" for m in models))
+        self.assertEqual([m.is_default for m in models], [False] * (len(models) - 1) + [True])
+        self.assertEqual(models[-1].version, max(m.version for m in models))
 
     def test_a_whole_search(self):
         rng = random.Random(7)

@@ -1,7 +1,10 @@
 // Runs the radsearch-lab binary as a user would and checks its output contract.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -84,9 +87,16 @@ TEST(RadsearchLabTest, DqnUsesTheShippedModelByDefault) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["policy"], "dqn");
   EXPECT_TRUE(j["found"].get<bool>());
+  // The default is the newest shipped version.
+  int newest = 0;
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(RADSEARCH_PRETRAINED_DIR) + "/dqn-10x10")) {
+    newest = std::max(newest, std::atoi(e.path().filename().c_str()));
+  }
   const RunResult named = RunLab(std::string("simulate --layout empty --source 6.2,7.1 --intensity "
                                              "3000 --policy dqn --json --model ") +
-                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/1");
+                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/" +
+                                 std::to_string(newest));
   ASSERT_EQ(named.exit_code, 0) << named.out;
   EXPECT_EQ(nlohmann::json::parse(named.out)["path"], j["path"]);
   const RunResult missing = RunLab(

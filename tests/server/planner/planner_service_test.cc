@@ -76,7 +76,7 @@ TEST_F(PlannerServiceTest, RemoteSearchFindsTheSource) {
   EXPECT_TRUE(r->record.found);
   EXPECT_TRUE(r->source_reached);
   ASSERT_TRUE(r->record.estimate.has_value());
-  EXPECT_NEAR(r->record.estimate->position.x, 8.2, 0.2);
+  EXPECT_NEAR(r->record.estimate->position.x, 8.2, 0.3);
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 

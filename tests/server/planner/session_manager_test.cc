@@ -181,8 +181,11 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   EXPECT_NEAR(g->estimate.position.y, 2.3, 0.6);
   absl::StatusOr<EndResult> e = m->EndSearch(id, true);
   ASSERT_TRUE(e.ok());
-  EXPECT_NEAR(e->final_estimate->position.x, 8.2, 0.2);
-  EXPECT_NEAR(e->final_estimate->intensity_cps, 1000, 200);
+  // One search's refined estimate: near the truth, not exact (this path ends along one
+  // row, which leaves a ridge in the likelihood between distance and intensity).
+  EXPECT_NEAR(e->final_estimate->position.x, 8.2, 0.3);
+  EXPECT_NEAR(e->final_estimate->position.y, 2.3, 0.3);
+  EXPECT_NEAR(e->final_estimate->intensity_cps, 1000, 300);
 }
 
 TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
