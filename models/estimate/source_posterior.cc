@@ -55,9 +55,12 @@ void SourcePosterior::Observe(const Measurement& m) {
   const Eigen::Map<const Eigen::VectorXf> intensity(intensities_.data(), levels_);
   const Eigen::Map<const Eigen::RowVectorXf> gain(g.data(), np);
   Eigen::ArrayXXf& lp = log_post_;
-  scratch_.resize(levels_, np);
-  scratch_.matrix().noalias() = intensity * gain;  // I g
-  lp += y * (scratch_ * (1.0f / b)).log1p() - t * scratch_;
+  // The outer product is needed only here: a per-thread buffer, not a per-posterior one
+  // (a planner holds many posteriors).
+  thread_local Eigen::ArrayXXf scratch;
+  scratch.resize(levels_, np);
+  scratch.matrix().noalias() = intensity * gain;  // I g
+  lp += y * (scratch * (1.0f / b)).log1p() - t * scratch;
   dirty_ = true;
 }
 

@@ -61,7 +61,6 @@ class SourcePosterior {
   std::vector<Point> positions_;
   std::vector<int> position_node_;  // Nearest node index of each position.
   std::vector<float> intensities_;  // The log-spaced grid, cps.
-  Eigen::ArrayXXf scratch_;
   // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
   // their terms the same way in every run, so equal seeds give equal searches.
   Eigen::ArrayXXf log_post_;

@@ -196,8 +196,11 @@ int Benchmark(double seconds, int threads) {
         "learner thread%s): %.0f\n",
         t, t == 1 ? "" : "s", n / elapsed(t0));
   }
-  std::printf("replay memory for 2,500,000 transitions: %.0f MiB\n",
-              rl::ReplayBuffer(2500000).MemoryBytes() / 1048576.0);
+  std::printf(
+      "replay memory for 2,500,000 transitions: %.0f MiB (%.0f MiB with 10 x 10 source "
+      "planes)\n",
+      rl::ReplayBuffer(2500000).MemoryBytes() / 1048576.0,
+      rl::ReplayBuffer(2500000, 100).MemoryBytes() / 1048576.0);
   std::error_code ec;
   std::filesystem::remove_all(dir, ec);
   return 0;
