@@ -95,8 +95,7 @@ TEST(RadsearchLabTest, DqnUsesTheShippedModelByDefault) {
   }
   const RunResult named = RunLab(std::string("simulate --layout empty --source 6.2,7.1 --intensity "
                                              "3000 --policy dqn --json --model ") +
-                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/" +
-                                 std::to_string(newest));
+                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/" + std::to_string(newest));
   ASSERT_EQ(named.exit_code, 0) << named.out;
   EXPECT_EQ(nlohmann::json::parse(named.out)["path"], j["path"]);
   const RunResult missing = RunLab(
