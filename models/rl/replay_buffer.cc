@@ -28,8 +28,14 @@ std::uint32_t ReplayBuffer::AreaIndex(const Area& area) {
 
 void ReplayBuffer::Push(const Record& r, const std::uint8_t* source_plane) {
   if (source_plane_nodes_ > 0) {
-    const size_t nodes = static_cast<size_t>(areas_[r.area].num_nodes());
-    std::memcpy(const_cast<std::uint8_t*>(SourcePlaneAt(total_)), source_plane, nodes);
+    std::uint8_t* slot = SourcePlaneAt(total_);
+    const size_t nodes =
+        static_cast<size_t>(std::min(areas_[r.area].num_nodes(), source_plane_nodes_));
+    if (source_plane) {
+      std::memcpy(slot, source_plane, nodes);
+    } else {
+      std::memset(slot, 0, nodes);
+    }
   }
   ring_[static_cast<size_t>(total_ % capacity_)] = r;
   ++total_;
@@ -86,9 +92,9 @@ void ReplayBuffer::WriteTransition(std::int64_t record, int n_step, double gamma
     (void)scratch->Observe({{r.x, r.y}, r.counts, r.dwell});
     latest = g;
   };
+  const bool kept = source_plane_nodes_ >= areas_[head.area].num_nodes();  // Whole planes.
   auto write = [&](float* out) {
-    WriteNetworkInput(*scratch, source_plane_nodes_ > 0 ? SourcePlaneAt(latest) : nullptr, input,
-                      out);
+    WriteNetworkInput(*scratch, kept ? SourcePlaneAt(latest) : nullptr, input, out);
   };
   for (std::int64_t g = start; g < record; ++g) observe(g);
   write(state);

@@ -35,12 +35,12 @@ class ReplayBuffer {
  public:
   // `capacity` records (one per measurement: about one per transition); with
   // `source_plane_nodes` > 0 each record also keeps a source plane of up to that many
-  // nodes (areas of more nodes cannot be stored then).
+  // nodes (an area with more gets a zero source plane).
   explicit ReplayBuffer(std::int64_t capacity, int source_plane_nodes = 0);
 
   // Starts an episode on `area` with the measurement at the start node. `source_plane`:
-  // the SourcePlane::Values after that measurement (area.num_nodes() bytes), required
-  // when the buffer keeps source planes, ignored otherwise.
+  // the SourcePlane::Values after that measurement (area.num_nodes() bytes; null stores
+  // a zero plane) when the buffer keeps source planes, ignored otherwise.
   void BeginEpisode(const Area& area, const Measurement& first,
                     const std::uint8_t* source_plane = nullptr);
 
@@ -98,6 +98,9 @@ class ReplayBuffer {
   bool Valid(std::int64_t g) const { return g >= total_ - stored_ && g < total_; }
   void Push(const Record& r, const std::uint8_t* source_plane);
   const std::uint8_t* SourcePlaneAt(std::int64_t g) const {
+    return source_planes_.data() + static_cast<size_t>(g % capacity_) * source_plane_nodes_;
+  }
+  std::uint8_t* SourcePlaneAt(std::int64_t g) {
     return source_planes_.data() + static_cast<size_t>(g % capacity_) * source_plane_nodes_;
   }
   std::uint32_t AreaIndex(const Area& area);

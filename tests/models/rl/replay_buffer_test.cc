@@ -145,6 +145,29 @@ TEST_F(ReplayBufferTest, KeepsTheSourcePlaneOfEachMeasurement) {
   expect_state(s2, 3);
 }
 
+TEST_F(ReplayBufferTest, MissingOrOversizedSourcePlanesReadAsZero) {
+  const NetworkInputShape shape{kW, kH, SourcePlane::kPlanes};
+  const std::vector<std::uint8_t> full(100, 200);
+  ReplayBuffer small(100, 50);  // Planes of 50 nodes: the 10 x 10 area does not fit.
+  ReplayBuffer unset(100, 100);
+  small.BeginEpisode(area_, m_[0], full.data());
+  small.Add(3, 0.5f, m_[1], true, full.data());
+  unset.BeginEpisode(area_, m_[0]);
+  unset.Add(3, 0.5f, m_[1], true);
+  SearchState scratch(area_);
+  SearchState direct(area_);
+  ASSERT_TRUE(direct.Observe(m_[0]).ok());
+  std::vector<float> want(shape.size());
+  WriteNetworkInput(direct, nullptr, shape, want.data());
+  for (const ReplayBuffer* r : {&small, &unset}) {
+    std::vector<float> s(shape.size()), s2(shape.size());
+    int action = -1;
+    float ret = 0, disc = 0;
+    r->WriteTransition(1, 1, 0.9, shape, &scratch, s.data(), s2.data(), &action, &ret, &disc);
+    EXPECT_EQ(s, want);
+  }
+}
+
 TEST_F(ReplayBufferTest, SourcePlanesCountInTheMemory) {
   EXPECT_EQ(ReplayBuffer(1000, 100).MemoryBytes(), ReplayBuffer(1000).MemoryBytes() + 100000);
 }
