@@ -57,10 +57,10 @@ void WriteNetworkInput(const SearchState& state, const std::uint8_t* source_valu
     state.WriteNetworkInput(out, shape.width, shape.height, shape.planes);
     return;
   }
-  state.WriteNetworkInput(out, shape.width, shape.height, SearchState::kMaxPlanes);
+  state.WriteNetworkInput(out, shape.width, shape.height, SearchState::kLogRatePlanes);
   SourcePlane::WritePlane(
       state.area(), source_values, shape.width, shape.height,
-      out + static_cast<size_t>(SearchState::kMaxPlanes) * shape.width * shape.height);
+      out + static_cast<size_t>(SearchState::kLogRatePlanes) * shape.width * shape.height);
 }
 
 }  // namespace radsearch

@@ -22,8 +22,8 @@ namespace radsearch {
 class SourcePlane {
  public:
   // A network input with this plane after the search state's four
-  // (SearchState::kMaxPlanes) has this many planes.
-  static constexpr int kPlanes = SearchState::kMaxPlanes + 1;
+  // (SearchState::kLogRatePlanes) has this many planes.
+  static constexpr int kPlanes = SearchState::kLogRatePlanes + 1;
   static SourcePosteriorOptions PosteriorOptions();
 
   // Starts over on `area`.

@@ -26,7 +26,7 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
   if (!NetworkPlanesSupported(planes)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "this dqn model takes ", planes, " input planes; radsearch writes ",
-        SearchState::kNumPlanes, ", ", SearchState::kMaxPlanes, " or ", SourcePlane::kPlanes));
+        SearchState::kNumPlanes, ", ", SearchState::kLogRatePlanes, " or ", SourcePlane::kPlanes));
   }
   if (area.width() > max_width() || area.height() > max_height()) {
     return absl::InvalidArgumentError(absl::StrCat(

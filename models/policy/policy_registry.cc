@@ -21,7 +21,7 @@ PolicyRegistry MakeBuiltins() {
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
               "posterior-expected shortest path to the source (no training)",
-              /*evaluation_only=*/false, /*uses_model=*/false, /*large_state=*/true},
+              /*evaluation_only=*/false, /*uses_model=*/false},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
                if (o.info_weight) bo.info_weight = *o.info_weight;

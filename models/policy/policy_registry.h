@@ -44,9 +44,8 @@ struct PolicyInfo {
   std::string description;
   bool evaluation_only = false;  // Needs the true source (never served to live sessions).
   bool uses_model = false;       // Runs a trained network (PolicyOptions::network).
-  // Keeps a per-search state of about a megabyte or more (a posterior over the source),
-  // so a server caps how many such searches it holds.
-  bool large_state = false;
+  // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
+  // the model.)
 };
 
 // Thread-safe after start-up: registration happens in Global()'s first call.

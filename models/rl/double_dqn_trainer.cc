@@ -73,10 +73,9 @@ DoubleDqnTrainer::DoubleDqnTrainer(Options options, nn::QNetwork online)
       adam_(online.param_count(),
             {config_.learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon}),
       epsilon_(config_.epsilon_start, config_.epsilon_end, config_.epsilon_decay_steps),
-      replay_(config_.replay_capacity,
-              config_.network.input_channels == SourcePlane::kPlanes
-                  ? (config_.network.input_width - 2) * (config_.network.input_height - 2)
-                  : 0),
+      replay_(config_.replay_capacity, WithSourcePlane() ? (config_.network.input_width - 2) *
+                                                               (config_.network.input_height - 2)
+                                                         : 0),
       pool_(config_.threads),
       workers_(config_.threads),
       act_input_(online.input_size()) {

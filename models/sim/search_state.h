@@ -34,11 +34,12 @@ class SearchState {
   // With the optional fourth plane: the absolute level, log(1 + rate) / log(1 + kLogRateTop)
   // at visited nodes. The relative-rate plane cannot tell a far source from background
   // (both look flat); this one can.
-  static constexpr int kMaxPlanes = 4;
+  static constexpr int kLogRatePlanes = 4;
   static constexpr double kLogRateTop = 1e6;
-  // The plane counts WriteNetworkInput can write: a network taking another is refused.
+  // The plane counts WriteNetworkInput can write (a network's fifth plane, the source
+  // plane, is written from a posterior: models/estimate/source_plane.h).
   static constexpr bool WritesPlanes(int planes) {
-    return planes == kNumPlanes || planes == kMaxPlanes;
+    return planes == kNumPlanes || planes == kLogRatePlanes;
   }
 
   explicit SearchState(Area area);
@@ -91,7 +92,7 @@ class SearchState {
   // The same planes embedded in larger ones of out_width x out_height (>= the plane size):
   // the area sits at the lower-left, one border node in, and everything outside it is
   // wall. A smaller area thus looks to a network like a larger one with walls around it.
-  // `planes` is kNumPlanes, or kMaxPlanes for the log-rate plane after the others
+  // `planes` is kNumPlanes, or kLogRatePlanes for the log-rate plane after the others
   // (WritesPlanes(planes) must hold).
   void WriteNetworkInput(float* out, int out_width, int out_height, int planes = kNumPlanes) const;
 

@@ -147,7 +147,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->last_active = options_.clock();
 
   // Reserve the slots; a race past a cap is undone here.
-  session->large = info->large_state || session->policy->KeepsPosterior();
+  session->large = session->policy->KeepsPosterior();
   if (session->large && large_live_.fetch_add(1) >= options_.max_large_sessions) {
     large_live_.fetch_sub(1);
     return absl::ResourceExhaustedError(absl::StrCat(

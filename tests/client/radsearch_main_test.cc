@@ -24,7 +24,7 @@ class RadsearchCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     spdlog::set_level(spdlog::level::warn);
-    const std::string store = testing::CopyShippedStore(dir_.str() + "/store");
+    const std::string store = testing::ShippedStoreCopy(dir_.str() + "/store");
     planner::PlannerOptions po;
     po.listen = "127.0.0.1:0";
     po.store_dir = store;

@@ -22,7 +22,7 @@ TEST(TrainerClientTest, SubmitAndWatchToTheEnd) {
   testing::ScratchDir dir;
   trainer::TrainerOptions o;
   o.listen = "127.0.0.1:0";
-  o.jobs.store_dir = testing::CopyShippedStore(dir.str() + "/store");
+  o.jobs.store_dir = testing::ShippedStoreCopy(dir.str() + "/store");
   o.jobs.recipe = testing::TinyRecipe();
   o.jobs.threads = 1;
   o.jobs.eval_searches = 3;

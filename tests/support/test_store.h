@@ -37,7 +37,7 @@ class ScratchDir {
 // Makes `dir` (unless it exists) a store holding the shipped default model (the newest
 // version in models/pretrained, with its metadata) as version 1 of kDefaultModelName, so
 // that tests do not depend on how many versions ship; returns `dir`.
-inline std::string CopyShippedStore(const std::string& dir) {
+inline std::string ShippedStoreCopy(const std::string& dir) {
   if (!std::filesystem::exists(dir)) {
     const ModelStore shipped(PretrainedStoreDir());
     const absl::StatusOr<ModelVersion> newest = shipped.Find(kDefaultModelName);

@@ -79,8 +79,8 @@ TEST(SourcePlaneTest, WritesPlanesWhereTheStateWritesItsOwn) {
   std::vector<float> in(shape.size(), -1.0f);
   WriteNetworkInput(state, values.data(), shape, in.data());
   // The first four planes are the state's own.
-  std::vector<float> four(6 * 5 * SearchState::kMaxPlanes);
-  state.WriteNetworkInput(four.data(), 6, 5, SearchState::kMaxPlanes);
+  std::vector<float> four(6 * 5 * SearchState::kLogRatePlanes);
+  state.WriteNetworkInput(four.data(), 6, 5, SearchState::kLogRatePlanes);
   EXPECT_TRUE(std::equal(four.begin(), four.end(), in.begin()));
   const float* source = in.data() + four.size();
   for (int y = 0; y < 5; ++y) {

@@ -40,7 +40,7 @@ TEST(DqnPolicyTest, SmallerAreasArePaddedWithWalls) {
 }
 
 TEST(DqnPolicyTest, AFourPlaneModelSeesTheLogRatePlane) {
-  DqnPolicy p(Network(1, SearchState::kMaxPlanes));
+  DqnPolicy p(Network(1, SearchState::kLogRatePlanes));
   const Area area = Area::Empty(10, 10);
   ASSERT_TRUE(p.Reset(area, {}).ok());
   // The relative planes of these two states are equal (one node, at its own maximum);

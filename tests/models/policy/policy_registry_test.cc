@@ -38,10 +38,18 @@ TEST(PolicyRegistryTest, FindDescribesKnownPoliciesOnly) {
   const PolicyRegistry& r = PolicyRegistry::Global();
   ASSERT_NE(r.Find("dqn"), nullptr);
   EXPECT_TRUE(r.Find("dqn")->uses_model);
-  EXPECT_TRUE(r.Find("bayes")->large_state);
   EXPECT_TRUE(r.Find("oracle")->evaluation_only);
-  EXPECT_FALSE(r.Find("gradient")->large_state);
   EXPECT_EQ(r.Find("teleport"), nullptr);
+}
+
+TEST(PolicyRegistryTest, OnlyPosteriorPoliciesSayTheyKeepOne) {
+  const Area area = Area::Empty(10, 10);
+  for (const char* name : {"bayes", "gradient", "uniform1"}) {
+    absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create(name, {});
+    ASSERT_TRUE(p.ok()) << p.status();
+    ASSERT_TRUE((*p)->Reset(area, {}).ok());
+    EXPECT_EQ((*p)->KeepsPosterior(), std::string(name) == "bayes") << name;
+  }
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ class FineTuneTest : public ::testing::Test {
  protected:
   FineTuneOptions Options() {
     FineTuneOptions o;
-    o.store_dir = testing::CopyShippedStore(dir_.str() + "/store");
+    o.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store");
     o.base_model = kDefaultModelName;
     o.layouts = {OneWallArea()};
     o.episodes = 40;

@@ -96,7 +96,7 @@ TEST_F(ReplayBufferTest, RebuildsFourPlaneStatesForLogRateModels) {
   TransitionBatch three;
   TransitionBatch four;
   r.Sample(rng3, 4, 1, 0.9, {kW, kH}, &three);
-  r.Sample(rng4, 4, 1, 0.9, {kW, kH, SearchState::kMaxPlanes}, &four);
+  r.Sample(rng4, 4, 1, 0.9, {kW, kH, SearchState::kLogRatePlanes}, &four);
   ASSERT_EQ(four.size, 4);
   const int plane = kW * kH;
   ASSERT_EQ(four.states.size(), 4u * 4 * plane);

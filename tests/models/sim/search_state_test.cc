@@ -68,7 +68,7 @@ TEST_F(SearchStateTest, TheFourthPlaneIsTheLogRateAndLeavesTheOthersAlone) {
   std::vector<float> three(3 * ps);
   std::vector<float> four(4 * ps, -1.0f);  // stale values must be overwritten
   s.WriteNetworkInput(three.data());
-  s.WriteNetworkInput(four.data(), s.plane_width(), s.plane_height(), SearchState::kMaxPlanes);
+  s.WriteNetworkInput(four.data(), s.plane_width(), s.plane_height(), SearchState::kLogRatePlanes);
   EXPECT_TRUE(std::equal(three.begin(), three.end(), four.begin()));
   auto at = [&](int x, int y) { return four[3 * ps + (y + 1) * 5 + (x + 1)]; };
   const double top = std::log1p(SearchState::kLogRateTop);

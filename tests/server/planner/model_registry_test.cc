@@ -13,7 +13,7 @@ namespace {
 class ModelRegistryTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
     net_ = *LoadDefaultModel();
   }
   std::unique_ptr<ModelRegistry> Make() {

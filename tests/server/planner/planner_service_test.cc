@@ -22,7 +22,7 @@ using server::CellToProto;
 class PlannerServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
     PlannerOptions o;
     o.store_dir = store_dir_;
     o.poll_seconds = 0.05;

@@ -16,7 +16,7 @@ namespace {
 class SessionManagerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
     ModelRegistry::Options ro;
     ro.store_dir = store_dir_;
     ro.poll_seconds = 0;

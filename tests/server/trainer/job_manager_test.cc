@@ -18,7 +18,7 @@ class JobManagerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     spdlog::set_level(spdlog::level::warn);
-    store_dir_ = testing::CopyShippedStore(dir_.str() + "/store");
+    store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
   }
   JobManager::Options Options() {
     JobManager::Options o;

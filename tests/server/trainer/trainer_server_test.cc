@@ -91,7 +91,7 @@ absl::StatusOr<v1::Job> GetWhenUp(client::TrainerClient& c, const std::string& i
 
 TEST(TrainerServerTest, KilledMidJobAndRestartedLosesNothing) {
   testing::ScratchDir dir;
-  const std::string store = testing::CopyShippedStore(dir.str() + "/store");
+  const std::string store = testing::ShippedStoreCopy(dir.str() + "/store");
   const std::string recipe = dir.str() + "/recipe.json";
   nlohmann::json tiny = testing::TinyRecipe().ToJson();
   tiny.erase("layouts");

@@ -19,7 +19,7 @@ class TrainerServiceTest : public ::testing::Test {
     spdlog::set_level(spdlog::level::warn);
     TrainerOptions o;
     o.listen = "127.0.0.1:0";
-    o.jobs.store_dir = testing::CopyShippedStore(dir_.str() + "/store");
+    o.jobs.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store");
     o.jobs.recipe = testing::TinyRecipe();
     o.jobs.threads = 1;
     o.jobs.eval_searches = 5;
