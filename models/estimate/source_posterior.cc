@@ -80,6 +80,7 @@ void SourcePosterior::Normalize() const {
   }
   post_scale_ = scale;
   moments_ready_ = false;
+  node_moments_ready_ = false;
   dirty_ = false;
 }
 
@@ -127,20 +128,42 @@ SourceEstimate SourcePosterior::Estimate() const {
   return e;
 }
 
-void SourcePosterior::PredictCounts(Cell node, double dwell, double* mean, double* variance) const {
-  Moments();
-  const std::vector<float>& g = Gains(node);
-  const double b = options_.background_cps;
-  double e1 = 0.0;  // E[lambda]
-  double e2 = 0.0;  // E[lambda^2]
-  for (size_t i = 0; i < positions_.size(); ++i) {
-    const double mass = position_mass_[i];
-    const double gi = g[i];
-    e1 += mass * b + gi * m1_[i];
-    e2 += mass * b * b + 2.0 * b * gi * m1_[i] + gi * gi * m2_[i];
+void SourcePosterior::NodeMoments() const {
+  Normalize();
+  if (node_moments_ready_) return;
+  const int nodes = area_.num_nodes();
+  // The posterior summed over each node's positions, per intensity level.
+  Eigen::ArrayXXf by_node = Eigen::ArrayXXf::Zero(levels_, nodes);
+  for (int i = 0; i < num_positions(); ++i) by_node.col(position_node_[i]) += post_.col(i);
+  node_intensity_mean_.assign(static_cast<size_t>(nodes), 0.0);
+  node_intensity_var_.assign(static_cast<size_t>(nodes), 0.0);
+  for (int j = 0; j < nodes; ++j) {
+    double w = 0.0;
+    double s1 = 0.0;
+    double s2 = 0.0;
+    for (int k = 0; k < levels_; ++k) {
+      const double p = by_node(k, j);
+      const double in = intensities_[static_cast<size_t>(k)];
+      w += p;
+      s1 += p * in;
+      s2 += p * in * in;
+    }
+    if (w <= 0.0) continue;
+    const double mean = s1 / w;
+    node_intensity_mean_[static_cast<size_t>(j)] = mean;
+    node_intensity_var_[static_cast<size_t>(j)] = std::max(0.0, s2 / w - mean * mean);
   }
-  *mean = dwell * e1;
-  *variance = dwell * dwell * std::max(0.0, e2 - e1 * e1);
+  node_moments_ready_ = true;
+}
+
+const std::vector<double>& SourcePosterior::NodeIntensityMean() const {
+  NodeMoments();
+  return node_intensity_mean_;
+}
+
+const std::vector<double>& SourcePosterior::NodeIntensityVariance() const {
+  NodeMoments();
+  return node_intensity_var_;
 }
 
 }  // namespace radsearch

@@ -46,14 +46,17 @@ class SourcePosterior {
   // grid); has_signal when the position is pinned to within 1 m (sqrt(var x + var y)).
   SourceEstimate Estimate() const;
 
-  // For a measurement of `dwell` seconds at `node`: the posterior mean and variance of
-  // the expected counts t * lambda (the spread says how much the measurement can tell).
-  void PredictCounts(Cell node, double dwell, double* mean, double* variance) const;
+  // Per node j (Area::Index order): the posterior mean and variance of the intensity given
+  // that the source's nearest node is j (0 where j has no mass). Cached until the next
+  // Observe.
+  const std::vector<double>& NodeIntensityMean() const;
+  const std::vector<double>& NodeIntensityVariance() const;
 
  private:
   const std::vector<float>& Gains(Cell node) const;
-  void Normalize() const;  // post_ (unnormalised), masses.
-  void Moments() const;    // m1_, m2_.
+  void Normalize() const;    // post_ (unnormalised), masses.
+  void Moments() const;      // m1_, m2_.
+  void NodeMoments() const;  // node_intensity_mean_, node_intensity_var_.
 
   Area area_;
   SourcePosteriorOptions options_;
@@ -74,6 +77,9 @@ class SourcePosterior {
   mutable bool moments_ready_ = false;
   mutable std::vector<double> m1_;  // Per position: sum_I P(p, I) I
   mutable std::vector<double> m2_;  // Per position: sum_I P(p, I) I^2
+  mutable bool node_moments_ready_ = false;
+  mutable std::vector<double> node_intensity_mean_;
+  mutable std::vector<double> node_intensity_var_;
 };
 
 }  // namespace radsearch

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "models/sim/radiation_field.h"
+
 namespace radsearch {
 
 absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
@@ -10,6 +12,8 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
   observed_ = 0;
   paths_.clear();
   paths_.resize(static_cast<size_t>(area.num_nodes()));
+  node_gains_.clear();
+  node_gains_.resize(static_cast<size_t>(area.num_nodes()));
   return absl::OkStatus();
 }
 
@@ -30,10 +34,124 @@ bool BayesPolicy::SourceReached(const SearchState& state) {
          options_.stop_probability;
 }
 
+const std::vector<float>& BayesPolicy::NodeGains(Cell node) {
+  const Area& area = posterior_->area();
+  auto& slot = node_gains_[area.Index(node)];
+  if (!slot) {
+    slot = std::make_unique<std::vector<float>>(static_cast<size_t>(area.num_nodes()), 0.0f);
+    for (int j = 0; j < area.num_nodes(); ++j) {
+      const Cell c = area.CellAt(j);
+      if (c != node && area.IsFree(c))
+        (*slot)[static_cast<size_t>(j)] =
+            static_cast<float>(InverseSquareGain(area, node, CenterOf(c)));
+    }
+  }
+  return *slot;
+}
+
+double BayesPolicy::SpreadWeight(Cell here) {
+  if (options_.spread_weight <= 0.0) return 0.0;
+  const std::vector<double>& mass = posterior_->NodeMass();
+  const std::vector<double>& intensity = posterior_->NodeIntensityMean();
+  const std::vector<float>& g = NodeGains(here);
+  double net = 0.0;  // Expected counts per second above the background.
+  for (size_t j = 0; j < mass.size(); ++j) net += mass[j] * g[j] * intensity[j];
+  return net <= options_.spread_signal_ratio * options_.posterior.background_cps
+             ? options_.spread_weight
+             : 0.0;
+}
+
+namespace {
+
+// E|a - a'| for two independent draws from the unnormalised weights f[0..n-1] with
+// total z: 2 sum_k F(k) (1 - F(k)) with F the normalised cumulative sum.
+double MeanAbsDifference(const double* f, int n, double z) {
+  double cum = 0.0;
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    cum += f[i];
+    sum += cum * (z - cum);
+  }
+  return 2.0 * sum / (z * z);
+}
+
+}  // namespace
+
+double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& mass) {
+  constexpr double kMinMass = 1e-6;  // Nodes below it are left out of the spread.
+  constexpr double kStep = 1.0;      // u grid step: about one standard deviation.
+  constexpr double kWindow = 5.0;    // Standard deviations a node's likelihood reaches.
+  const Area& area = posterior_->area();
+  const int here = area.Index(node);
+  const std::vector<double>& intensity = posterior_->NodeIntensityMean();
+  const std::vector<double>& intensity_var = posterior_->NodeIntensityVariance();
+  const std::vector<float>& g = NodeGains(node);
+  active_.clear();
+  for (int j = 0; j < area.num_nodes(); ++j) {
+    if (j != here && mass[j] > kMinMass) active_.push_back(j);
+  }
+  if (active_.empty()) return 0.0;
+  const int n = static_cast<int>(active_.size());
+  u_mean_.resize(n);
+  u_sd_.resize(n);
+  weight_.resize(n);
+  const double t = options_.dwell_seconds;
+  const double b = options_.posterior.background_cps;
+  for (int k = 0; k < n; ++k) {
+    const size_t j = static_cast<size_t>(active_[k]);
+    // Counts given the source's node j, its position taken at the node's centre.
+    const double mean = t * (b + g[j] * intensity[j]);
+    const double var = t * t * g[j] * g[j] * intensity_var[j];
+    u_mean_[k] = 2.0 * std::sqrt(mean);
+    u_sd_[k] = std::sqrt((mean + var) / mean);
+    weight_[k] = mass[j] / u_sd_[k];
+  }
+  // Each node adds to the u grid points within kWindow of its standard deviations: per
+  // point the total likelihood z and the two marginals of the posterior given u.
+  const double lo = (u_mean_ - kWindow * u_sd_).minCoeff();
+  const double hi = (u_mean_ + kWindow * u_sd_).maxCoeff();
+  const int points = static_cast<int>((hi - lo) / kStep) + 1;
+  const int width = area.width();
+  const int height = area.height();
+  z_.assign(static_cast<size_t>(points), 0.0);
+  marginal_x_.assign(static_cast<size_t>(points) * width, 0.0);
+  marginal_y_.assign(static_cast<size_t>(points) * height, 0.0);
+  for (int k = 0; k < n; ++k) {
+    const Cell c = area.CellAt(active_[k]);
+    const int first =
+        std::max(0, static_cast<int>(std::ceil((u_mean_[k] - kWindow * u_sd_[k] - lo) / kStep)));
+    const int last =
+        std::min(points - 1, static_cast<int>((u_mean_[k] + kWindow * u_sd_[k] - lo) / kStep));
+    for (int i = first; i <= last; ++i) {
+      const double r = (lo + i * kStep - u_mean_[k]) / u_sd_[k];
+      const double v = weight_[k] * std::exp(-0.5 * r * r);
+      z_[static_cast<size_t>(i)] += v;
+      marginal_x_[static_cast<size_t>(i) * width + c.x] += v;
+      marginal_y_[static_cast<size_t>(i) * height + c.y] += v;
+    }
+  }
+  double total = 0.0;
+  double spread = 0.0;
+  for (int i = 0; i < points; ++i) {
+    const double z = z_[static_cast<size_t>(i)];
+    if (!(z > 1e-300)) continue;
+    spread += z * (MeanAbsDifference(&marginal_x_[static_cast<size_t>(i) * width], width, z) +
+                   MeanAbsDifference(&marginal_y_[static_cast<size_t>(i) * height], height, z));
+    total += z;
+  }
+  return total > 0.0 ? (1.0 - mass[here]) * spread / total : 0.0;
+}
+
+double BayesPolicy::ExpectedSpread(const SearchState& state, Cell node) {
+  CatchUp(state);
+  return ExpectedSpreadAfter(node, posterior_->NodeMass());
+}
+
 std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();
   const Cell here = state.position();
+  const double w = SpreadWeight(here);
   std::optional<Move> best;
   double best_score = std::numeric_limits<double>::infinity();
   for (Move m : kAllMoves) {
@@ -46,15 +164,9 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
       const int dist = d.Distance(posterior_->area().CellAt(i));
       expected += mass[i] * (dist < 0 ? 1000.0 : dist);  // Cut-off nodes cannot hold it.
     }
-    double info = 0.0;
-    if (options_.info_weight != 0.0) {
-      double mean = 0.0;
-      double var = 0.0;
-      posterior_->PredictCounts(n, options_.dwell_seconds, &mean, &var);
-      info = mean > 0.0 ? 0.5 * std::log1p(var / mean) : 0.0;
-    }
-    const double score = expected - options_.info_weight * info +
-                         options_.revisit_penalty * state.MeasurementCount(n);
+    const double spread = w > 0.0 ? ExpectedSpreadAfter(n, mass) : 0.0;
+    const double score =
+        expected + w * spread + options_.revisit_penalty * state.MeasurementCount(n);
     if (score < best_score) {
       best_score = score;
       best = m;

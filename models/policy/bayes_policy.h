@@ -2,6 +2,7 @@
 #ifndef RADSEARCH_MODELS_POLICY_BAYES_POLICY_H_
 #define RADSEARCH_MODELS_POLICY_BAYES_POLICY_H_
 
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -14,20 +15,35 @@ namespace radsearch {
 
 // Keeps a SourcePosterior over (position, intensity) and moves to the free neighbour n
 // with the lowest
-//   score(n) = E_post[ D(n, node of the source) ] - info_weight * 0.5 * log(1 + Var/Mean)
+//   score(n) = E_post[ D(n, s) ] + w * E_z[ S(post | z measured at n) ]
 //              + revisit_penalty * (measurements already taken at n)
-// where D is the shortest-path distance around walls (so no layout can trap it: every
-// move lowers the posterior-expected path length or buys information), and Var / Mean
-// are the posterior variance and mean of the expected counts of a measurement at n (a
-// Gaussian approximation of the information the measurement carries about the source).
-// The revisit term breaks the one loop the greedy rule has: where walls hide the source,
-// measurements stop changing the posterior, and two neighbours can keep pointing at
-// each other. Ties go to the first of up, down, left, right.
+// D is the shortest-path distance around walls to the source's node s, so no layout can
+// trap it: every move lowers the posterior-expected path length or buys information.
+// S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
+// from the posterior (grid steps, walls ignored: a measure of what is still unknown about
+// where to walk, computed from the two marginals in O(nodes)). E_z averages it
+// over the counts z the next measurement at n may give (no spread if the source is at n),
+// so the term prefers moves whose measurement tells the candidate sources apart, and a
+// move that is no shorter but better informed wins. The measurement model of E_z: given
+// the source's node j (taken at its centre, intensity mean I_j and variance V_j from the
+// posterior), u = 2 sqrt(z) is normal with mean 2 sqrt(mu_j) and variance
+// (mu_j + var_j) / mu_j, mu_j = t (b + g I_j), var_j = t^2 g^2 V_j, g = 1 / d^2 or 0
+// behind a wall; E_z is a sum over a grid of u with step 1. Cost per move: O(nodes) per
+// neighbour plus one pass over the hypotheses.
+// The weight w is spread_weight while the posterior-expected net signal at the detector
+// (counts per second above the background, sources at node centres) is at most spread_signal_ratio
+// * background, and 0 above it: with a strong signal the measurements on the shortest way in tell
+// the candidates apart anyway, a detour for information only costs moves, and the fixed tie order
+// (which walks straight lines, not staircases) breaks mirror images better. w = 0.6 and the ratio 1
+// were chosen over 2,000 seeded searches with seed 2 (README). The revisit term breaks the one loop
+// the greedy rule has: where walls hide the source, measurements stop changing the posterior, and
+// two neighbours can keep pointing at each other. Ties go to the first of up, down, left, right.
 class BayesPolicy final : public Policy {
  public:
   struct Options {
     SourcePosteriorOptions posterior;
-    double info_weight = 0.0;  // 0: the information bonus did not pay (see the README).
+    double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.
+    double spread_signal_ratio = 1.0;  // Net signal / background up to which w applies.
 
     double revisit_penalty = 0.15;
     double dwell_seconds = 1.0;  // Assumed dwell of the next measurement.
@@ -46,6 +62,10 @@ class BayesPolicy final : public Policy {
   // The posterior after the measurements seen so far (requires Reset).
   const SourcePosterior& posterior() const { return *posterior_; }
 
+  // E_z[S] of the rule above: the expected spread, in moves, of the source's node after a
+  // measurement at `node` (requires Reset; takes in `state` first).
+  double ExpectedSpread(const SearchState& state, Cell node);
+
   // The stopping rule: the posterior probability that the source's node is the
   // detector's node is at least options.stop_probability (after taking in `state`).
   bool SourceReached(const SearchState& state);
@@ -53,11 +73,22 @@ class BayesPolicy final : public Policy {
  private:
   void CatchUp(const SearchState& state);
   const ShortestPaths& PathsFrom(Cell node);
+  // w for the detector's current node.
+  double SpreadWeight(Cell here);
+  // 1 / d^2 (0 when a wall blocks) from `node` to each node's centre, on demand.
+  const std::vector<float>& NodeGains(Cell node);
+  // E_z[S] after a measurement at `node`; `mass` is the posterior's NodeMass().
+  double ExpectedSpreadAfter(Cell node, const std::vector<double>& mass);
 
   Options options_;
   std::optional<SourcePosterior> posterior_;
   size_t observed_ = 0;
   std::vector<std::unique_ptr<ShortestPaths>> paths_;  // BFS from each node, on demand.
+  std::vector<std::unique_ptr<std::vector<float>>> node_gains_;
+  // Scratch of ExpectedSpreadAfter.
+  std::vector<int> active_;
+  Eigen::ArrayXd u_mean_, u_sd_, weight_;
+  std::vector<double> z_, marginal_x_, marginal_y_;  // Per u grid point.
 };
 
 }  // namespace radsearch

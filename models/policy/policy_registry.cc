@@ -20,11 +20,12 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "posterior-expected shortest path to the source (no training)",
+              "posterior-expected shortest path to the source, preferring informative "
+              "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
-               if (o.info_weight) bo.info_weight = *o.info_weight;
+               if (o.spread_weight) bo.spread_weight = *o.spread_weight;
                if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });

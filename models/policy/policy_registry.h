@@ -19,8 +19,8 @@ namespace radsearch {
 struct PolicyOptions {
   // Softmax temperature of the gradient search; unset = the paper's per-area default.
   std::optional<double> q;
-  // Weight of the information bonus of the bayes policy; unset = its default.
-  std::optional<double> info_weight;
+  // bayes: weight of the expected spread after the next measurement; unset = its default.
+  std::optional<double> spread_weight;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

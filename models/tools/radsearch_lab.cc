@@ -36,7 +36,7 @@ struct CommonFlags {
   double intensity = 1000.0;
   std::string policy = "gradient";
   double q = 0.0;                 // 0 = the policy's default.
-  double info_weight = -1.0;      // bayes; < 0 = its default.
+  double spread_weight = -1.0;    // bayes; < 0 = its default.
   double revisit_penalty = -1.0;  // dqn, bayes; < 0 = the policy's default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
@@ -71,7 +71,9 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
   cmd->add_option("--q", f->q,
                   "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--info-weight", f->info_weight, "bayes: weight of the information bonus")
+  cmd->add_option("--spread-weight", f->spread_weight,
+                  "bayes: weight of the source's expected spread after the next measurement "
+                  "(0 = the plain shortest-expected-path rule; default 0.6)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
@@ -95,7 +97,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   PolicyOptions o;
   if (f.q > 0.0) o.q = f.q;
   o.model_path = f.model;
-  if (f.info_weight >= 0.0) o.info_weight = f.info_weight;
+  if (f.spread_weight >= 0.0) o.spread_weight = f.spread_weight;
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   return o;
 }

@@ -10,12 +10,15 @@ namespace radsearch {
 namespace {
 
 // Plays searches on an empty side x side area with a 1000 cps source; each iteration is
-// one measurement taken in and one move chosen.
+// one measurement taken in and one move chosen. Second argument 0: the plain distance rule
+// (spread_weight 0), 1: the default rule.
 void BM_BayesDecision(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const Area area = Area::Empty(side, side);
   const TestScenarios gen(area, {0, 0}, 1000.0);
-  BayesPolicy policy({});
+  BayesPolicy::Options options;
+  if (state.range(1) == 0) options.spread_weight = 0.0;
+  BayesPolicy policy(options);
   SearchEnvOptions o;
   o.max_steps = 4 * side;
   SearchEnv env(o);
@@ -37,10 +40,15 @@ void BM_BayesDecision(benchmark::State& state) {
     if (env.done()) reset();
     state.ResumeTiming();
   }
-  state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses");
+  state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses, " +
+                 (state.range(1) == 0 ? "plain distance rule" : "default rule"));
 }
-BENCHMARK(BM_BayesDecision)->Arg(10)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BayesDecision)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_BayesDecision)->Args({10, 1})->Args({10, 0})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BayesDecision)
+    ->Args({64, 1})
+    ->Args({64, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
 
 }  // namespace
 }  // namespace radsearch

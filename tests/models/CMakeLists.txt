@@ -5,7 +5,7 @@ foreach(t geometry area radiation_field shortest_paths search_state search_env s
   target_compile_definitions(sim_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-foreach(t ml_estimator poisson_profile running_estimator source_plane)
+foreach(t ml_estimator poisson_profile running_estimator source_plane source_posterior)
   radsearch_test(estimate_${t}_test SOURCES estimate/${t}_test.cc LIBS radsearch_estimate)
   target_compile_definitions(estimate_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()

@@ -8,6 +8,8 @@
 namespace radsearch {
 namespace {
 
+constexpr int kSearches = 300;
+
 TEST(BayesPolicyTest, NeverWalksIntoWallsAndEscapesADeadEnd) {
   // The detector starts at the closed end of a corridor; the source is outside it.
   const Area area = *Area::FromLayoutText(
@@ -75,37 +77,67 @@ TEST(BayesPolicyTest, FalseStopsAreRare) {
   EXPECT_LE(false_stops, stops / 20);
 }
 
-TEST(SourcePosteriorTest, ConcentratesOnAKnownSource) {
-  const Area area = Area::Empty(10, 10);
-  const RadiationField field(area, {6.3, 2.2}, 1000.0, 25.0);
-  SourcePosterior post(area, {});
-  Rng rng(4);
-  for (Cell c : area.FreeCells()) {
-    post.Observe({c, static_cast<double>(std::poisson_distribution<int>(field.Rate(c))(rng)), 1.0});
-  }
-  EXPECT_GT(post.NodeMass()[area.Index({6, 2})], 0.95);
-  const SourceEstimate e = post.Estimate();
-  EXPECT_TRUE(e.has_signal);
-  EXPECT_NEAR(e.position.x, 6.3, 0.15);
-  EXPECT_NEAR(e.position.y, 2.2, 0.15);
-  EXPECT_NEAR(e.intensity_cps / 1000.0, 1.0, 0.25);
+TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart) {
+  // In a corridor two nodes wide, one measurement at its middle cannot tell a source on the left
+  // from its mirror image on the right (nor, with the intensity unknown, how far either is); a
+  // second one at the same node cannot either, one a step aside can.
+  const Area area = Area::Empty(9, 2);
+  BayesPolicy p({});
+  ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{4, 0}, 136, 1.0}).ok());
+  const double again = p.ExpectedSpread(s, {4, 0});
+  const double aside = p.ExpectedSpread(s, {3, 0});
+  EXPECT_GT(again, 1.5);
+  EXPECT_LT(aside, 0.5 * again);
+  EXPECT_NEAR(p.ExpectedSpread(s, {5, 0}), aside, 1e-6 * aside);
+  // Once the source's node is certain there is nothing left to learn.
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(s.Observe({{5, 0}, 1025, 1.0}).ok());
+  EXPECT_LT(p.ExpectedSpread(s, {3, 0}), 0.05);
 }
 
-TEST(SourcePosteriorTest, OccludedMeasurementsSayNothingAboutPositionsBehindTheWall) {
-  // From (0, 0), every position right of the one-wall area's wall near the bottom is
-  // hidden: however many counts are seen, their posterior ratios stay as they were.
-  const Area area = OneWallArea();
-  SourcePosterior post(area, {});
-  const std::vector<double> before = post.NodeMass();
-  post.Observe({{0, 0}, 60, 1.0});
-  post.Observe({{0, 1}, 45, 1.0});
-  const std::vector<double> after = post.NodeMass();
-  const int a = area.Index({8, 1});
-  const int b = area.Index({7, 2});
-  EXPECT_NEAR(after[a] / after[b], before[a] / before[b], 1e-4);
-  // While visible positions do change relative to hidden ones.
-  const int c = area.Index({1, 1});
-  EXPECT_GT(std::abs(after[c] / after[a] - before[c] / before[a]), 0.1);
+TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
+  // 100 cps at 5 m is a sixth of the background: the rule with the spread term against
+  // the plain distance rule (spread_weight 0) on the same seeded sources.
+  const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 100.0);
+  auto mean_steps = [&](double weight) {
+    BayesPolicy::Options o;
+    o.spread_weight = weight;
+    BayesPolicy p(o);
+    SearchOptions so;
+    so.estimate = false;
+    double steps = 0.0;
+    for (int i = 0; i < kSearches; ++i) {
+      const Scenario sc = gen.Generate(DeriveSeed(5, i));
+      absl::StatusOr<SearchRecord> r = RunSearch(sc.area, sc.spec, p, i, so);
+      EXPECT_TRUE(r.ok());
+      steps += r.ok() ? r->steps : 0;
+    }
+    return steps / kSearches;
+  };
+  const double plain = mean_steps(0.0);
+  const double informed = mean_steps(BayesPolicy::Options{}.spread_weight);
+  EXPECT_LT(informed, plain - 0.3) << "plain " << plain << ", with the spread term " << informed;
+}
+
+TEST(BayesPolicyTest, AStrongSignalLeavesThePlainDistanceRule) {
+  // At 50,000 cps the net signal exceeds the background everywhere on the area: the spread
+  // term is off and every move is the plain rule's.
+  const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 50000.0);
+  BayesPolicy::Options plain_options;
+  plain_options.spread_weight = 0.0;
+  BayesPolicy plain(plain_options);
+  BayesPolicy informed({});
+  SearchOptions so;
+  so.estimate = false;
+  for (int i = 0; i < 10; ++i) {
+    const Scenario sc = gen.Generate(DeriveSeed(6, i));
+    absl::StatusOr<SearchRecord> a = RunSearch(sc.area, sc.spec, plain, i, so);
+    absl::StatusOr<SearchRecord> b = RunSearch(sc.area, sc.spec, informed, i, so);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->path.size(), b->path.size());
+    for (size_t k = 0; k < a->path.size(); ++k) EXPECT_EQ(a->path[k].position, b->path[k].position);
+  }
 }
 
 }  // namespace

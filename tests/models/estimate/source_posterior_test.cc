@@ -1,0 +1,82 @@
+#include "models/estimate/source_posterior.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "models/sim/radiation_field.h"
+#include "models/sim/random.h"
+#include "models/sim/scenarios.h"
+
+namespace radsearch {
+namespace {
+
+// One seeded 1 s measurement of the source at every free node.
+void MeasureEveryFreeNode(SourcePosterior* post, Point source, double intensity_cps,
+                          std::uint64_t seed) {
+  const Area& area = post->area();
+  const RadiationField field(area, source, intensity_cps, 25.0);
+  Rng rng(seed);
+  for (Cell c : area.FreeCells()) {
+    post->Observe(
+        {c, static_cast<double>(std::poisson_distribution<int>(field.Rate(c))(rng)), 1.0});
+  }
+}
+
+TEST(SourcePosteriorTest, ConcentratesOnAKnownSource) {
+  const Area area = Area::Empty(10, 10);
+  SourcePosterior post(area, {});
+  MeasureEveryFreeNode(&post, {6.3, 2.2}, 1000.0, 4);
+  EXPECT_GT(post.NodeMass()[area.Index({6, 2})], 0.95);
+  const SourceEstimate e = post.Estimate();
+  EXPECT_TRUE(e.has_signal);
+  EXPECT_NEAR(e.position.x, 6.3, 0.15);
+  EXPECT_NEAR(e.position.y, 2.2, 0.15);
+  EXPECT_NEAR(e.intensity_cps / 1000.0, 1.0, 0.25);
+}
+
+TEST(SourcePosteriorTest, OccludedMeasurementsSayNothingAboutPositionsBehindTheWall) {
+  // From (0, 0), every position right of the one-wall area's wall near the bottom is
+  // hidden: however many counts are seen, their posterior ratios stay as they were.
+  const Area area = OneWallArea();
+  SourcePosterior post(area, {});
+  const std::vector<double> before = post.NodeMass();
+  post.Observe({{0, 0}, 60, 1.0});
+  post.Observe({{0, 1}, 45, 1.0});
+  const std::vector<double> after = post.NodeMass();
+  const int a = area.Index({8, 1});
+  const int b = area.Index({7, 2});
+  EXPECT_NEAR(after[a] / after[b], before[a] / before[b], 1e-4);
+  // While visible positions do change relative to hidden ones.
+  const int c = area.Index({1, 1});
+  EXPECT_GT(std::abs(after[c] / after[a] - before[c] / before[a]), 0.1);
+}
+
+TEST(SourcePosteriorTest, KnowsTheIntensityGivenEachNode) {
+  const Area area = Area::Empty(10, 10);
+  SourcePosterior post(area, {});
+  MeasureEveryFreeNode(&post, {6.0, 2.0}, 1000.0, 7);
+  const int j = area.Index({6, 2});
+  EXPECT_NEAR(post.NodeIntensityMean()[j], 1000.0, 250.0);
+  EXPECT_LT(std::sqrt(post.NodeIntensityVariance()[j]), 0.3 * post.NodeIntensityMean()[j]);
+}
+
+TEST(SourcePosteriorTest, HiddenNodesKeepThePriorIntensity) {
+  const Area area = OneWallArea();
+  SourcePosterior post(area, {});
+  // The prior: the mean of the log-spaced grid, the same for every free node.
+  const double prior_mean = post.NodeIntensityMean()[area.Index({1, 1})];
+  const double prior_var = post.NodeIntensityVariance()[area.Index({1, 1})];
+  EXPECT_GT(prior_mean, 1000.0);
+  EXPECT_DOUBLE_EQ(post.NodeIntensityMean()[area.Index({8, 1})], prior_mean);
+  EXPECT_EQ(post.NodeIntensityMean()[area.Index({5, 0})], 0.0);  // A wall holds no source.
+  // Background-only counts at (0, 0) rule out strong sources in sight, not behind the wall.
+  for (int i = 0; i < 5; ++i) post.Observe({{0, 0}, 25, 1.0});
+  EXPECT_LT(post.NodeIntensityMean()[area.Index({1, 1})], 0.1 * prior_mean);
+  EXPECT_NEAR(post.NodeIntensityMean()[area.Index({8, 1})], prior_mean, 1e-3 * prior_mean);
+  EXPECT_NEAR(post.NodeIntensityVariance()[area.Index({8, 1})], prior_var, 1e-3 * prior_var);
+}
+
+}  // namespace
+}  // namespace radsearch
