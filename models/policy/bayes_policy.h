@@ -17,27 +17,33 @@ namespace radsearch {
 // with the lowest
 //   score(n) = E_post[ D(n, s) ] + w * E_z[ S(post | z measured at n) ]
 //              + revisit_penalty * (measurements already taken at n)
+//
 // D is the shortest-path distance around walls to the source's node s, so no layout can
 // trap it: every move lowers the posterior-expected path length or buys information.
+//
 // S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
-// where to walk, computed from the two marginals in O(nodes)). E_z averages it
-// over the counts z the next measurement at n may give (no spread if the source is at n),
-// so the term prefers moves whose measurement tells the candidate sources apart, and a
-// move that is no shorter but better informed wins. The measurement model of E_z: given
-// the source's node j (taken at its centre, intensity mean I_j and variance V_j from the
+// where to walk, computed from the two marginals in O(nodes)). E_z averages it over the
+// counts z the next measurement at n may give (no spread if the source is at n), so the
+// term prefers moves whose measurement tells the candidate sources apart, and a move that
+// is no shorter but better informed wins. The measurement model of E_z: given the
+// source's node j (taken at its centre, intensity mean I_j and variance V_j from the
 // posterior), u = 2 sqrt(z) is normal with mean 2 sqrt(mu_j) and variance
 // (mu_j + var_j) / mu_j, mu_j = t (b + g I_j), var_j = t^2 g^2 V_j, g = 1 / d^2 or 0
 // behind a wall; E_z is a sum over a grid of u with step 1. Cost per move: O(nodes) per
 // neighbour plus one pass over the hypotheses.
+//
 // The weight w is spread_weight while the posterior-expected net signal at the detector
-// (counts per second above the background, sources at node centres) is at most spread_signal_ratio
-// * background, and 0 above it: with a strong signal the measurements on the shortest way in tell
-// the candidates apart anyway, a detour for information only costs moves, and the fixed tie order
-// (which walks straight lines, not staircases) breaks mirror images better. w = 0.6 and the ratio 1
-// were chosen over 2,000 seeded searches with seed 2 (README). The revisit term breaks the one loop
-// the greedy rule has: where walls hide the source, measurements stop changing the posterior, and
-// two neighbours can keep pointing at each other. Ties go to the first of up, down, left, right.
+// (counts per second above the background, sources at node centres) is at most
+// spread_signal_ratio * background, and 0 above it: with a strong signal the measurements
+// on the shortest way in tell the candidates apart anyway, a detour for information only
+// costs moves, and the fixed tie order (which walks straight lines, not staircases)
+// breaks mirror images better. w = 0.6 and the ratio 1 were chosen over 2,000 seeded
+// searches with seed 2 (README).
+//
+// The revisit term breaks the one loop the greedy rule has: where walls hide the source,
+// measurements stop changing the posterior, and two neighbours can keep pointing at
+// each other. Ties go to the first of up, down, left, right.
 class BayesPolicy final : public Policy {
  public:
   struct Options {

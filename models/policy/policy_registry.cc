@@ -26,6 +26,7 @@ PolicyRegistry MakeBuiltins() {
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
                if (o.spread_weight) bo.spread_weight = *o.spread_weight;
+               if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
                if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });

@@ -21,6 +21,8 @@ struct PolicyOptions {
   std::optional<double> q;
   // bayes: weight of the expected spread after the next measurement; unset = its default.
   std::optional<double> spread_weight;
+  // bayes: net signal / background up to which that weight applies; unset = its default.
+  std::optional<double> spread_signal_ratio;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

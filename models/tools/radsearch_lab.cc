@@ -37,6 +37,7 @@ struct CommonFlags {
   std::string policy = "gradient";
   double q = 0.0;                 // 0 = the policy's default.
   double spread_weight = -1.0;    // bayes; < 0 = its default.
+  double spread_signal = -1.0;    // bayes; < 0 = its default.
   double revisit_penalty = -1.0;  // dqn, bayes; < 0 = the policy's default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
@@ -75,6 +76,10 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "bayes: weight of the source's expected spread after the next measurement "
                   "(0 = the plain shortest-expected-path rule; default 0.6)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--spread-signal-ratio", f->spread_signal,
+                  "bayes: the spread term applies while the expected net signal at the detector "
+                  "is at most this many times the background (default 1)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
       ->check(CLI::NonNegativeNumber);
@@ -98,6 +103,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.q > 0.0) o.q = f.q;
   o.model_path = f.model;
   if (f.spread_weight >= 0.0) o.spread_weight = f.spread_weight;
+  if (f.spread_signal >= 0.0) o.spread_signal_ratio = f.spread_signal;
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   return o;
 }
