@@ -8,8 +8,6 @@
 namespace radsearch {
 namespace {
 
-constexpr int kSearches = 300;
-
 TEST(BayesPolicyTest, NeverWalksIntoWallsAndEscapesADeadEnd) {
   // The detector starts at the closed end of a corridor; the source is outside it.
   const Area area = *Area::FromLayoutText(
@@ -99,6 +97,7 @@ TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart)
 TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
   // 100 cps at 5 m is a sixth of the background: the rule with the spread term against
   // the plain distance rule (spread_weight 0) on the same seeded sources.
+  constexpr int kSearches = 300;
   const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 100.0);
   auto mean_steps = [&](double weight) {
     BayesPolicy::Options o;
