@@ -3,8 +3,6 @@
 #include <cmath>
 #include <limits>
 
-#include "models/sim/radiation_field.h"
-
 namespace radsearch {
 
 absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
@@ -12,8 +10,7 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
   observed_ = 0;
   paths_.clear();
   paths_.resize(static_cast<size_t>(area.num_nodes()));
-  node_gains_.clear();
-  node_gains_.resize(static_cast<size_t>(area.num_nodes()));
+  gains_ = std::make_unique<CandidateGrid>(area);
   return absl::OkStatus();
 }
 
@@ -34,28 +31,16 @@ bool BayesPolicy::SourceReached(const SearchState& state) {
          options_.stop_probability;
 }
 
-const std::vector<float>& BayesPolicy::NodeGains(Cell node) {
-  const Area& area = posterior_->area();
-  auto& slot = node_gains_[area.Index(node)];
-  if (!slot) {
-    slot = std::make_unique<std::vector<float>>(static_cast<size_t>(area.num_nodes()), 0.0f);
-    for (int j = 0; j < area.num_nodes(); ++j) {
-      const Cell c = area.CellAt(j);
-      if (c != node && area.IsFree(c))
-        (*slot)[static_cast<size_t>(j)] =
-            static_cast<float>(InverseSquareGain(area, node, CenterOf(c)));
-    }
-  }
-  return *slot;
-}
-
 double BayesPolicy::SpreadWeight(Cell here) {
   if (options_.spread_weight <= 0.0) return 0.0;
   const std::vector<double>& mass = posterior_->NodeMass();
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
-  const std::vector<float>& g = NodeGains(here);
+  const double* g = gains_->KernelFrom(here);
   double net = 0.0;  // Expected counts per second above the background.
-  for (size_t j = 0; j < mass.size(); ++j) net += mass[j] * g[j] * intensity[j];
+  for (int k = 0; k < gains_->size(); ++k) {
+    const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
+    net += mass[j] * g[k] * intensity[j];
+  }
   return net <= options_.spread_signal_ratio * options_.posterior.background_cps
              ? options_.spread_weight
              : 0.0;
@@ -85,10 +70,11 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   const int here = area.Index(node);
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
   const std::vector<double>& intensity_var = posterior_->NodeIntensityVariance();
-  const std::vector<float>& g = NodeGains(node);
-  active_.clear();
-  for (int j = 0; j < area.num_nodes(); ++j) {
-    if (j != here && mass[j] > kMinMass) active_.push_back(j);
+  const double* g = gains_->KernelFrom(node);
+  active_.clear();  // Candidate indices of the grid.
+  for (int k = 0; k < gains_->size(); ++k) {
+    const int j = area.Index(gains_->node(k));
+    if (j != here && mass[j] > kMinMass) active_.push_back(k);
   }
   if (active_.empty()) return 0.0;
   const int n = static_cast<int>(active_.size());
@@ -98,10 +84,11 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   const double t = options_.dwell_seconds;
   const double b = options_.posterior.background_cps;
   for (int k = 0; k < n; ++k) {
-    const size_t j = static_cast<size_t>(active_[k]);
-    // Counts given the source's node j, its position taken at the node's centre.
-    const double mean = t * (b + g[j] * intensity[j]);
-    const double var = t * t * g[j] * g[j] * intensity_var[j];
+    const int c = active_[k];
+    const size_t j = static_cast<size_t>(area.Index(gains_->node(c)));
+    // Counts given the source's node j (the grid's gain, averaged over the node's square).
+    const double mean = t * (b + g[c] * intensity[j]);
+    const double var = t * t * g[c] * g[c] * intensity_var[j];
     u_mean_[k] = 2.0 * std::sqrt(mean);
     u_sd_[k] = std::sqrt((mean + var) / mean);
     weight_[k] = mass[j] / u_sd_[k];
@@ -117,7 +104,7 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   marginal_x_.assign(static_cast<size_t>(points) * width, 0.0);
   marginal_y_.assign(static_cast<size_t>(points) * height, 0.0);
   for (int k = 0; k < n; ++k) {
-    const Cell c = area.CellAt(active_[k]);
+    const Cell c = gains_->node(active_[k]);
     const int first =
         std::max(0, static_cast<int>(std::ceil((u_mean_[k] - kWindow * u_sd_[k] - lo) / kStep)));
     const int last =

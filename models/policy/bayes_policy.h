@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "models/estimate/running_estimator.h"
 #include "models/estimate/source_posterior.h"
 #include "models/policy/policy.h"
 #include "models/sim/shortest_paths.h"
@@ -27,14 +28,14 @@ namespace radsearch {
 // counts z the next measurement at n may give (no spread if the source is at n), so the
 // term prefers moves whose measurement tells the candidate sources apart, and a move that
 // is no shorter but better informed wins. The measurement model of E_z: given the
-// source's node j (taken at its centre, intensity mean I_j and variance V_j from the
-// posterior), u = 2 sqrt(z) is normal with mean 2 sqrt(mu_j) and variance
-// (mu_j + var_j) / mu_j, mu_j = t (b + g I_j), var_j = t^2 g^2 V_j, g = 1 / d^2 or 0
-// behind a wall; E_z is a sum over a grid of u with step 1. Cost per move: O(nodes) per
+// source's node j (intensity mean I_j and variance V_j from the posterior), u = 2 sqrt(z)
+// is normal with mean 2 sqrt(mu_j) and variance (mu_j + var_j) / mu_j, mu_j = t (b + g I_j),
+// var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over j's square (CandidateGrid, 0 behind a
+// wall); E_z is a sum over a grid of u with step 1. Cost per move: O(nodes) per
 // neighbour plus one pass over the hypotheses.
 //
 // The weight w is spread_weight while the posterior-expected net signal at the detector
-// (counts per second above the background, sources at node centres) is at most
+// (counts per second above the background) is at most
 // spread_signal_ratio * background, and 0 above it: with a strong signal the measurements
 // on the shortest way in tell the candidates apart anyway, a detour for information only
 // costs moves, and the fixed tie order (which walks straight lines, not staircases)
@@ -81,8 +82,6 @@ class BayesPolicy final : public Policy {
   const ShortestPaths& PathsFrom(Cell node);
   // w for the detector's current node.
   double SpreadWeight(Cell here);
-  // 1 / d^2 (0 when a wall blocks) from `node` to each node's centre, on demand.
-  const std::vector<float>& NodeGains(Cell node);
   // E_z[S] after a measurement at `node`; `mass` is the posterior's NodeMass().
   double ExpectedSpreadAfter(Cell node, const std::vector<double>& mass);
 
@@ -90,7 +89,9 @@ class BayesPolicy final : public Policy {
   std::optional<SourcePosterior> posterior_;
   size_t observed_ = 0;
   std::vector<std::unique_ptr<ShortestPaths>> paths_;  // BFS from each node, on demand.
-  std::vector<std::unique_ptr<std::vector<float>>> node_gains_;
+  // Gains from a detector node to each free node's square, on demand (as the planner's
+  // running estimate has them).
+  std::unique_ptr<CandidateGrid> gains_;
   // Scratch of ExpectedSpreadAfter.
   std::vector<int> active_;
   Eigen::ArrayXd u_mean_, u_sd_, weight_;
