@@ -1,6 +1,7 @@
 #include "client/planner_client.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "client/call.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -130,6 +131,7 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   out.record.found = found;
   out.record.oracle_steps = env.paths().Distance(spec.start);
   out.source_reached = out.last.source_reached();
+  out.final_distance = std::sqrt(SquaredDistance(CenterOf(env.position()), spec.source));
   if (ended->has_final_estimate()) {
     out.record.estimate = server::EstimateFromProto(ended->final_estimate());
   }

@@ -59,6 +59,7 @@ struct RemoteSearch {
   v1::StartSearchResponse started;
   v1::Guidance last;            // The planner's last answer.
   bool source_reached = false;  // The planner's own stopping rule fired.
+  double final_distance = 0.0;  // Metres from the detector's last node to the true source.
 };
 
 // Plays a simulated detector (SearchEnv with `spec`) against the planner: StartSearch,

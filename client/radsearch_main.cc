@@ -11,6 +11,7 @@
 #include "client/load_generator.h"
 #include "client/planner_client.h"
 #include "client/trainer_client.h"
+#include "models/estimate/running_estimator.h"
 #include "models/eval/search_json.h"
 #include "models/eval/text_map.h"
 #include "models/tools/lab_args.h"
@@ -154,18 +155,24 @@ int Search(const SearchFlags& f) {
     j["model"] = r->started.model();
     j["model_version"] = r->started.model_version();
     j["source_reached"] = r->source_reached;
+    j["final_distance_m"] = r->final_distance;
     j["session_id"] = r->started.session_id();
     PrintJson(j);
     return 0;
   }
+  const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
   std::printf(
-      "%s after %d moves (shortest path %d) with policy %s%s; the planner %s.\n",
-      r->record.found ? "found the source's node" : "did NOT reach the source's node",
+      "%s after %d moves (shortest path %d) with policy %s%s, ending %.2f m from the source; the "
+      "planner %s.\n",
+      r->record.found              ? "found the source's node"
+      : r->final_distance <= reach ? "came within reach of the source (not on its node)"
+                                   : "did NOT reach the source",
       r->record.steps, r->record.oracle_steps, r->record.policy.c_str(),
       r->started.model().empty()
           ? ""
           : absl::StrFormat(" (model %s/%d)", r->started.model(), r->started.model_version())
                 .c_str(),
+      r->final_distance,
       r->source_reached ? "says the source is reached" : "ended without declaring the source");
   if (r->record.estimate && r->record.estimate->has_signal) {
     const SourceEstimate& e = *r->record.estimate;

@@ -10,101 +10,116 @@
 
 namespace radsearch {
 
+namespace {
+
+// Centre offsets of the sub-squares along one axis of a node's square.
+constexpr double kSubOffsets[CandidateGrid::kSubPerAxis] = {-0.375, -0.125, 0.125, 0.375};
+
+}  // namespace
+
 CandidateGrid::CandidateGrid(Area area)
     : area_(std::move(area)),
       nodes_(area_.FreeCells()),
-      rows_(
-          std::make_unique<std::atomic<const double*>[]>(static_cast<size_t>(area_.num_nodes()))) {
+      rows_(std::make_unique<std::atomic<const Rows*>[]>(static_cast<size_t>(area_.num_nodes()))) {
   for (int i = 0; i < area_.num_nodes(); ++i) rows_[i].store(nullptr);
 }
 
-const double* CandidateGrid::KernelFrom(Cell detector) const {
-  static constexpr double kOffsets[4] = {-0.375, -0.125, 0.125, 0.375};
-  const size_t i = static_cast<size_t>(area_.Index(detector));
-  if (const double* row = rows_[i].load(std::memory_order_acquire)) return row;
-  std::lock_guard<std::mutex> lock(mu_);
-  if (rows_[i].load(std::memory_order_relaxed) == nullptr) {
-    auto row = std::make_unique<double[]>(nodes_.size());
-    for (size_t k = 0; k < nodes_.size(); ++k) {
-      double sum = 0.0;
-      for (const double dy : kOffsets) {
-        for (const double dx : kOffsets) {
-          sum += InverseSquareGain(area_, detector, {nodes_[k].x + dx, nodes_[k].y + dy});
-        }
-      }
-      row[k] = sum / 16.0;
-    }
-    rows_[i].store(row.get(), std::memory_order_release);
-    storage_.push_back(std::move(row));
-  }
-  return rows_[i].load(std::memory_order_relaxed);
+Point CandidateGrid::candidate(int c) const {
+  const Cell n = nodes_[static_cast<size_t>(c / kSubPerNode)];
+  const int sub = c % kSubPerNode;
+  return {n.x + kSubOffsets[sub % kSubPerAxis], n.y + kSubOffsets[sub / kSubPerAxis]};
 }
 
-RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
-                                const RunningEstimatorOptions& options, float* warm) {
-  using Eigen::ArrayXd;
-  RunningEstimate out;
-  SourceEstimate& est = out.estimate;
-  const double inf = std::numeric_limits<double>::infinity();
-  est.sigma_x = est.sigma_y = est.sigma_intensity = inf;
-  if (!state.started()) return out;
+const float* CandidateGrid::KernelFrom(Cell detector) const {
+  return RowsFrom(detector).candidates.get();
+}
 
-  const Area& area = grid.area();
-  const double b = options.background_cps;
-  const int n = grid.size();
-  // The visited nodes' totals and kernel rows (a row holds k(v, c) for every candidate c,
-  // so each pass below is one vectorised sweep over the candidates).
-  thread_local std::vector<NodeTotals> nodes;
-  using Row = Eigen::Map<const ArrayXd>;
-  thread_local std::vector<Row> kernels;
-  nodes.clear();
-  double background_ll = 0.0;
-  for (int i = 0; i < area.num_nodes(); ++i) {
-    const Cell c = area.CellAt(i);
-    if (state.MeasurementCount(c) == 0) continue;
-    nodes.push_back({c, state.SumCounts(c), state.SumDwell(c)});
-    background_ll += nodes.back().counts * std::log(b) - nodes.back().dwell * b;
+const double* CandidateGrid::NodeKernelFrom(Cell detector) const {
+  return RowsFrom(detector).nodes.get();
+}
+
+const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
+  const size_t i = static_cast<size_t>(area_.Index(detector));
+  if (const Rows* rows = rows_[i].load(std::memory_order_acquire)) return *rows;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (rows_[i].load(std::memory_order_relaxed) == nullptr) {
+    auto rows = std::make_unique<Rows>();
+    rows->candidates = std::make_unique<float[]>(static_cast<size_t>(num_candidates()));
+    rows->nodes = std::make_unique<double[]>(nodes_.size());
+    // The node averages from the gains in double precision (the rows keep floats).
+    for (size_t k = 0; k < nodes_.size(); ++k) {
+      double sum = 0.0;
+      for (int sub = 0; sub < kSubPerNode; ++sub) {
+        const int c = static_cast<int>(k) * kSubPerNode + sub;
+        const double g = InverseSquareGain(area_, detector, candidate(c));
+        rows->candidates[c] = static_cast<float>(g);
+        sum += g;
+      }
+      rows->nodes[k] = sum / kSubPerNode;
+    }
+    rows_[i].store(rows.get(), std::memory_order_release);
+    storage_.push_back(std::move(rows));
   }
-  kernels.clear();
-  for (const NodeTotals& v : nodes) kernels.emplace_back(grid.KernelFrom(v.node), n);
+  return *rows_[i].load(std::memory_order_relaxed);
+}
 
+namespace {
+
+// Candidates fitted together: their kernel rows (in double) stay in the L2 cache through
+// the Newton steps.
+constexpr int kBlock = 256;
+
+// The profile intensity mu and log-likelihood ll of candidates [first, first + m), from
+// the kernel rows of the visited nodes (rows[j] for nodes[j]); `warm` as for
+// EstimateRunning (offset to `first`, or null). `ll` leaves out sum_j M_j log b - b T_j's
+// b T_j part consistently, see the caller.
+void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const float*>& rows,
+              int first, int m, const RunningEstimatorOptions& options, float* warm, double* mu_out,
+              double* ll_out) {
+  using Eigen::ArrayXd;
+  const double b = options.background_cps;
+  const Eigen::Index v = static_cast<Eigen::Index>(nodes.size());
+  thread_local Eigen::ArrayXXd kernel;  // Column j: k(v_j, c) for the block's candidates.
+  kernel.resize(m, v);
+  for (Eigen::Index j = 0; j < v; ++j) {
+    kernel.col(j) = Eigen::Map<const Eigen::ArrayXf>(rows[j] + first, m).cast<double>();
+  }
   // The profile intensity of every candidate solves h(mu) = C with
   // h(mu) = sum_j M_j k_j / (b + mu k_j) (decreasing, convex) and C = sum_j T_j k_j. Newton
   // runs on 1 / h(mu) = 1 / C instead: 1 / h is increasing, concave and nearly linear in
   // mu (exactly linear with one visited node), so each step lands at or left of the root
   // and the next ones climb to it monotonically in a few steps. Candidates whose slope at 0
   // (h(0) - C) is not positive have mu = 0 (no source helps there).
-  ArrayXd slope0 = ArrayXd::Zero(n);
-  ArrayXd dwell_gain = ArrayXd::Zero(n);  // C
-  for (size_t j = 0; j < nodes.size(); ++j) {
-    slope0 += kernels[j] * (nodes[j].counts / b - nodes[j].dwell);
-    dwell_gain += nodes[j].dwell * kernels[j];
+  ArrayXd slope0 = ArrayXd::Zero(m);
+  ArrayXd dwell_gain = ArrayXd::Zero(m);  // C
+  for (Eigen::Index j = 0; j < v; ++j) {
+    slope0 += kernel.col(j) * (nodes[j].counts / b - nodes[j].dwell);
+    dwell_gain += nodes[j].dwell * kernel.col(j);
   }
   dwell_gain = dwell_gain.max(1e-300);
   // Start from the last answer or else from the moment estimate (M / T - b) / k of the
   // visited node with the largest kernel.
-  ArrayXd mu = ArrayXd::Constant(n, 1.0);
-  ArrayXd largest = ArrayXd::Zero(n);
-  for (size_t j = 0; j < nodes.size(); ++j) {
+  ArrayXd mu = ArrayXd::Constant(m, 1.0);
+  ArrayXd largest = ArrayXd::Zero(m);
+  for (Eigen::Index j = 0; j < v; ++j) {
     const double excess = nodes[j].counts / nodes[j].dwell - b;
-    const auto larger = kernels[j] > largest;
-    mu = larger.select((excess / kernels[j]).max(1e-3).min(options.max_intensity_cps), mu);
-    largest = larger.select(kernels[j], largest);
+    const auto larger = kernel.col(j) > largest;
+    mu = larger.select((excess / kernel.col(j)).max(1e-3).min(options.max_intensity_cps), mu);
+    largest = larger.select(kernel.col(j), largest);
   }
   if (warm != nullptr) {
-    for (int k = 0; k < n; ++k) {
+    for (int k = 0; k < m; ++k) {
       if (warm[k] > 0.0f) mu[k] = warm[k];
     }
   }
   const ArrayXd active = (slope0 > 0.0).cast<double>();
-  ArrayXd slope(n), curvature(n), lambda(n), ratio(n), step(n), next(n);  // Reused each step.
+  ArrayXd slope(m), curvature(m), ratio(m), step(m), next(m);  // Reused each step.
   for (int iter = 0; iter < 100; ++iter) {
-    slope.setZero();
+    slope = -dwell_gain;
     curvature.setZero();
-    for (size_t j = 0; j < nodes.size(); ++j) {
-      lambda = b + mu * kernels[j];
-      ratio = kernels[j] / lambda;
-      slope += nodes[j].counts * ratio - nodes[j].dwell * kernels[j];
+    for (Eigen::Index j = 0; j < v; ++j) {
+      ratio = kernel.col(j) / (b + mu * kernel.col(j));
+      slope += nodes[j].counts * ratio;
       curvature -= nodes[j].counts * ratio.square();
     }
     // slope = h - C and curvature = h'; the step on 1 / h is -h (h - C) / (C h').
@@ -118,28 +133,74 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   }
   mu = (slope0 > 0.0).select(mu, 0.0);
   if (warm != nullptr) {
-    for (int k = 0; k < n; ++k) warm[k] = static_cast<float>(mu[k]);
+    for (int k = 0; k < m; ++k) warm[k] = static_cast<float>(mu[k]);
   }
-  ArrayXd ll = ArrayXd::Zero(n);
-  for (size_t j = 0; j < nodes.size(); ++j) {
-    lambda = b + mu * kernels[j];
-    ll += nodes[j].counts * lambda.log() - nodes[j].dwell * lambda;
+  // log L = sum_j M_j log(lambda_j) - T_j lambda_j, where sum_j T_j lambda_j = b T + mu C;
+  // the b T is left to the caller.
+  ArrayXd ll = -mu * dwell_gain;
+  for (Eigen::Index j = 0; j < v; ++j) {
+    if (nodes[j].counts > 0.0) ll += nodes[j].counts * (b + mu * kernel.col(j)).log();
   }
+  Eigen::Map<ArrayXd>(mu_out, m) = mu;
+  Eigen::Map<ArrayXd>(ll_out, m) = ll;
+}
+
+}  // namespace
+
+RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
+                                const RunningEstimatorOptions& options, float* warm) {
+  using Eigen::ArrayXd;
+  RunningEstimate out;
+  SourceEstimate& est = out.estimate;
+  const double inf = std::numeric_limits<double>::infinity();
+  est.sigma_x = est.sigma_y = est.sigma_intensity = inf;
+  if (!state.started()) return out;
+
+  const Area& area = grid.area();
+  const double b = options.background_cps;
+  const int n = grid.num_candidates();
+  // The visited nodes' totals and kernel rows (row j holds k(v_j, c) for every candidate
+  // c, so each pass is one vectorised sweep over the candidates).
+  thread_local std::vector<NodeTotals> nodes;
+  thread_local std::vector<const float*> rows;
+  nodes.clear();
+  rows.clear();
+  double background_ll = 0.0;
+  double total_dwell = 0.0;
+  for (int i = 0; i < area.num_nodes(); ++i) {
+    const Cell c = area.CellAt(i);
+    if (state.MeasurementCount(c) == 0) continue;
+    nodes.push_back({c, state.SumCounts(c), state.SumDwell(c)});
+    rows.push_back(grid.KernelFrom(c));
+    background_ll += nodes.back().counts * std::log(b) - nodes.back().dwell * b;
+    total_dwell += nodes.back().dwell;
+  }
+  ArrayXd mu(n), ll(n);
+  for (int first = 0; first < n; first += kBlock) {
+    FitBlock(nodes, rows, first, std::min(kBlock, n - first), options,
+             warm != nullptr ? warm + first : nullptr, mu.data() + first, ll.data() + first);
+  }
+  ll -= b * total_dwell;
 
   int best = 0;
   ll.maxCoeff(&best);
-  const Cell map = grid.node(best);
-  const Cell detector = state.position();
-  double total = 0.0, at_detector = 0.0, sxx = 0.0, syy = 0.0;
+  const Point map = grid.candidate(best);
+  const Cell map_node = grid.node(best / CandidateGrid::kSubPerNode);
+  const Point detector = CenterOf(state.position());
+  const double reach2 = options.reach_radius * options.reach_radius;
+  double total = 0.0, near = 0.0, sxx = 0.0, syy = 0.0;
   double local = 0.0, lx = 0.0, ly = 0.0;
+  const ArrayXd weight = (ll - ll[best]).max(-700.0).exp();
   for (int k = 0; k < n; ++k) {
-    const double w = std::exp(ll[k] - ll[best]);
-    const Cell c = grid.node(k);
+    const double w = weight[k];
+    if (w < 1e-26) continue;  // Nothing next to the best one's 1.
+    const Point c = grid.candidate(k);
     total += w;
-    if (c == detector) at_detector += w;
+    if (SquaredDistance(c, detector) <= reach2) near += w;
     sxx += w * (c.x - map.x) * (c.x - map.x);
     syy += w * (c.y - map.y) * (c.y - map.y);
-    if (std::abs(c.x - map.x) <= 1 && std::abs(c.y - map.y) <= 1) {
+    const Cell cn = grid.node(k / CandidateGrid::kSubPerNode);
+    if (std::abs(cn.x - map_node.x) <= 1 && std::abs(cn.y - map_node.y) <= 1) {
       local += w;
       lx += w * c.x;
       ly += w * c.y;
@@ -149,15 +210,16 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   est.intensity_cps = mu[best];
   est.log_likelihood_ratio = ll[best] - background_ll;
   est.has_signal = mu[best] > 0.0 && est.log_likelihood_ratio >= options.min_log_likelihood_ratio;
-  static constexpr double kNodeSpread = 0.28867513459481287;  // 1 / sqrt(12) m
-  est.sigma_x = std::max(std::sqrt(sxx / total), kNodeSpread);
-  est.sigma_y = std::max(std::sqrt(syy / total), kNodeSpread);
+  // The spread of a uniform position over one sub-square.
+  static constexpr double kSubSpread = 0.25 * 0.28867513459481287;
+  est.sigma_x = std::max(std::sqrt(sxx / total), kSubSpread);
+  est.sigma_y = std::max(std::sqrt(syy / total), kSubSpread);
   thread_local std::vector<double> gains;
   gains.resize(nodes.size());
-  for (size_t j = 0; j < nodes.size(); ++j) gains[j] = kernels[j][best];
+  for (size_t j = 0; j < nodes.size(); ++j) gains[j] = rows[j][best];
   const double info = IntensityInformation(nodes, gains.data(), b, mu[best]);
   if (info > 0.0) est.sigma_intensity = 1.0 / std::sqrt(info);
-  if (est.has_signal) out.probability_at_detector = at_detector / total;
+  if (est.has_signal) out.probability_near_detector = near / total;
   return out;
 }
 

@@ -14,33 +14,51 @@
 
 namespace radsearch {
 
-// The hypotheses of the running estimate: "the source lies in free node c", one per free
-// node. A measurement at detector node v then has rate b + I * k(v, c), where the kernel
-// k(v, c) is InverseSquareGain averaged over a 4 x 4 grid of points spread evenly over the
-// square of c (the source is somewhere in the square, not at its centre).
-// Kernel rows are computed on first use of a detector node and kept. Thread-safe; shared
-// by every search on the same area.
+// The hypotheses of the running estimate: "the source lies in sub-square c", kSubPerNode
+// of them (a 4 x 4 grid of 0.25 m squares) in each free node's square. A measurement at
+// detector node v then has rate b + I * k(v, c), with k(v, c) the InverseSquareGain from v
+// to the centre of c. Sub-squares matter next to the source: 1 / d^2 changes several-fold
+// across one node's square there, and a node-sized hypothesis fits measurements around a
+// source near a node's border so badly that the fit moves away from it.
+// Rows are computed on first use of a detector node and kept. Thread-safe; shared by every
+// search on the same area (and by policy `bayes` for its node-averaged gains).
 class CandidateGrid {
  public:
+  static constexpr int kSubPerAxis = 4;
+  static constexpr int kSubPerNode = kSubPerAxis * kSubPerAxis;
+
   explicit CandidateGrid(Area area);
   CandidateGrid(const CandidateGrid&) = delete;
   CandidateGrid& operator=(const CandidateGrid&) = delete;
 
   const Area& area() const { return area_; }
+  // Free nodes.
   int size() const { return static_cast<int>(nodes_.size()); }
   Cell node(int k) const { return nodes_[k]; }
+  // Candidates: candidate c is a sub-square of node(c / kSubPerNode).
+  int num_candidates() const { return size() * kSubPerNode; }
+  Point candidate(int c) const;
 
-  // k(detector, node(c)) for every candidate c; `detector` must be free. The row lives as
-  // long as the grid.
-  const double* KernelFrom(Cell detector) const;
+  // k(detector, c) for every candidate c; `detector` must be free. The row lives as long
+  // as the grid.
+  const float* KernelFrom(Cell detector) const;
+  // Per free node k: the mean of k(detector, c) over node(k)'s sub-squares (the gain
+  // averaged over the node's square).
+  const double* NodeKernelFrom(Cell detector) const;
 
  private:
+  struct Rows {
+    std::unique_ptr<float[]> candidates;
+    std::unique_ptr<double[]> nodes;
+  };
+  const Rows& RowsFrom(Cell detector) const;
+
   Area area_;
   std::vector<Cell> nodes_;
   mutable std::mutex mu_;  // Serialises the computation of new rows.
   // Per detector node; null until first used, then set once (read without the lock).
-  mutable std::unique_ptr<std::atomic<const double*>[]> rows_;
-  mutable std::vector<std::unique_ptr<double[]>> storage_;
+  mutable std::unique_ptr<std::atomic<const Rows*>[]> rows_;
+  mutable std::vector<std::unique_ptr<Rows>> storage_;
 };
 
 struct RunningEstimatorOptions {
@@ -49,23 +67,29 @@ struct RunningEstimatorOptions {
   // (as MlEstimatorOptions::min_log_likelihood_ratio).
   double min_log_likelihood_ratio = 10.0;
   double max_intensity_cps = 1e8;
+  // probability_near_detector is for the source lying within this distance (metres) of
+  // the detector's node. 0.75 m takes in the whole of the node's square (its corners are
+  // 0.71 m away), so a source at a border or a corner shared by several nodes is reached
+  // from each of them, and little beyond.
+  double reach_radius = 0.75;
 };
 
 struct RunningEstimate {
-  // Position: the posterior mean over the most likely node and its 8 neighbours (the
-  // sub-node refinement); sigma_x, sigma_y: the posterior spread over all nodes, at least
-  // a node's own 1 / sqrt(12) m; intensity and its sigma from the profile at the most
-  // likely node.
+  // Position: the posterior mean over the sub-squares of the most likely one's node and
+  // its 8 neighbours (the local refinement); sigma_x, sigma_y: the posterior spread about
+  // the most likely sub-square over all of them, at least a sub-square's own
+  // 0.25 / sqrt(12) m; intensity and its sigma from the profile at the most likely one.
   SourceEstimate estimate;
-  // Posterior probability (uniform prior over the free nodes, intensity profiled out)
-  // that the source lies in the detector's node; 0 without a signal.
-  double probability_at_detector = 0.0;
+  // Posterior probability (uniform prior over the sub-squares, intensity profiled out)
+  // that the source lies within options.reach_radius of the detector's node; 0 without a
+  // signal. The planner's stopping rule.
+  double probability_near_detector = 0.0;
 };
 
 // The estimate after the measurements in `state` (which must be on grid.area()). One
-// intensity profile per free node over the visited nodes. `warm` (grid.size() floats, or
-// null) holds each node's intensity from the previous call and is updated: Newton then
-// starts close to the answer. Thread-safe for distinct `warm` buffers.
+// intensity profile per candidate over the visited nodes. `warm` (grid.num_candidates()
+// floats, or null) holds each candidate's intensity from the previous call and is
+// updated: Newton then starts close to the answer. Thread-safe for distinct `warm` buffers.
 RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
                                 const RunningEstimatorOptions& options, float* warm = nullptr);
 

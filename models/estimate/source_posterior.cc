@@ -106,6 +106,15 @@ const std::vector<double>& SourcePosterior::NodeMass() const {
   return node_mass_;
 }
 
+double SourcePosterior::MassWithin(Point point, double radius) const {
+  Normalize();
+  double mass = 0.0;
+  for (int i = 0; i < num_positions(); ++i) {
+    if (SquaredDistance(positions_[i], point) <= radius * radius) mass += position_mass_[i];
+  }
+  return mass;
+}
+
 SourceEstimate SourcePosterior::Estimate() const {
   Moments();
   double mx = 0, my = 0, mi = 0, sxx = 0, syy = 0, sii = 0;

@@ -42,6 +42,9 @@ class SourcePosterior {
   // Area::Index; 0 for walls).
   const std::vector<double>& NodeMass() const;
 
+  // Posterior probability that the source lies within `radius` metres of `point`.
+  double MassWithin(Point point, double radius) const;
+
   // Posterior mean and standard deviations of x, y and I (intensity moments over the
   // grid); has_signal when the position is pinned to within 1 m (sqrt(var x + var y)).
   SourceEstimate Estimate() const;

@@ -27,7 +27,7 @@ const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
 
 bool BayesPolicy::SourceReached(const SearchState& state) {
   CatchUp(state);
-  return posterior_->NodeMass()[posterior_->area().Index(state.position())] >=
+  return posterior_->MassWithin(CenterOf(state.position()), options_.reach_radius) >=
          options_.stop_probability;
 }
 
@@ -35,7 +35,7 @@ double BayesPolicy::SpreadWeight(Cell here) {
   if (options_.spread_weight <= 0.0) return 0.0;
   const std::vector<double>& mass = posterior_->NodeMass();
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
-  const double* g = gains_->KernelFrom(here);
+  const double* g = gains_->NodeKernelFrom(here);
   double net = 0.0;  // Expected counts per second above the background.
   for (int k = 0; k < gains_->size(); ++k) {
     const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
@@ -70,7 +70,7 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   const int here = area.Index(node);
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
   const std::vector<double>& intensity_var = posterior_->NodeIntensityVariance();
-  const double* g = gains_->KernelFrom(node);
+  const double* g = gains_->NodeKernelFrom(node);
   active_.clear();  // Candidate indices of the grid.
   for (int k = 0; k < gains_->size(); ++k) {
     const int j = area.Index(gains_->node(k));

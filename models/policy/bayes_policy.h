@@ -54,9 +54,11 @@ class BayesPolicy final : public Policy {
 
     double revisit_penalty = 0.15;
     double dwell_seconds = 1.0;  // Assumed dwell of the next measurement.
-    // SourceReached() when the posterior puts at least this probability on the
-    // detector's node being the source's nearest node.
+    // SourceReached() when the posterior puts at least this probability on the source
+    // lying within reach_radius of the detector's node (as the planner's rule,
+    // RunningEstimatorOptions::reach_radius).
     double stop_probability = 0.95;
+    double reach_radius = RunningEstimatorOptions{}.reach_radius;
   };
 
   explicit BayesPolicy(Options options) : options_(options) {}
@@ -73,8 +75,9 @@ class BayesPolicy final : public Policy {
   // measurement at `node` (requires Reset; takes in `state` first).
   double ExpectedSpread(const SearchState& state, Cell node);
 
-  // The stopping rule: the posterior probability that the source's node is the
-  // detector's node is at least options.stop_probability (after taking in `state`).
+  // The stopping rule: the posterior probability that the source lies within
+  // options.reach_radius of the detector's node is at least options.stop_probability
+  // (after taking in `state`).
   bool SourceReached(const SearchState& state);
 
  private:

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--stop-probability", options.sessions.stop_probability,
-                 "source_reached when the estimate puts this probability on the detector's node")
+                 "source_reached when the estimate puts this probability on the source lying "
+                 "within 0.75 m of the detector's node")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
   app.add_option("--poll-seconds", options.poll_seconds,

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -141,7 +142,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->policy = *std::move(policy);
   session->start = params.start;
   session->grid = GridFor(area);
-  session->warm = std::make_unique<float[]>(static_cast<size_t>(session->grid->size()));
+  session->warm = std::make_unique<float[]>(static_cast<size_t>(session->grid->num_candidates()));
   session->estimator.background_cps = background;
   session->max_steps = max_steps;
   session->last_active = options_.clock();
@@ -201,7 +202,7 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   const RunningEstimate running = EstimateRunning(*s->grid, s->state, s->estimator, s->warm.get());
   g.estimate = running.estimate;
   s->last_estimate = running.estimate;
-  g.source_probability = running.probability_at_detector;
+  g.source_probability = running.probability_near_detector;
   g.source_reached = g.source_probability >= options_.stop_probability;
   g.steps = s->state.steps();
   if (!g.source_reached && g.steps < s->max_steps) g.next_move = s->policy->NextMove(s->state);
@@ -239,6 +240,13 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
     mo.background_cps = s->estimator.background_cps;
     absl::StatusOr<SourceEstimate> e = EstimateSource(s->state.area(), s->state.history(), mo);
     if (e.ok()) {
+      // The ML estimate's standard errors come from the curvature at its maximum and cannot
+      // see a second mode as likely as the first (a mirror image across a straight path);
+      // the running estimate's spread covers every candidate. The larger of the two stands.
+      if (s->last_estimate && s->last_estimate->has_signal && e->has_signal) {
+        e->sigma_x = std::max(e->sigma_x, s->last_estimate->sigma_x);
+        e->sigma_y = std::max(e->sigma_y, s->last_estimate->sigma_y);
+      }
       r.final_estimate = *e;
       r.refined = true;
     }

@@ -75,7 +75,8 @@ class SessionManager {
     int default_max_steps = 100;
     int max_steps_limit = 100000;  // Largest max_steps a request may ask for.
     // source_reached when the running estimate puts at least this probability on the
-    // source lying in the detector's node.
+    // source lying within reach of the detector's node (RunningEstimatorOptions::
+    // reach_radius, 0.75 m).
     double stop_probability = 0.95;
     // Sweep for idle sessions this often on a background thread; 0 = only SweepIdle().
     double sweep_seconds = 1.0;
@@ -103,7 +104,9 @@ class SessionManager {
   absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const Measurement& m);
 
   // Frees the session and returns its last running estimate or, with `refine`, the full
-  // maximum-likelihood estimate (EstimateSource: ~10 ms). NOT_FOUND.
+  // maximum-likelihood estimate (EstimateSource: ~10 ms) with standard errors no smaller
+  // than the running estimate's spread (which sees a mirror image the ML fit cannot).
+  // NOT_FOUND.
   absl::StatusOr<EndResult> EndSearch(const std::string& session_id, bool refine = false);
 
   // Frees sessions idle for longer than the timeout; returns how many.

@@ -22,25 +22,53 @@ Measurement Exact(const Area& area, Cell c, Point s, double intensity) {
   return {c, kBackground + intensity * InverseSquareGain(area, c, s), 1.0};
 }
 
-TEST(CandidateGridTest, OneCandidatePerFreeNodeAndSymmetricKernels) {
+TEST(CandidateGridTest, SixteenSubSquaresPerFreeNode) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
   EXPECT_EQ(grid.size(), area.num_nodes() - area.num_walls());
-  const double* row = grid.KernelFrom({0, 0});
-  EXPECT_EQ(row, grid.KernelFrom({0, 0}));  // Computed once.
-  for (int k = 0; k < grid.size(); ++k) EXPECT_GE(row[k], 0.0);
-  // The kernel averages over the node's square: finite even at the detector's own node.
-  EXPECT_GT(row[0], 1.0);
-  EXPECT_LT(row[0], 100.0);
+  EXPECT_EQ(grid.num_candidates(), 16 * grid.size());
+  // The sub-squares of a node tile its square: their centres are 0.25 m apart, the
+  // outermost 0.125 m inside its border.
+  const int last = grid.size() - 1;
+  double sx = 0.0, sy = 0.0;
+  for (int sub = 0; sub < 16; ++sub) {
+    const Point c = grid.candidate(16 * last + sub);
+    EXPECT_EQ(NearestNode(c), grid.node(last));
+    EXPECT_LE(std::abs(c.x - grid.node(last).x), 0.375 + 1e-12);
+    EXPECT_LE(std::abs(c.y - grid.node(last).y), 0.375 + 1e-12);
+    sx += c.x;
+    sy += c.y;
+  }
+  EXPECT_NEAR(sx / 16, grid.node(last).x, 1e-12);
+  EXPECT_NEAR(sy / 16, grid.node(last).y, 1e-12);
 }
 
-TEST(CandidateGridTest, NodesBehindAWallGetNoKernel) {
+TEST(CandidateGridTest, KernelsArePointGainsAndNodeKernelsTheirMean) {
+  const Area area = OneWallArea();
+  const CandidateGrid grid(area);
+  const float* row = grid.KernelFrom({0, 0});
+  EXPECT_EQ(row, grid.KernelFrom({0, 0}));  // Computed once.
+  for (int c = 0; c < grid.num_candidates(); c += 7) {
+    EXPECT_FLOAT_EQ(row[c], InverseSquareGain(area, {0, 0}, grid.candidate(c)));
+  }
+  const double* nodes = grid.NodeKernelFrom({0, 0});
+  for (int k = 0; k < grid.size(); ++k) {
+    double sum = 0.0;
+    for (int sub = 0; sub < 16; ++sub) sum += row[16 * k + sub];
+    EXPECT_NEAR(nodes[k], sum / 16, 1e-6 * nodes[k]);
+  }
+  // Finite even at the detector's own node: no sub-square centre is at the node centre.
+  EXPECT_GT(nodes[0], 1.0);
+  EXPECT_LT(nodes[0], 100.0);
+}
+
+TEST(CandidateGridTest, SubSquaresBehindAWallGetNoKernel) {
   const Area area = OneWallArea();  // Wall x = 5, y = 0..5.
   const CandidateGrid grid(area);
-  const double* row = grid.KernelFrom({4, 0});
-  for (int k = 0; k < grid.size(); ++k) {
-    if (grid.node(k) == Cell{6, 0}) {
-      EXPECT_EQ(row[k], 0.0);
+  const float* row = grid.KernelFrom({4, 0});
+  for (int c = 0; c < grid.num_candidates(); ++c) {
+    if (grid.node(c / 16) == Cell{6, 0}) {
+      EXPECT_EQ(row[c], 0.0f);
     }
   }
 }
@@ -51,7 +79,7 @@ TEST(RunningEstimatorTest, NoMeasurementsNoEstimate) {
   const SearchState state(area);
   const RunningEstimate r = EstimateRunning(grid, state, {});
   EXPECT_FALSE(r.estimate.has_signal);
-  EXPECT_EQ(r.probability_at_detector, 0.0);
+  EXPECT_EQ(r.probability_near_detector, 0.0);
 }
 
 TEST(RunningEstimatorTest, BackgroundOnlyHasNoSignal) {
@@ -61,7 +89,7 @@ TEST(RunningEstimatorTest, BackgroundOnlyHasNoSignal) {
   for (int x = 0; x < 6; ++x) ASSERT_TRUE(state.Observe({{x, 0}, kBackground, 1.0}).ok());
   const RunningEstimate r = EstimateRunning(grid, state, {});
   EXPECT_FALSE(r.estimate.has_signal);
-  EXPECT_EQ(r.probability_at_detector, 0.0);
+  EXPECT_EQ(r.probability_near_detector, 0.0);
 }
 
 TEST(RunningEstimatorTest, ConcentratesOnTheSourceNodeAndAgreesWithAWarmStart) {
@@ -69,7 +97,8 @@ TEST(RunningEstimatorTest, ConcentratesOnTheSourceNodeAndAgreesWithAWarmStart) {
   const CandidateGrid grid(area);
   const Point source{6.1, 3.2};
   SearchState state(area);
-  std::unique_ptr<float[]> warm = std::make_unique<float[]>(static_cast<size_t>(grid.size()));
+  std::unique_ptr<float[]> warm =
+      std::make_unique<float[]>(static_cast<size_t>(grid.num_candidates()));
   RunningEstimate last;
   // Along the bottom row, then up column 6 to the source's node.
   std::vector<Cell> path;
@@ -83,9 +112,9 @@ TEST(RunningEstimatorTest, ConcentratesOnTheSourceNodeAndAgreesWithAWarmStart) {
   EXPECT_TRUE(last.estimate.has_signal);
   EXPECT_NEAR(last.estimate.position.x, source.x, 0.5);
   EXPECT_NEAR(last.estimate.position.y, source.y, 0.5);
-  EXPECT_GT(last.probability_at_detector, 0.95);
+  EXPECT_GT(last.probability_near_detector, 0.95);
   EXPECT_NEAR(last.estimate.position.x, cold.estimate.position.x, 1e-3);
-  EXPECT_NEAR(last.probability_at_detector, cold.probability_at_detector, 1e-3);
+  EXPECT_NEAR(last.probability_near_detector, cold.probability_near_detector, 1e-3);
   EXPECT_NEAR(last.estimate.intensity_cps, cold.estimate.intensity_cps,
               1e-3 * cold.estimate.intensity_cps);
   EXPECT_TRUE(std::isfinite(last.estimate.sigma_intensity));
@@ -99,21 +128,21 @@ TEST(RunningEstimatorTest, OneNodeAwayIsNotTheSource) {
   for (int x = 0; x <= 5; ++x) ASSERT_TRUE(state.Observe(Exact(area, {x, 3}, source, 5000.0)).ok());
   const RunningEstimate r = EstimateRunning(grid, state, {});
   EXPECT_TRUE(r.estimate.has_signal);
-  EXPECT_LT(r.probability_at_detector, 0.5);
+  EXPECT_LT(r.probability_near_detector, 0.5);
 }
 
 // The stopping rule on seeded noisy searches along a shortest path, then standing at the
-// source's node: it fires at a wrong node in at most 5 % of searches (the stated level;
-// measured: 6 of 200), and at the source's node in most of the others (measured: 157 of
-// 200; a source close to the border of two nodes can leave the posterior split between
-// them, and the rule then waits).
-TEST(RunningEstimatorTest, FalseStopsAreRare) {
+// source's node: it fires with the source farther than the reach radius (0.75 m) in at
+// most 5 % of searches (the stated level; measured: 6 of 200, all within 0.84 m), never
+// more than a metre away, and within reach in all the others (measured: 194 of 200).
+TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
   const TestScenarios scenarios(area, {0, 0}, 500.0);
   int searches = 0;
   int false_stops = 0;
-  int stopped_at_source = 0;
+  int stopped_in_reach = 0;
+  double farthest = 0.0;  // Of the stops, the largest detector-source distance.
   for (std::uint64_t i = 0; i < 200; ++i) {
     const Scenario sc = scenarios.Generate(DeriveSeed(5, i));
     SearchEnvOptions eo;
@@ -125,9 +154,10 @@ TEST(RunningEstimatorTest, FalseStopsAreRare) {
     ++searches;
     for (int step = 0; step < 40; ++step) {
       const RunningEstimate r = EstimateRunning(grid, state, {});
-      const bool at_source = env.position() == env.source_node();
-      if (r.probability_at_detector >= 0.95) {
-        (at_source ? stopped_at_source : false_stops)++;
+      if (r.probability_near_detector >= 0.95) {
+        const double d = std::sqrt(SquaredDistance(CenterOf(env.position()), sc.spec.source));
+        (d <= 0.75 ? stopped_in_reach : false_stops)++;
+        farthest = std::max(farthest, d);
         break;
       }
       // Walk the shortest path, then stay.
@@ -143,10 +173,42 @@ TEST(RunningEstimatorTest, FalseStopsAreRare) {
       ASSERT_TRUE(state.Observe(s.measurement).ok());
     }
   }
-  std::printf("stopping rule on %d searches: %d stopped at the source, %d at a wrong node\n",
-              searches, stopped_at_source, false_stops);
+  std::printf(
+      "stopping rule on %d searches: %d stopped within reach, %d beyond it, farthest stop "
+      "%.2f m from the source\n",
+      searches, stopped_in_reach, false_stops, farthest);
   EXPECT_LE(false_stops, searches / 20) << false_stops << " false stops in " << searches;
-  EXPECT_GE(stopped_at_source, searches * 7 / 10);
+  EXPECT_LT(farthest, 1.0);
+  EXPECT_GE(stopped_in_reach, searches * 9 / 10);
+}
+
+// A source at a corner shared by four nodes is as near to each of them (0.71 m): the rule
+// fires at the first of them the detector reaches and at each of the others, and the
+// estimate finds the corner.
+TEST(RunningEstimatorTest, ReachesASourceAtACornerOfFourNodes) {
+  const Area area = Area::Empty(10, 10);
+  const CandidateGrid grid(area);
+  const Point source{1.5, 8.5};
+  SearchState state(area);
+  RunningEstimate r;
+  for (int y = 0; y <= 8; ++y) {
+    ASSERT_TRUE(state.Observe(Exact(area, {1, y}, source, 1000.0)).ok());
+    r = EstimateRunning(grid, state, {});
+    if (y < 7) {
+      EXPECT_LT(r.probability_near_detector, 0.95) << "at (1, " << y << ")";
+    }
+  }
+  EXPECT_GE(r.probability_near_detector, 0.95);
+  // Around the corner and back: each of the four nodes is within reach.
+  for (const Cell c : {Cell{1, 9}, Cell{2, 9}, Cell{2, 8}, Cell{1, 8}}) {
+    ASSERT_TRUE(state.Observe(Exact(area, c, source, 1000.0)).ok());
+    r = EstimateRunning(grid, state, {});
+    EXPECT_GE(r.probability_near_detector, 0.95) << "at (" << c.x << ", " << c.y << ")";
+  }
+  // Column x = 1 alone cannot tell the source from its mirror image at x = 0.5; (2, 9) and
+  // (2, 8) can.
+  EXPECT_NEAR(r.estimate.position.x, source.x, 0.2);
+  EXPECT_NEAR(r.estimate.position.y, source.y, 0.2);
 }
 
 }  // namespace

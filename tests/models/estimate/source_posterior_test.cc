@@ -36,6 +36,27 @@ TEST(SourcePosteriorTest, ConcentratesOnAKnownSource) {
   EXPECT_NEAR(e.intensity_cps / 1000.0, 1.0, 0.25);
 }
 
+TEST(SourcePosteriorTest, MassWithinADiscOfTheSource) {
+  // A source at the corner of four nodes, 0.71 m from each: the posterior settles on one
+  // grid position next to the corner, inside one node's square, yet the disc of 0.75 m
+  // about three of the four nodes holds it (the fourth is 0.78 m from a grid position
+  // 0.05 m inside the others' squares).
+  const Area area = Area::Empty(10, 10);
+  SourcePosterior post(area, {});
+  EXPECT_NEAR(post.MassWithin({4.5, 4.5}, 100.0), 1.0, 1e-6);
+  MeasureEveryFreeNode(&post, {3.5, 5.5}, 1000.0, 6);
+  int in_reach = 0;
+  int node_rule = 0;  // Nodes holding 95 % of the mass themselves.
+  for (const Cell c : {Cell{3, 5}, Cell{4, 5}, Cell{3, 6}, Cell{4, 6}}) {
+    if (post.MassWithin(CenterOf(c), 0.75) > 0.95) ++in_reach;
+    if (post.NodeMass()[area.Index(c)] > 0.95) ++node_rule;
+  }
+  EXPECT_GE(in_reach, 3);
+  EXPECT_LE(node_rule, 1);
+  EXPECT_LT(post.MassWithin({2, 5}, 0.75), 0.01);
+  EXPECT_NEAR(post.MassWithin({0, 0}, 100.0), 1.0, 1e-6);
+}
+
 TEST(SourcePosteriorTest, OccludedMeasurementsSayNothingAboutPositionsBehindTheWall) {
   // From (0, 0), every position right of the one-wall area's wall near the bottom is
   // hidden: however many counts are seen, their posterior ratios stay as they were.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "models/eval/search_runner.h"
 #include "models/sim/scenarios.h"
 
@@ -45,8 +47,9 @@ TEST(BayesPolicyTest, ReachesSourcesOnTheTrapAreaWithoutTraining) {
 }
 
 TEST(BayesPolicyTest, FalseStopsAreRare) {
-  // Over seeded searches, count the moves at which the stopping rule fires on a node that
-  // is not the source's; its stated confidence is 95 %, so well under 5 % of its stops.
+  // Over seeded searches, count the moves at which the stopping rule fires with the source
+  // farther than the reach radius (0.75 m); its stated confidence is 95 %, so well under
+  // 5 % of its stops.
   const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 500.0);
   SearchEnvOptions eo;
   int stops = 0;
@@ -59,18 +62,19 @@ TEST(BayesPolicyTest, FalseStopsAreRare) {
     ASSERT_TRUE(p.Reset(sc.area, {sc.spec.start, std::nullopt, 1}).ok());
     SearchState s(sc.area);
     ASSERT_TRUE(s.Observe(env.first_measurement()).ok());
+    auto count = [&] {
+      if (!p.SourceReached(s)) return;
+      ++stops;
+      if (SquaredDistance(CenterOf(s.position()), sc.spec.source) > 0.75 * 0.75) ++false_stops;
+    };
     while (!env.done()) {
-      if (p.SourceReached(s)) {
-        ++stops;
-        if (s.position() != env.source_node()) ++false_stops;
-      }
+      count();
       ASSERT_TRUE(s.Observe(env.Step(*p.NextMove(s)).measurement).ok());
     }
-    if (p.SourceReached(s)) {
-      ++stops;
-      if (s.position() != env.source_node()) ++false_stops;
-    }
+    count();
   }
+  std::printf("bayes stopping rule: fired at %d moves, %d of them beyond reach\n", stops,
+              false_stops);
   EXPECT_GT(stops, 20);
   EXPECT_LE(false_stops, stops / 20);
 }

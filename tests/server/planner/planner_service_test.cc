@@ -210,7 +210,7 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
 
 TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
   std::vector<std::thread> threads;
-  std::atomic<int> found{0}, failed{0};
+  std::atomic<int> reached{0}, failed{0};  // reached: declared, and truly within reach.
   for (int i = 0; i < 64; ++i) {
     threads.emplace_back([&, i] {
       client::PlannerClient c(channel_);
@@ -221,14 +221,14 @@ TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
       absl::StatusOr<client::RemoteSearch> r = client::RunRemoteSearch(c, s.area, s.spec, o);
       if (!r.ok()) {
         ++failed;
-      } else if (r->record.found) {
-        ++found;
+      } else if (r->source_reached && r->final_distance <= 0.75) {
+        ++reached;
       }
     });
   }
   for (auto& t : threads) t.join();
   EXPECT_EQ(failed.load(), 0);
-  EXPECT_GE(found.load(), 60);
+  EXPECT_GE(reached.load(), 60);
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 

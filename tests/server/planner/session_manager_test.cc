@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
 #include "models/store/model_store.h"
@@ -186,6 +187,33 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   EXPECT_NEAR(e->final_estimate->position.x, 8.2, 0.3);
   EXPECT_NEAR(e->final_estimate->position.y, 2.3, 0.3);
   EXPECT_NEAR(e->final_estimate->intensity_cps, 1000, 300);
+}
+
+TEST_F(SessionManagerTest, ASourceAtACornerIsReachedAndAMirrorImageShowsInTheSigma) {
+  // Straight up column x = 1 of the empty area to a source at the corner (1.5, 8.5): the
+  // counts cannot tell it from its mirror image at (0.5, 8.5). Both are 0.71 m from (1, 8),
+  // so the search is over there, but the refined estimate must not claim to know the side.
+  auto m = Make();
+  StartParams p = Params("uniform1");  // Its moves are not followed; the path is fixed.
+  p.area = Area::Empty(10, 10);
+  p.start = {1, 0};
+  const std::string id = m->StartSearch(p)->session_id;
+  const Point source{1.5, 8.5};
+  absl::StatusOr<GuidanceResult> g;
+  for (int y = 0; y <= 8; ++y) {
+    const Cell at{1, y};
+    g = m->Observe(id, {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1});
+    ASSERT_TRUE(g.ok()) << g.status();
+    if (g->ended) break;
+  }
+  EXPECT_TRUE(g->source_reached);
+  EXPECT_EQ(g->steps, 8);
+  absl::StatusOr<EndResult> e = m->EndSearch(id, true);
+  ASSERT_TRUE(e.ok());
+  ASSERT_TRUE(e->refined);
+  EXPECT_NEAR(e->final_estimate->position.y, 8.5, 0.2);
+  EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.5, 0.2);
+  EXPECT_GT(e->final_estimate->sigma_x, 0.3);
 }
 
 TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
