@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <memory>
+#include <string>
 
 #include "models/estimate/ml_estimator.h"
 #include "models/estimate/running_estimator.h"
+#include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
 
@@ -56,16 +58,13 @@ void BM_EstimateSource100(benchmark::State& state) {
 }
 BENCHMARK(BM_EstimateSource100)->Unit(benchmark::kMillisecond);
 
-// The planner's running estimate after each measurement of one search (warm-started from
-// the previous one, as a session does): 20 measurements along a walk on the one-wall
-// training areas (items/s counts estimates).
-void BM_RunningEstimate(benchmark::State& state) {
-  const Scenario sc = TrainingScenarios().Generate(3);
-  const std::vector<Measurement> m = RandomWalk(sc, 20);
-  const CandidateGrid grid(sc.area);
+// The planner's running estimate after each measurement of a search `m` on `area`
+// (warm-started from the previous one, as a session does); items/s counts estimates.
+void RunEstimates(benchmark::State& state, const Area& area, const std::vector<Measurement>& m) {
+  const CandidateGrid grid(area);
   auto warm = std::make_unique<float[]>(static_cast<size_t>(grid.num_candidates()));
   for (auto _ : state) {
-    SearchState search(sc.area);
+    SearchState search(area);
     std::fill(warm.get(), warm.get() + grid.num_candidates(), 0.0f);
     for (const Measurement& x : m) {
       (void)search.Observe(x);
@@ -73,9 +72,29 @@ void BM_RunningEstimate(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.size()));
-  state.SetLabel("time per search of 20 estimates; items/s = estimates/s");
+  state.SetLabel(std::to_string(m.size()) + " estimates per search; items/s = estimates/s");
+}
+
+// 20 measurements of a random walk on a one-wall training area (10 x 10).
+void BM_RunningEstimate(benchmark::State& state) {
+  const Scenario sc = TrainingScenarios().Generate(3);
+  RunEstimates(state, sc.area, RandomWalk(sc, 20));
 }
 BENCHMARK(BM_RunningEstimate)->Unit(benchmark::kMicrosecond);
+
+// 64 x 64, empty: 100 measurements on a staircase from (0, 0) towards a 1000 cps source
+// at (50.3, 50.6), each at a new node.
+void BM_RunningEstimate64(benchmark::State& state) {
+  const Area area = Area::Empty(64, 64);
+  const Point source{50.3, 50.6};
+  std::vector<Measurement> m;
+  for (int i = 0; i < 100; ++i) {
+    const Cell c{(i + 1) / 2, i / 2};
+    m.push_back({c, 25.0 + 1000.0 * InverseSquareGain(area, c, source), 1.0});
+  }
+  RunEstimates(state, area, m);
+}
+BENCHMARK(BM_RunningEstimate64)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace radsearch
