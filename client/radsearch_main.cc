@@ -137,9 +137,10 @@ int Search(const SearchFlags& f) {
       std::printf("move %d at (%d, %d): %.0f counts", g.steps(), path.back().position.x,
                   path.back().position.y, path.back().counts);
       if (g.estimate().has_signal()) {
-        std::printf("; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source here) %.2f",
-                    g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(),
-                    g.estimate().sigma_y(), g.estimate().intensity(), g.source_probability());
+        std::printf(
+            "; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source within 0.75 m) %.2f",
+            g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(), g.estimate().sigma_y(),
+            g.estimate().intensity(), g.source_probability());
       }
       std::printf("\n");
       std::fflush(stdout);
