@@ -71,8 +71,8 @@ constexpr int kBlock = 256;
 
 // The profile intensity mu and log-likelihood ll of candidates [first, first + m), from
 // the kernel rows of the visited nodes (rows[j] for nodes[j]); `warm` as for
-// EstimateRunning (offset to `first`, or null). `ll` leaves out sum_j M_j log b - b T_j's
-// b T_j part consistently, see the caller.
+// EstimateRunning (offset to `first`, or null). `ll` is the log-likelihood plus
+// b * sum_j T_j, the same for every candidate (the caller subtracts it once).
 void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const float*>& rows,
               int first, int m, const RunningEstimatorOptions& options, float* warm, double* mu_out,
               double* ll_out) {
