@@ -210,10 +210,15 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   est.intensity_cps = mu[best];
   est.log_likelihood_ratio = ll[best] - background_ll;
   est.has_signal = mu[best] > 0.0 && est.log_likelihood_ratio >= options.min_log_likelihood_ratio;
-  // The spread of a uniform position over one sub-square.
-  static constexpr double kSubSpread = 0.25 * 0.28867513459481287;
-  est.sigma_x = std::max(std::sqrt(sxx / total), kSubSpread);
-  est.sigma_y = std::max(std::sqrt(syy / total), kSubSpread);
+  // Near the source the posterior settles on one sub-square, often a neighbour of the
+  // source's own (the 1 / d^2 of a sub-square centre cannot match the counts there, and the
+  // intensity trades against the distance), so its own spread says too little: the floor
+  // makes the errors at the planner's stops about one sigma (README, the test).
+  static constexpr double kMinSigma = 0.2;
+  out.spread_x = std::sqrt(sxx / total);
+  out.spread_y = std::sqrt(syy / total);
+  est.sigma_x = std::max(out.spread_x, kMinSigma);
+  est.sigma_y = std::max(out.spread_y, kMinSigma);
   thread_local std::vector<double> gains;
   gains.resize(nodes.size());
   for (size_t j = 0; j < nodes.size(); ++j) gains[j] = rows[j][best];

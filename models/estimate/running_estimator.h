@@ -77,9 +77,14 @@ struct RunningEstimatorOptions {
 struct RunningEstimate {
   // Position: the posterior mean over the sub-squares of the most likely one's node and
   // its 8 neighbours (the local refinement); sigma_x, sigma_y: the posterior spread about
-  // the most likely sub-square over all of them, at least a sub-square's own
-  // 0.25 / sqrt(12) m; intensity and its sigma from the profile at the most likely one.
+  // the most likely sub-square over all of them, at least 0.2 m (the fit can settle a
+  // sub-square off the source); intensity and its sigma from the profile at the most
+  // likely one.
   SourceEstimate estimate;
+  // The posterior spread about the most likely sub-square alone (sigma without the floor):
+  // large when a second mode (a mirror image across the path) is as likely.
+  double spread_x = 0.0;
+  double spread_y = 0.0;
   // Posterior probability (uniform prior over the sub-squares, intensity profiled out)
   // that the source lies within options.reach_radius of the detector's node; 0 without a
   // signal. The planner's stopping rule.

@@ -21,7 +21,7 @@ struct SessionManager::Session {
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   std::shared_ptr<const CandidateGrid> grid;
   RunningEstimatorOptions estimator;
-  std::optional<SourceEstimate> last_estimate;  // Of the latest Observe.
+  std::optional<RunningEstimate> last_running;  // Of the latest Observe.
   std::unique_ptr<float[]> warm;                // Per candidate: the last profile intensity.
   int max_steps = 0;
   bool large = false;  // Counted in large_live_.
@@ -201,7 +201,7 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   GuidanceResult g;
   const RunningEstimate running = EstimateRunning(*s->grid, s->state, s->estimator, s->warm.get());
   g.estimate = running.estimate;
-  s->last_estimate = running.estimate;
+  s->last_running = running;
   g.source_probability = running.probability_near_detector;
   g.source_reached = g.source_probability >= options_.stop_probability;
   g.steps = s->state.steps();
@@ -234,7 +234,7 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
   std::lock_guard<std::mutex> lock(s->mu);
   EndResult r;
   r.steps = s->state.steps();
-  r.final_estimate = s->last_estimate;
+  if (s->last_running) r.final_estimate = s->last_running->estimate;
   if (refine && s->state.started()) {
     MlEstimatorOptions mo;
     mo.background_cps = s->estimator.background_cps;
@@ -242,10 +242,11 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
     if (e.ok()) {
       // The ML estimate's standard errors come from the curvature at its maximum and cannot
       // see a second mode as likely as the first (a mirror image across a straight path);
-      // the running estimate's spread covers every candidate. The larger of the two stands.
-      if (s->last_estimate && s->last_estimate->has_signal && e->has_signal) {
-        e->sigma_x = std::max(e->sigma_x, s->last_estimate->sigma_x);
-        e->sigma_y = std::max(e->sigma_y, s->last_estimate->sigma_y);
+      // the running estimate's posterior spread covers every candidate. The larger stands.
+      const std::optional<RunningEstimate>& last = s->last_running;
+      if (last && last->estimate.has_signal && e->has_signal) {
+        e->sigma_x = std::max(e->sigma_x, last->spread_x);
+        e->sigma_y = std::max(e->sigma_y, last->spread_y);
       }
       r.final_estimate = *e;
       r.refined = true;

@@ -134,7 +134,8 @@ TEST(RunningEstimatorTest, OneNodeAwayIsNotTheSource) {
 // The stopping rule on seeded noisy searches along a shortest path, then standing at the
 // source's node: it fires with the source farther than the reach radius (0.75 m) in at
 // most 5 % of searches (the stated level; measured: 6 of 200, all within 0.84 m), never
-// more than a metre away, and within reach in all the others (measured: 194 of 200).
+// more than a metre away, and within reach in all the others (measured: 194 of 200). There
+// the estimate is off by about its sigma (measured: 1.03 sigma rms per axis).
 TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
@@ -143,6 +144,7 @@ TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
   int false_stops = 0;
   int stopped_in_reach = 0;
   double farthest = 0.0;  // Of the stops, the largest detector-source distance.
+  double z2 = 0.0;        // Sum of squared errors of the estimate in its sigmas, per axis.
   for (std::uint64_t i = 0; i < 200; ++i) {
     const Scenario sc = scenarios.Generate(DeriveSeed(5, i));
     SearchEnvOptions eo;
@@ -158,6 +160,8 @@ TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
         const double d = std::sqrt(SquaredDistance(CenterOf(env.position()), sc.spec.source));
         (d <= 0.75 ? stopped_in_reach : false_stops)++;
         farthest = std::max(farthest, d);
+        z2 += std::pow((r.estimate.position.x - sc.spec.source.x) / r.estimate.sigma_x, 2) +
+              std::pow((r.estimate.position.y - sc.spec.source.y) / r.estimate.sigma_y, 2);
         break;
       }
       // Walk the shortest path, then stay.
@@ -173,12 +177,16 @@ TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
       ASSERT_TRUE(state.Observe(s.measurement).ok());
     }
   }
+  const double rms_z = std::sqrt(z2 / (2.0 * (stopped_in_reach + false_stops)));
   std::printf(
       "stopping rule on %d searches: %d stopped within reach, %d beyond it, farthest stop "
-      "%.2f m from the source\n",
-      searches, stopped_in_reach, false_stops, farthest);
+      "%.2f m from the source; estimate errors there %.2f sigma (rms)\n",
+      searches, stopped_in_reach, false_stops, farthest, rms_z);
   EXPECT_LE(false_stops, searches / 20) << false_stops << " false stops in " << searches;
   EXPECT_LT(farthest, 1.0);
+  // The estimate's sigmas are honest where the search ends: about one sigma of error.
+  EXPECT_GT(rms_z, 0.7);
+  EXPECT_LT(rms_z, 1.4);
   EXPECT_GE(stopped_in_reach, searches * 9 / 10);
 }
 
