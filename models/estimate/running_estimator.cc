@@ -25,6 +25,7 @@ CandidateGrid::CandidateGrid(Area area)
 }
 
 Point CandidateGrid::candidate(int c) const {
+  if (c >= num_sub_squares()) return CenterOf(nodes_[static_cast<size_t>(c - num_sub_squares())]);
   const Cell n = nodes_[static_cast<size_t>(c / kSubPerNode)];
   const int sub = c % kSubPerNode;
   return {n.x + kSubOffsets[sub % kSubPerAxis], n.y + kSubOffsets[sub / kSubPerAxis]};
@@ -56,6 +57,8 @@ const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
         sum += g;
       }
       rows->nodes[k] = sum / kSubPerNode;
+      rows->candidates[static_cast<size_t>(num_sub_squares()) + k] =
+          static_cast<float>(rows->nodes[k]);
     }
     rows_[i].store(rows.get(), std::memory_order_release);
     storage_.push_back(std::move(rows));
@@ -69,20 +72,20 @@ namespace {
 // the Newton steps.
 constexpr int kBlock = 256;
 
-// The profile intensity mu and log-likelihood ll of candidates [first, first + m), from
+// The profile intensity mu and log-likelihood ll of the m candidates index[0..m), from
 // the kernel rows of the visited nodes (rows[j] for nodes[j]); `warm` as for
-// EstimateRunning (offset to `first`, or null). `ll` is the log-likelihood plus
+// EstimateRunning (indexed by candidate, or null). `ll` is the log-likelihood plus
 // b * sum_j T_j, the same for every candidate (the caller subtracts it once).
 void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const float*>& rows,
-              int first, int m, const RunningEstimatorOptions& options, float* warm, double* mu_out,
-              double* ll_out) {
+              const int* index, int m, const RunningEstimatorOptions& options, float* warm,
+              double* mu_out, double* ll_out) {
   using Eigen::ArrayXd;
   const double b = options.background_cps;
   const Eigen::Index v = static_cast<Eigen::Index>(nodes.size());
   thread_local Eigen::ArrayXXd kernel;  // Column j: k(v_j, c) for the block's candidates.
   kernel.resize(m, v);
   for (Eigen::Index j = 0; j < v; ++j) {
-    kernel.col(j) = Eigen::Map<const Eigen::ArrayXf>(rows[j] + first, m).cast<double>();
+    for (int i = 0; i < m; ++i) kernel(i, j) = rows[j][index[i]];
   }
   // The profile intensity of every candidate solves h(mu) = C with
   // h(mu) = sum_j M_j k_j / (b + mu k_j) (decreasing, convex) and C = sum_j T_j k_j. Newton
@@ -109,7 +112,7 @@ void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const floa
   }
   if (warm != nullptr) {
     for (int k = 0; k < m; ++k) {
-      if (warm[k] > 0.0f) mu[k] = warm[k];
+      if (warm[index[k]] > 0.0f) mu[k] = warm[index[k]];
     }
   }
   const ArrayXd active = (slope0 > 0.0).cast<double>();
@@ -133,7 +136,7 @@ void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const floa
   }
   mu = (slope0 > 0.0).select(mu, 0.0);
   if (warm != nullptr) {
-    for (int k = 0; k < m; ++k) warm[k] = static_cast<float>(mu[k]);
+    for (int k = 0; k < m; ++k) warm[index[k]] = static_cast<float>(mu[k]);
   }
   // log L = sum_j M_j log(lambda_j) - T_j lambda_j, where sum_j T_j lambda_j = b T + mu C;
   // the b T is left to the caller.
@@ -158,7 +161,6 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
 
   const Area& area = grid.area();
   const double b = options.background_cps;
-  const int n = grid.num_candidates();
   // The visited nodes' totals and kernel rows (row j holds k(v_j, c) for every candidate
   // c, so each pass is one vectorised sweep over the candidates).
   thread_local std::vector<NodeTotals> nodes;
@@ -175,35 +177,69 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
     background_ll += nodes.back().counts * std::log(b) - nodes.back().dwell * b;
     total_dwell += nodes.back().dwell;
   }
+  // Sub-squares for the nodes next to the detector (where the stopping rule looks) and
+  // within two nodes of a measurement with a clear signal (counts 3 sigma above the
+  // background); whole nodes elsewhere.
+  thread_local std::vector<char> fine;
+  fine.assign(static_cast<size_t>(area.num_nodes()), 0);
+  auto mark = [&](Cell at, int radius) {
+    for (int y = at.y - radius; y <= at.y + radius; ++y) {
+      for (int x = at.x - radius; x <= at.x + radius; ++x) {
+        if (area.InBounds({x, y})) fine[static_cast<size_t>(area.Index({x, y}))] = 1;
+      }
+    }
+  };
+  mark(state.position(), 1);
+  for (const NodeTotals& v : nodes) {
+    if (v.counts - v.dwell * b > 3.0 * std::sqrt(v.dwell * b)) mark(v.node, 2);
+  }
+  thread_local std::vector<int> candidates;
+  candidates.clear();
+  for (int k = 0; k < grid.size(); ++k) {
+    if (fine[static_cast<size_t>(area.Index(grid.node(k)))]) {
+      for (int sub = 0; sub < CandidateGrid::kSubPerNode; ++sub) {
+        candidates.push_back(k * CandidateGrid::kSubPerNode + sub);
+      }
+    } else {
+      candidates.push_back(grid.num_sub_squares() + k);
+    }
+  }
+  const int n = static_cast<int>(candidates.size());
   ArrayXd mu(n), ll(n);
   for (int first = 0; first < n; first += kBlock) {
-    FitBlock(nodes, rows, first, std::min(kBlock, n - first), options,
-             warm != nullptr ? warm + first : nullptr, mu.data() + first, ll.data() + first);
+    FitBlock(nodes, rows, candidates.data() + first, std::min(kBlock, n - first), options, warm,
+             mu.data() + first, ll.data() + first);
   }
   ll -= b * total_dwell;
 
+  // Per sub-square: a whole-node candidate stands for all of its node's sub-squares.
   int best = 0;
   ll.maxCoeff(&best);
-  const Point map = grid.candidate(best);
-  const Cell map_node = grid.node(best / CandidateGrid::kSubPerNode);
+  const Point map = grid.candidate(candidates[best]);
+  const Cell map_node = NearestNode(map);
   const Point detector = CenterOf(state.position());
   const double reach2 = options.reach_radius * options.reach_radius;
   double total = 0.0, near = 0.0, sxx = 0.0, syy = 0.0;
   double local = 0.0, lx = 0.0, ly = 0.0;
   const ArrayXd weight = (ll - ll[best]).max(-700.0).exp();
-  for (int k = 0; k < n; ++k) {
-    const double w = weight[k];
+  for (int i = 0; i < n; ++i) {
+    const double w = weight[i];
     if (w < 1e-26) continue;  // Nothing next to the best one's 1.
-    const Point c = grid.candidate(k);
-    total += w;
-    if (SquaredDistance(c, detector) <= reach2) near += w;
-    sxx += w * (c.x - map.x) * (c.x - map.x);
-    syy += w * (c.y - map.y) * (c.y - map.y);
-    const Cell cn = grid.node(k / CandidateGrid::kSubPerNode);
-    if (std::abs(cn.x - map_node.x) <= 1 && std::abs(cn.y - map_node.y) <= 1) {
-      local += w;
-      lx += w * c.x;
-      ly += w * c.y;
+    const int c = candidates[i];
+    const bool whole = c >= grid.num_sub_squares();
+    const int first_sub = whole ? (c - grid.num_sub_squares()) * CandidateGrid::kSubPerNode : c;
+    for (int sub = first_sub; sub < first_sub + (whole ? CandidateGrid::kSubPerNode : 1); ++sub) {
+      const Point p = grid.candidate(sub);
+      total += w;
+      if (SquaredDistance(p, detector) <= reach2) near += w;
+      sxx += w * (p.x - map.x) * (p.x - map.x);
+      syy += w * (p.y - map.y) * (p.y - map.y);
+      const Cell pn = NearestNode(p);
+      if (std::abs(pn.x - map_node.x) <= 1 && std::abs(pn.y - map_node.y) <= 1) {
+        local += w;
+        lx += w * p.x;
+        ly += w * p.y;
+      }
     }
   }
   est.position = {lx / local, ly / local};
@@ -221,7 +257,7 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   est.sigma_y = std::max(out.spread_y, kMinSigma);
   thread_local std::vector<double> gains;
   gains.resize(nodes.size());
-  for (size_t j = 0; j < nodes.size(); ++j) gains[j] = rows[j][best];
+  for (size_t j = 0; j < nodes.size(); ++j) gains[j] = rows[j][candidates[best]];
   const double info = IntensityInformation(nodes, gains.data(), b, mu[best]);
   if (info > 0.0) est.sigma_intensity = 1.0 / std::sqrt(info);
   if (est.has_signal) out.probability_near_detector = near / total;

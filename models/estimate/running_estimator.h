@@ -19,7 +19,9 @@ namespace radsearch {
 // detector node v then has rate b + I * k(v, c), with k(v, c) the InverseSquareGain from v
 // to the centre of c. Sub-squares matter next to the source: 1 / d^2 changes several-fold
 // across one node's square there, and a node-sized hypothesis fits measurements around a
-// source near a node's border so badly that the fit moves away from it.
+// source near a node's border so badly that the fit moves away from it. Away from strong
+// measurements they do not, and one whole-node candidate per node (k averaged over its
+// square, standing for all its sub-squares) costs a sixteenth.
 // Rows are computed on first use of a detector node and kept. Thread-safe; shared by every
 // search on the same area (and by policy `bayes` for its node-averaged gains).
 class CandidateGrid {
@@ -35,12 +37,15 @@ class CandidateGrid {
   // Free nodes.
   int size() const { return static_cast<int>(nodes_.size()); }
   Cell node(int k) const { return nodes_[k]; }
-  // Candidates: candidate c is a sub-square of node(c / kSubPerNode).
-  int num_candidates() const { return size() * kSubPerNode; }
+  // Candidates: c < num_sub_squares() is a sub-square of node(c / kSubPerNode); the
+  // candidate num_sub_squares() + k is the whole of node(k).
+  int num_sub_squares() const { return size() * kSubPerNode; }
+  int num_candidates() const { return size() * (kSubPerNode + 1); }
+  // The centre of the sub-square or node.
   Point candidate(int c) const;
 
-  // k(detector, c) for every candidate c; `detector` must be free. The row lives as long
-  // as the grid.
+  // k(detector, c) for every candidate c (for a whole node, the mean over its sub-squares);
+  // `detector` must be free. The row lives as long as the grid.
   const float* KernelFrom(Cell detector) const;
   // Per free node k: the mean of k(detector, c) over node(k)'s sub-squares (the gain
   // averaged over the node's square).

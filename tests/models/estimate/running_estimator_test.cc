@@ -26,7 +26,8 @@ TEST(CandidateGridTest, SixteenSubSquaresPerFreeNode) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
   EXPECT_EQ(grid.size(), area.num_nodes() - area.num_walls());
-  EXPECT_EQ(grid.num_candidates(), 16 * grid.size());
+  EXPECT_EQ(grid.num_sub_squares(), 16 * grid.size());
+  EXPECT_EQ(grid.num_candidates(), 17 * grid.size());  // And one whole node each.
   // The sub-squares of a node tile its square: their centres are 0.25 m apart, the
   // outermost 0.125 m inside its border.
   const int last = grid.size() - 1;
@@ -41,6 +42,9 @@ TEST(CandidateGridTest, SixteenSubSquaresPerFreeNode) {
   }
   EXPECT_NEAR(sx / 16, grid.node(last).x, 1e-12);
   EXPECT_NEAR(sy / 16, grid.node(last).y, 1e-12);
+  const Point whole = grid.candidate(grid.num_sub_squares() + last);
+  EXPECT_EQ(NearestNode(whole), grid.node(last));
+  EXPECT_EQ(SquaredDistance(whole, CenterOf(grid.node(last))), 0.0);
 }
 
 TEST(CandidateGridTest, KernelsArePointGainsAndNodeKernelsTheirMean) {
@@ -48,7 +52,7 @@ TEST(CandidateGridTest, KernelsArePointGainsAndNodeKernelsTheirMean) {
   const CandidateGrid grid(area);
   const float* row = grid.KernelFrom({0, 0});
   EXPECT_EQ(row, grid.KernelFrom({0, 0}));  // Computed once.
-  for (int c = 0; c < grid.num_candidates(); c += 7) {
+  for (int c = 0; c < grid.num_sub_squares(); c += 7) {
     EXPECT_FLOAT_EQ(row[c], InverseSquareGain(area, {0, 0}, grid.candidate(c)));
   }
   const double* nodes = grid.NodeKernelFrom({0, 0});
@@ -56,6 +60,7 @@ TEST(CandidateGridTest, KernelsArePointGainsAndNodeKernelsTheirMean) {
     double sum = 0.0;
     for (int sub = 0; sub < 16; ++sub) sum += row[16 * k + sub];
     EXPECT_NEAR(nodes[k], sum / 16, 1e-6 * nodes[k]);
+    EXPECT_FLOAT_EQ(row[grid.num_sub_squares() + k], nodes[k]);  // The whole node's.
   }
   // Finite even at the detector's own node: no sub-square centre is at the node centre.
   EXPECT_GT(nodes[0], 1.0);
