@@ -39,6 +39,10 @@ const double* CandidateGrid::NodeKernelFrom(Cell detector) const {
   return RowsFrom(detector).nodes.get();
 }
 
+const std::vector<int>& CandidateGrid::PartlyHiddenFrom(Cell detector) const {
+  return RowsFrom(detector).partly_hidden;
+}
+
 const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
   const size_t i = static_cast<size_t>(area_.Index(detector));
   if (const Rows* rows = rows_[i].load(std::memory_order_acquire)) return *rows;
@@ -50,12 +54,15 @@ const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
     // The node averages from the gains in double precision (the rows keep floats).
     for (size_t k = 0; k < nodes_.size(); ++k) {
       double sum = 0.0;
+      int hidden = 0;
       for (int sub = 0; sub < kSubPerNode; ++sub) {
         const int c = static_cast<int>(k) * kSubPerNode + sub;
         const double g = InverseSquareGain(area_, detector, candidate(c));
         rows->candidates[c] = static_cast<float>(g);
         sum += g;
+        hidden += g == 0.0 ? 1 : 0;
       }
+      if (hidden > 0 && hidden < kSubPerNode) rows->partly_hidden.push_back(static_cast<int>(k));
       rows->nodes[k] = sum / kSubPerNode;
       rows->candidates[static_cast<size_t>(num_sub_squares()) + k] =
           static_cast<float>(rows->nodes[k]);
@@ -177,11 +184,30 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
     background_ll += nodes.back().counts * std::log(b) - nodes.back().dwell * b;
     total_dwell += nodes.back().dwell;
   }
-  // Sub-squares for the nodes next to the detector (where the stopping rule looks) and
-  // within two nodes of a measurement with a clear signal (counts 3 sigma above the
-  // background); whole nodes elsewhere.
+  auto fit = [&](const int* list, int m, double* mu_out, double* ll_out) {
+    for (int first = 0; first < m; first += kBlock) {
+      FitBlock(nodes, rows, list + first, std::min(kBlock, m - first), options, warm,
+               mu_out + first, ll_out + first);
+    }
+  };
+  // First every node whole; then sub-squares for the nodes
+  // - where the source may be: a whole-node fit within kPlausible of the best one (only the
+  //   kMostPlausible best while the source may still be almost anywhere, when no decision
+  //   hangs on where in a node it is);
+  // - next to the detector, where the stopping rule looks;
+  // - within two nodes of a measurement with a clear signal (counts 3 sigma above the
+  //   background), where a node's mean gain fits the counts badly;
+  // - partly hidden by a wall from a measurement.
+  constexpr double kPlausible = 15.0;  // Nats: a weight below 3e-7 of the best's.
+  constexpr int kMostPlausible = 16;
+  const int free_nodes = grid.size();
+  thread_local std::vector<int> candidates;
+  candidates.resize(static_cast<size_t>(free_nodes));
+  for (int k = 0; k < free_nodes; ++k) candidates[k] = grid.num_sub_squares() + k;
+  ArrayXd whole_mu(free_nodes), whole_ll(free_nodes);
+  fit(candidates.data(), free_nodes, whole_mu.data(), whole_ll.data());
   thread_local std::vector<char> fine;
-  fine.assign(static_cast<size_t>(area.num_nodes()), 0);
+  fine.assign(static_cast<size_t>(area.num_nodes()), options.sub_squares_everywhere ? 1 : 0);
   auto mark = [&](Cell at, int radius) {
     for (int y = at.y - radius; y <= at.y + radius; ++y) {
       for (int x = at.x - radius; x <= at.x + radius; ++x) {
@@ -189,26 +215,45 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
       }
     }
   };
+  thread_local std::vector<int> plausible;
+  plausible.clear();
+  const double least = whole_ll.maxCoeff() - kPlausible;
+  for (int k = 0; k < free_nodes; ++k) {
+    if (whole_ll[k] >= least) plausible.push_back(k);
+  }
+  if (static_cast<int>(plausible.size()) > kMostPlausible) {
+    std::nth_element(plausible.begin(), plausible.begin() + kMostPlausible, plausible.end(),
+                     [&](int i, int j) { return whole_ll[i] > whole_ll[j]; });
+    plausible.resize(kMostPlausible);
+  }
+  for (const int k : plausible) mark(grid.node(k), 0);
   mark(state.position(), 1);
   for (const NodeTotals& v : nodes) {
     if (v.counts - v.dwell * b > 3.0 * std::sqrt(v.dwell * b)) mark(v.node, 2);
+    for (const int k : grid.PartlyHiddenFrom(v.node)) mark(grid.node(k), 0);
   }
-  thread_local std::vector<int> candidates;
+  // The candidates: the sub-squares of the marked nodes, fitted now, then the other nodes
+  // whole, as fitted above.
   candidates.clear();
-  for (int k = 0; k < grid.size(); ++k) {
-    if (fine[static_cast<size_t>(area.Index(grid.node(k)))]) {
-      for (int sub = 0; sub < CandidateGrid::kSubPerNode; ++sub) {
-        candidates.push_back(k * CandidateGrid::kSubPerNode + sub);
-      }
-    } else {
+  for (int k = 0; k < free_nodes; ++k) {
+    if (!fine[static_cast<size_t>(area.Index(grid.node(k)))]) continue;
+    for (int sub = 0; sub < CandidateGrid::kSubPerNode; ++sub) {
+      candidates.push_back(k * CandidateGrid::kSubPerNode + sub);
+    }
+  }
+  const int subs = static_cast<int>(candidates.size());
+  for (int k = 0; k < free_nodes; ++k) {
+    if (!fine[static_cast<size_t>(area.Index(grid.node(k)))]) {
       candidates.push_back(grid.num_sub_squares() + k);
     }
   }
   const int n = static_cast<int>(candidates.size());
   ArrayXd mu(n), ll(n);
-  for (int first = 0; first < n; first += kBlock) {
-    FitBlock(nodes, rows, candidates.data() + first, std::min(kBlock, n - first), options, warm,
-             mu.data() + first, ll.data() + first);
+  fit(candidates.data(), subs, mu.data(), ll.data());
+  for (int i = subs; i < n; ++i) {
+    const int k = candidates[i] - grid.num_sub_squares();
+    mu[i] = whole_mu[k];
+    ll[i] = whole_ll[k];
   }
   ll -= b * total_dwell;
 

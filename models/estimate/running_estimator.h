@@ -21,7 +21,8 @@ namespace radsearch {
 // across one node's square there, and a node-sized hypothesis fits measurements around a
 // source near a node's border so badly that the fit moves away from it. Away from strong
 // measurements they do not, and one whole-node candidate per node (k averaged over its
-// square, standing for all its sub-squares) costs a sixteenth.
+// square, standing for all its sub-squares) costs a sixteenth; but not where a wall hides
+// part of the square from a measurement, since no source in it has the mean gain.
 // Rows are computed on first use of a detector node and kept. Thread-safe; shared by every
 // search on the same area (and by policy `bayes` for its node-averaged gains).
 class CandidateGrid {
@@ -50,11 +51,15 @@ class CandidateGrid {
   // Per free node k: the mean of k(detector, c) over node(k)'s sub-squares (the gain
   // averaged over the node's square).
   const double* NodeKernelFrom(Cell detector) const;
+  // The free nodes k (indices) that a wall hides from `detector` in part: some of their
+  // sub-squares are seen, some are not, and the mean gain fits no source in the square.
+  const std::vector<int>& PartlyHiddenFrom(Cell detector) const;
 
  private:
   struct Rows {
     std::unique_ptr<float[]> candidates;
     std::unique_ptr<double[]> nodes;
+    std::vector<int> partly_hidden;
   };
   const Rows& RowsFrom(Cell detector) const;
 
@@ -77,6 +82,8 @@ struct RunningEstimatorOptions {
   // 0.71 m away), so a source at a border or a corner shared by several nodes is reached
   // from each of them, and little beyond.
   double reach_radius = 0.75;
+  // Sub-squares at every node instead of only where they matter (for comparisons).
+  bool sub_squares_everywhere = false;
 };
 
 struct RunningEstimate {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 #include "models/sim/radiation_field.h"
@@ -136,6 +137,28 @@ TEST(RunningEstimatorTest, OneNodeAwayIsNotTheSource) {
   EXPECT_LT(r.probability_near_detector, 0.5);
 }
 
+// Seeded noisy searches on `area` that walk the shortest path to the source and then stand
+// still, `steps` moves at most: `visit` sees the state after every measurement and returns
+// true to end that search.
+void WalkShortestPaths(
+    const Area& area, double intensity, std::uint64_t seed, int searches, int steps,
+    const std::function<bool(const Scenario&, const SearchEnv&, const SearchState&)>& visit) {
+  const TestScenarios scenarios(area, {0, 0}, intensity);
+  for (int i = 0; i < searches; ++i) {
+    const Scenario sc = scenarios.Generate(DeriveSeed(seed, static_cast<std::uint64_t>(i)));
+    SearchEnvOptions eo;
+    eo.end_at_source = false;
+    SearchEnv env(eo);
+    ASSERT_TRUE(env.Reset(sc.area, sc.spec).ok());
+    SearchState state(area);
+    ASSERT_TRUE(state.Observe(env.first_measurement()).ok());
+    for (int step = 0; step < steps && !visit(sc, env, state); ++step) {
+      const Move m = env.paths().StepToward(env.position()).value_or(Move::kUp);
+      ASSERT_TRUE(state.Observe(env.Step(m).measurement).ok());
+    }
+  }
+}
+
 // The stopping rule on seeded noisy searches along a shortest path, then standing at the
 // source's node: it fires with the source farther than the reach radius (0.75 m) in at
 // most 5 % of searches (the stated level; measured: 6 of 200, all within 0.84 m), never
@@ -144,44 +167,24 @@ TEST(RunningEstimatorTest, OneNodeAwayIsNotTheSource) {
 TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
-  const TestScenarios scenarios(area, {0, 0}, 500.0);
-  int searches = 0;
+  const int searches = 200;
   int false_stops = 0;
   int stopped_in_reach = 0;
   double farthest = 0.0;  // Of the stops, the largest detector-source distance.
   double z2 = 0.0;        // Sum of squared errors of the estimate in its sigmas, per axis.
-  for (std::uint64_t i = 0; i < 200; ++i) {
-    const Scenario sc = scenarios.Generate(DeriveSeed(5, i));
-    SearchEnvOptions eo;
-    eo.end_at_source = false;
-    SearchEnv env(eo);
-    ASSERT_TRUE(env.Reset(sc.area, sc.spec).ok());
-    SearchState state(area);
-    ASSERT_TRUE(state.Observe(env.first_measurement()).ok());
-    ++searches;
-    for (int step = 0; step < 40; ++step) {
-      const RunningEstimate r = EstimateRunning(grid, state, {});
-      if (r.probability_near_detector >= 0.95) {
-        const double d = std::sqrt(SquaredDistance(CenterOf(env.position()), sc.spec.source));
-        (d <= 0.75 ? stopped_in_reach : false_stops)++;
-        farthest = std::max(farthest, d);
-        z2 += std::pow((r.estimate.position.x - sc.spec.source.x) / r.estimate.sigma_x, 2) +
-              std::pow((r.estimate.position.y - sc.spec.source.y) / r.estimate.sigma_y, 2);
-        break;
-      }
-      // Walk the shortest path, then stay.
-      std::optional<Move> next;
-      for (Move m : kAllMoves) {
-        const Cell n = Neighbor(env.position(), m);
-        if (area.IsFree(n) && env.paths().Distance(n) < env.paths().Distance(env.position())) {
-          next = m;
-          break;
-        }
-      }
-      const StepResult s = env.Step(next.value_or(Move::kUp));
-      ASSERT_TRUE(state.Observe(s.measurement).ok());
-    }
-  }
+  WalkShortestPaths(area, 500.0, 5, searches, 40,
+                    [&](const Scenario& sc, const SearchEnv& env, const SearchState& state) {
+                      const RunningEstimate r = EstimateRunning(grid, state, {});
+                      if (r.probability_near_detector < 0.95) return false;
+                      const double d =
+                          std::sqrt(SquaredDistance(CenterOf(env.position()), sc.spec.source));
+                      (d <= 0.75 ? stopped_in_reach : false_stops)++;
+                      farthest = std::max(farthest, d);
+                      const Point e = r.estimate.position;
+                      z2 += std::pow((e.x - sc.spec.source.x) / r.estimate.sigma_x, 2) +
+                            std::pow((e.y - sc.spec.source.y) / r.estimate.sigma_y, 2);
+                      return true;
+                    });
   const double rms_z = std::sqrt(z2 / (2.0 * (stopped_in_reach + false_stops)));
   std::printf(
       "stopping rule on %d searches: %d stopped within reach, %d beyond it, farthest stop "
@@ -193,6 +196,44 @@ TEST(RunningEstimatorTest, FalseStopsAreRareAndNearMisses) {
   EXPECT_GT(rms_z, 0.7);
   EXPECT_LT(rms_z, 1.4);
   EXPECT_GE(stopped_in_reach, searches * 9 / 10);
+}
+
+// Whole-node candidates away from the detector and from clear signals change nothing that
+// matters: over seeded searches, the same stopping decisions, probabilities and estimates as
+// with sub-squares at every node.
+TEST(RunningEstimatorTest, WholeNodesAwayFromTheSignalAgreeWithSubSquaresEverywhere) {
+  const Area area = OneWallArea();
+  const CandidateGrid grid(area);
+  RunningEstimatorOptions everywhere;
+  everywhere.sub_squares_everywhere = true;
+  int compared = 0;
+  int disagreements = 0;  // On the stopping decision.
+  double worst_probability = 0.0;
+  double worst_position = 0.0;  // In the estimate's sigmas, where it is within a node.
+  WalkShortestPaths(
+      area, 2000.0, 8, 40, 25, [&](const Scenario&, const SearchEnv&, const SearchState& state) {
+        const RunningEstimate a = EstimateRunning(grid, state, {});
+        const RunningEstimate b = EstimateRunning(grid, state, everywhere);
+        const double pa = a.probability_near_detector;
+        const double pb = b.probability_near_detector;
+        disagreements += (pa >= 0.95) != (pb >= 0.95) ? 1 : 0;
+        worst_probability = std::max(worst_probability, std::abs(pa - pb));
+        const SourceEstimate& ea = a.estimate;
+        const SourceEstimate& eb = b.estimate;
+        if (eb.has_signal && eb.sigma_x < 0.5 && eb.sigma_y < 0.5) {
+          worst_position =
+              std::max({worst_position, std::abs(ea.position.x - eb.position.x) / eb.sigma_x,
+                        std::abs(ea.position.y - eb.position.y) / eb.sigma_y});
+        }
+        ++compared;
+        return pb >= 0.95;
+      });
+  std::printf(
+      "%d estimates: probabilities within %.4f, positions pinned to a node within %.2f sigma\n",
+      compared, worst_probability, worst_position);
+  EXPECT_EQ(disagreements, 0);
+  EXPECT_LT(worst_probability, 0.02);
+  EXPECT_LT(worst_position, 0.5);
 }
 
 // A source at a corner shared by four nodes is as near to each of them (0.71 m): the rule
