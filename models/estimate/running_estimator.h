@@ -19,10 +19,11 @@ namespace radsearch {
 // detector node v then has rate b + I * k(v, c), with k(v, c) the InverseSquareGain from v
 // to the centre of c. Sub-squares matter next to the source: 1 / d^2 changes several-fold
 // across one node's square there, and a node-sized hypothesis fits measurements around a
-// source near a node's border so badly that the fit moves away from it. Away from strong
-// measurements they do not, and one whole-node candidate per node (k averaged over its
-// square, standing for all its sub-squares) costs a sixteenth; but not where a wall hides
-// part of the square from a measurement, since no source in it has the mean gain.
+// source near a node's border so badly that the fit moves away from it. Elsewhere one
+// whole-node candidate per node (k averaged over its square, standing for all its
+// sub-squares) does as well at a sixteenth of the cost, except where a wall hides part of
+// the square from a measurement: no source in it has the mean gain. EstimateRunning says
+// which nodes get sub-squares.
 // Rows are computed on first use of a detector node and kept. Thread-safe; shared by every
 // search on the same area (and by policy `bayes` for its node-averaged gains).
 class CandidateGrid {
@@ -93,8 +94,8 @@ struct RunningEstimate {
   // sub-square off the source); intensity and its sigma from the profile at the most
   // likely one.
   SourceEstimate estimate;
-  // The posterior spread about the most likely sub-square alone (sigma without the floor):
-  // large when a second mode (a mirror image across the path) is as likely.
+  // The posterior spread about the most likely sub-square (the sigmas without their
+  // floor): large when a second mode (a mirror image across the path) is about as likely.
   double spread_x = 0.0;
   double spread_y = 0.0;
   // Posterior probability (uniform prior over the sub-squares, intensity profiled out)
@@ -104,9 +105,12 @@ struct RunningEstimate {
 };
 
 // The estimate after the measurements in `state` (which must be on grid.area()). One
-// intensity profile per candidate over the visited nodes. `warm` (grid.num_candidates()
-// floats, or null) holds each candidate's intensity from the previous call and is
-// updated: Newton then starts close to the answer. Thread-safe for distinct `warm` buffers.
+// intensity profile per candidate over the visited nodes: every node whole, then the
+// sub-squares of the nodes where the source may be, next to the detector, near a clear
+// signal or partly hidden from a measurement (running_estimator.cc). `warm`
+// (grid.num_candidates() floats, or null) holds each candidate's intensity from the
+// previous call and is updated: Newton then starts close to the answer. Thread-safe for
+// distinct `warm` buffers.
 RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
                                 const RunningEstimatorOptions& options, float* warm = nullptr);
 
