@@ -106,6 +106,7 @@ struct SearchFlags {
 };
 
 int Search(const SearchFlags& f) {
+  const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
   absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
   if (!area.ok()) return Fail(area.status());
   absl::StatusOr<Cell> start = ParseCell(f.start);
@@ -138,9 +139,9 @@ int Search(const SearchFlags& f) {
                   path.back().position.y, path.back().counts);
       if (g.estimate().has_signal()) {
         std::printf(
-            "; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source within 0.75 m) %.2f",
+            "; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source within %.2f m) %.2f",
             g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(), g.estimate().sigma_y(),
-            g.estimate().intensity(), g.source_probability());
+            g.estimate().intensity(), reach, g.source_probability());
       }
       std::printf("\n");
       std::fflush(stdout);
@@ -161,7 +162,6 @@ int Search(const SearchFlags& f) {
     PrintJson(j);
     return 0;
   }
-  const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
   std::printf(
       "%s after %d moves (shortest path %d) with policy %s%s, ending %.2f m from the source; the "
       "planner %s.\n",
