@@ -12,8 +12,10 @@ SourcePosteriorOptions SourcePlane::PosteriorOptions() {
   return o;
 }
 
-void SourcePlane::Reset(const Area& area) {
-  posterior_.emplace(area, PosteriorOptions());
+void SourcePlane::Reset(const Area& area, double background_cps) {
+  SourcePosteriorOptions o = PosteriorOptions();
+  o.background_cps = background_cps;
+  posterior_.emplace(area, o);
   observed_ = 0;
   values_ready_ = false;
 }

@@ -26,8 +26,8 @@ class SourcePlane {
   static constexpr int kPlanes = SearchState::kLogRatePlanes + 1;
   static SourcePosteriorOptions PosteriorOptions();
 
-  // Starts over on `area`.
-  void Reset(const Area& area);
+  // Starts over on `area`, with measurements over a background of `background_cps`.
+  void Reset(const Area& area, double background_cps);
   // Adds the measurements of `state` not yet seen (the state must be the same search).
   void CatchUp(const SearchState& state);
   // Measurements taken in so far.

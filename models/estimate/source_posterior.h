@@ -35,6 +35,7 @@ class SourcePosterior {
   void Observe(const Measurement& m);
 
   const Area& area() const { return area_; }
+  const SourcePosteriorOptions& options() const { return options_; }
   int num_positions() const { return static_cast<int>(positions_.size()); }
   int num_hypotheses() const { return num_positions() * levels_; }
 

@@ -8,7 +8,7 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   env_options.end_at_source = policy.StopsAtSource();
   SearchEnv env(env_options);
   if (absl::Status s = env.Reset(area, spec); !s.ok()) return s;
-  SearchSetup setup{spec.start, spec.source, policy_seed};
+  SearchSetup setup{spec.start, spec.source, policy_seed, env_options.background_cps};
   if (absl::Status s = policy.Reset(area, setup); !s.ok()) return s;
 
   SearchRecord record;

@@ -5,8 +5,13 @@
 
 namespace radsearch {
 
-absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
-  posterior_.emplace(area, options_.posterior);
+absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
+  if (!(setup.background_cps > 0.0) || !std::isfinite(setup.background_cps)) {
+    return absl::InvalidArgumentError("bayes needs a finite background rate above 0 cps");
+  }
+  SourcePosteriorOptions posterior_options = options_.posterior;
+  posterior_options.background_cps = setup.background_cps;
+  posterior_.emplace(area, posterior_options);
   observed_ = 0;
   paths_.clear();
   paths_.resize(static_cast<size_t>(area.num_nodes()));
@@ -17,6 +22,7 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup&) {
 void BayesPolicy::CatchUp(const SearchState& state) {
   const std::vector<Measurement>& h = state.history();
   for (; observed_ < h.size(); ++observed_) posterior_->Observe(h[observed_]);
+  if (!h.empty()) next_dwell_ = h.back().dwell_seconds;
 }
 
 const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
@@ -41,7 +47,7 @@ double BayesPolicy::SpreadWeight(Cell here) {
     const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
     net += mass[j] * g[k] * intensity[j];
   }
-  return net <= options_.spread_signal_ratio * options_.posterior.background_cps
+  return net <= options_.spread_signal_ratio * posterior_->options().background_cps
              ? options_.spread_weight
              : 0.0;
 }
@@ -81,8 +87,8 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   u_mean_.resize(n);
   u_sd_.resize(n);
   weight_.resize(n);
-  const double t = options_.dwell_seconds;
-  const double b = options_.posterior.background_cps;
+  const double t = next_dwell_;
+  const double b = posterior_->options().background_cps;
   for (int k = 0; k < n; ++k) {
     const int c = active_[k];
     const size_t j = static_cast<size_t>(area.Index(gains_->node(c)));

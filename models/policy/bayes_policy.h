@@ -31,7 +31,8 @@ namespace radsearch {
 // source's node j (intensity mean I_j and variance V_j from the posterior), u = 2 sqrt(z)
 // is normal with mean 2 sqrt(mu_j) and variance (mu_j + var_j) / mu_j, mu_j = t (b + g I_j),
 // var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over j's square (CandidateGrid, 0 behind a
-// wall); E_z is a sum over a grid of u with step 1. Cost per move: O(nodes) per
+// wall), b the search's background and t the last measurement's dwell; E_z is a sum over
+// a grid of u with step 1. Cost per move: O(nodes) per
 // neighbour plus one pass over the hypotheses.
 //
 // The weight w is spread_weight while the posterior-expected net signal at the detector
@@ -48,12 +49,13 @@ namespace radsearch {
 class BayesPolicy final : public Policy {
  public:
   struct Options {
+    // The posterior's grids; its background_cps is replaced by the search's
+    // (SearchSetup::background_cps) at every Reset.
     SourcePosteriorOptions posterior;
     double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.
     double spread_signal_ratio = 1.0;  // Net signal / background up to which w applies.
 
     double revisit_penalty = 0.15;
-    double dwell_seconds = 1.0;  // Assumed dwell of the next measurement.
     // SourceReached() when the posterior puts at least this probability on the source
     // lying within reach_radius of the detector's node (as the planner's rule,
     // RunningEstimatorOptions::reach_radius).
@@ -99,6 +101,7 @@ class BayesPolicy final : public Policy {
   std::vector<int> active_;
   Eigen::ArrayXd u_mean_, u_sd_, weight_;
   std::vector<double> z_, marginal_x_, marginal_y_;  // Per u grid point.
+  double next_dwell_ = 1.0;  // Assumed dwell of the next measurement: the last one's.
 };
 
 }  // namespace radsearch

@@ -21,7 +21,7 @@ int MaskedArgmax(const float* q, const Area& area, Cell position) {
 DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty)
     : network_(std::move(network)), revisit_penalty_(revisit_penalty) {}
 
-absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
+absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
   const int planes = network_->spec().input_channels;
   if (!NetworkPlanesSupported(planes)) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -35,7 +35,7 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup&) {
         "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
   source_plane_.reset();
-  if (planes == SourcePlane::kPlanes) source_plane_.emplace().Reset(area);
+  if (planes == SourcePlane::kPlanes) source_plane_.emplace().Reset(area, setup.background_cps);
   return absl::OkStatus();
 }
 

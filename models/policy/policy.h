@@ -21,6 +21,9 @@ struct SearchSetup {
   std::optional<Point> true_source;
   // Seeds the policy's own random choices (e.g. the gradient search's softmax draws).
   std::uint64_t seed = 0;
+  // The known background rate b of the measurements (cps), for policies that model the
+  // counts (bayes; dqn with a source-plane model).
+  double background_cps = 25.0;
 };
 
 // A navigator. A policy never knows whether its measurements came from the simulator

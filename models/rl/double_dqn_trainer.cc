@@ -232,7 +232,7 @@ EvalStats DoubleDqnTrainer::EvaluateEpsilon(std::uint64_t seed) const {
     const Scenario sc = scenarios_->Generate(DeriveSeed(seed, k));
     if (!env.Reset(sc.area, sc.spec).ok()) continue;
     state.Reset(sc.area);
-    if (WithSourcePlane()) plane.Reset(sc.area);
+    if (WithSourcePlane()) plane.Reset(sc.area, config_.background_cps);
     (void)state.Observe(env.first_measurement());
     double reward = 0.0;
     while (!env.done()) {
@@ -451,7 +451,7 @@ absl::Status DoubleDqnTrainer::Run() {
           absl::StrCat("scenario of episode ", progress_.episode, ": ", s.message()));
     }
     state.Reset(sc.area);
-    if (WithSourcePlane()) plane.Reset(sc.area);
+    if (WithSourcePlane()) plane.Reset(sc.area, config_.background_cps);
     (void)state.Observe(env.first_measurement());
     const std::uint8_t* source = SourceValues(&plane, state);
     replay_.BeginEpisode(sc.area, env.first_measurement(), source);

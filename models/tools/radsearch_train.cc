@@ -146,7 +146,7 @@ int Benchmark(double seconds, int threads) {
       state.Reset(sc.area);
       (void)state.Observe(env.first_measurement());
       const auto t0 = Clock::now();
-      plane.Reset(sc.area);
+      plane.Reset(sc.area, SearchEnvOptions{}.background_cps);
       for (; !env.done(); ++n) {
         plane.CatchUp(state);
         sink += plane.Values()[0];

@@ -137,6 +137,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   SearchSetup setup;
   setup.start = params.start;
   setup.seed = params.seed;
+  setup.background_cps = background;
   if (absl::Status s = (*policy)->Reset(area, setup); !s.ok()) return s;
 
   session->policy = *std::move(policy);

@@ -26,7 +26,7 @@ TEST(SourcePlaneTest, PeaksAtTheSourceNodeAndIsZeroAtWalls) {
   const Area area = *Area::FromWalls(10, 10, {{0, 5}, {1, 5}, {2, 5}, {3, 5}});
   SearchState state(area);
   SourcePlane plane;
-  plane.Reset(area);
+  plane.Reset(area, 25.0);
   ASSERT_TRUE(state.Observe(At(area, {0, 0})).ok());
   for (int x = 1; x <= 8; ++x) ASSERT_TRUE(state.Observe(At(area, {x, 0})).ok());
   for (int y = 1; y <= 9; ++y) ASSERT_TRUE(state.Observe(At(area, {8, y})).ok());
@@ -51,7 +51,7 @@ TEST(SourcePlaneTest, OneBackgroundMeasurementClearsItsSurroundings) {
   const Area area = Area::Empty(6, 6);
   SearchState state(area);
   SourcePlane plane;
-  plane.Reset(area);
+  plane.Reset(area, 25.0);
   ASSERT_TRUE(state.Observe({{0, 0}, 25.0, 1.0}).ok());
   plane.CatchUp(state);
   // One background-level measurement: a source there would have shown, one far away
@@ -67,6 +67,26 @@ TEST(SourcePlaneTest, OneBackgroundMeasurementClearsItsSurroundings) {
   plane.CatchUp(state);
   EXPECT_EQ(plane.observed(), 2u);
   EXPECT_NE(plane.Values(), first);
+}
+
+TEST(SourcePlaneTest, ReadsCountsAgainstItsBackground) {
+  // 100 cps over 10 s: at a 100 cps background nothing is near; at 25 cps it is a source
+  // of 75 cps net, and a weak one next to the detector fits it as well as a strong one
+  // far away.
+  const Area area = Area::Empty(6, 6);
+  SearchState state(area);
+  ASSERT_TRUE(state.Observe({{0, 0}, 1000.0, 10.0}).ok());
+  auto values = [&](double background_cps) {
+    SourcePlane plane;
+    plane.Reset(area, background_cps);
+    plane.CatchUp(state);
+    return plane.Values();
+  };
+  const std::vector<std::uint8_t> at_100 = values(100.0);
+  const std::vector<std::uint8_t> at_25 = values(25.0);
+  EXPECT_EQ(at_100[area.Index({5, 5})], 255);
+  EXPECT_LT(at_100[area.Index({1, 0})], at_100[area.Index({5, 5})] / 4);
+  EXPECT_GT(at_25[area.Index({1, 0})], at_25[area.Index({5, 5})]);
 }
 
 TEST(SourcePlaneTest, WritesPlanesWhereTheStateWritesItsOwn) {

@@ -143,5 +143,81 @@ TEST(BayesPolicyTest, AStrongSignalLeavesThePlainDistanceRule) {
   }
 }
 
+// The bayes policy, told a background rate of its own instead of the search's.
+class ToldBackground final : public Policy {
+ public:
+  explicit ToldBackground(double background_cps) : background_cps_(background_cps) {}
+  std::string name() const override { return "bayes"; }
+  absl::Status Reset(const Area& area, const SearchSetup& setup) override {
+    SearchSetup told = setup;
+    told.background_cps = background_cps_;
+    return inner_.Reset(area, told);
+  }
+  std::optional<Move> NextMove(const SearchState& state) override { return inner_.NextMove(state); }
+
+ private:
+  double background_cps_;
+  BayesPolicy inner_{{}};
+};
+
+TEST(BayesPolicyTest, ModelsTheSearchsBackground) {
+  // 100 cps over 10 s where the background is 100 cps: no source within 1.5 m (one of
+  // 10 cps at 1.5 m would add 4.4 cps, 1.4 standard deviations), where read against a
+  // 25 cps background it is a source of 75 cps net at any distance.
+  const Area area = Area::Empty(10, 10);
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{0, 0}, 1000.0, 10.0}).ok());
+  auto near_mass = [&](double background_cps) {
+    BayesPolicy p({});
+    SearchSetup setup;
+    setup.background_cps = background_cps;
+    EXPECT_TRUE(p.Reset(area, setup).ok());
+    EXPECT_TRUE(p.NextMove(s).has_value());
+    return p.posterior().MassWithin({0.0, 0.0}, 1.5);
+  };
+  const double told_100 = near_mass(100.0);
+  const double told_25 = near_mass(25.0);
+  std::printf("P(source within 1.5 m) after 100 cps: %.4f told 100 cps, %.4f told 25 cps\n",
+              told_100, told_25);
+  EXPECT_LT(told_100, 0.5 * told_25);
+
+  BayesPolicy p({});
+  SearchSetup bad;
+  bad.background_cps = 0.0;
+  EXPECT_EQ(p.Reset(area, bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BayesPolicyTest, SearchesFasterKnowingTheBackground) {
+  // Searches over a 100 cps background: the policy that takes the search's background
+  // against one that assumes the default 25 cps, on the same seeded sources.
+  constexpr int kSearches = 100;
+  const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 1000.0);
+  SearchOptions so;
+  so.estimate = false;
+  so.env.background_cps = 100.0;
+  auto mean_ratio = [&](Policy& p) {
+    double steps = 0.0;
+    double oracle = 0.0;
+    for (int i = 0; i < kSearches; ++i) {
+      const Scenario sc = gen.Generate(DeriveSeed(8, i));
+      absl::StatusOr<SearchRecord> r = RunSearch(sc.area, sc.spec, p, i, so);
+      EXPECT_TRUE(r.ok());
+      if (!r.ok()) continue;
+      EXPECT_TRUE(r->found);
+      steps += r->steps;
+      oracle += r->oracle_steps;
+    }
+    return steps / oracle;
+  };
+  BayesPolicy knows({});
+  ToldBackground assumes(25.0);
+  const double right = mean_ratio(knows);
+  const double wrong = mean_ratio(assumes);
+  std::printf("background 100 cps, 1000 cps sources: %.3fx the oracle (25 cps assumed: %.3fx)\n",
+              right, wrong);
+  EXPECT_LT(right, wrong - 0.1);
+  EXPECT_LT(right, 1.4);
+}
+
 }  // namespace
 }  // namespace radsearch

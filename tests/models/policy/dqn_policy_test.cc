@@ -67,7 +67,7 @@ TEST(DqnPolicyTest, AFivePlaneModelSeesThePosteriorOfItsOwnSearch) {
   // a posterior that has taken in the same measurements.
   auto direct = [&](const SearchState& state, const std::uint8_t* source) {
     SourcePlane plane;
-    plane.Reset(area);
+    plane.Reset(area, 25.0);
     plane.CatchUp(state);
     std::vector<float> in(net->input_size());
     WriteNetworkInput(state, source ? source : plane.Values().data(),

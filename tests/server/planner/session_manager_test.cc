@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "models/policy/bayes_policy.h"
 #include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
@@ -214,6 +215,44 @@ TEST_F(SessionManagerTest, ASourceAtACornerIsReachedAndAMirrorImageShowsInTheSig
   EXPECT_NEAR(e->final_estimate->position.y, 8.5, 0.2);
   EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.5, 0.2);
   EXPECT_GT(e->final_estimate->sigma_x, 0.3);
+}
+
+TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
+  // Over a 100 cps background the planner's bayes moves are those of a bayes policy told
+  // 100 cps, and not those of one that assumes the default 25 cps.
+  auto m = Make();
+  StartParams p = Params("bayes");
+  p.background_cps = 100.0;
+  const std::string id = m->StartSearch(p)->session_id;
+  SearchEnvOptions eo;
+  eo.background_cps = 100.0;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {6.3, 7.6}, 1000.0, 4}).ok());
+  auto told = [&](double background_cps) {
+    auto policy = std::make_unique<BayesPolicy>(BayesPolicy::Options{});
+    SearchSetup setup;
+    setup.background_cps = background_cps;
+    EXPECT_TRUE(policy->Reset(p.area, setup).ok());
+    return policy;
+  };
+  auto right = told(100.0);
+  auto wrong = told(25.0);
+  SearchState state(p.area);
+  int differ = 0;
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
+  ASSERT_TRUE(state.Observe(env.first_measurement()).ok());
+  while (g.ok() && !g->ended) {
+    ASSERT_TRUE(g->next_move.has_value());
+    EXPECT_EQ(*g->next_move, *right->NextMove(state));
+    differ += *g->next_move != *wrong->NextMove(state) ? 1 : 0;
+    const Measurement next = env.Step(*g->next_move).measurement;
+    ASSERT_TRUE(state.Observe(next).ok());
+    g = m->Observe(id, next);
+  }
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_TRUE(g->source_reached);
+  EXPECT_GT(differ, 0);
 }
 
 TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
