@@ -1,5 +1,7 @@
 #include "models/policy/dqn_policy.h"
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
 
 namespace radsearch {
@@ -35,7 +37,13 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
         "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
   source_plane_.reset();
-  if (planes == SourcePlane::kPlanes) source_plane_.emplace().Reset(area, setup.background_cps);
+  if (planes == SourcePlane::kPlanes) {
+    if (!(setup.background_cps > 0.0) || !std::isfinite(setup.background_cps)) {
+      return absl::InvalidArgumentError(
+          "a dqn model with the source plane needs a finite background rate above 0 cps");
+    }
+    source_plane_.emplace().Reset(area, setup.background_cps);
+  }
   return absl::OkStatus();
 }
 

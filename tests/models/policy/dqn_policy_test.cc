@@ -85,6 +85,10 @@ TEST(DqnPolicyTest, AFivePlaneModelSeesThePosteriorOfItsOwnSearch) {
   ASSERT_TRUE(t.Observe({{5, 5}, 25, 1}).ok());
   ASSERT_TRUE(p.Reset(area, {}).ok());
   EXPECT_EQ(p.QValues(t), direct(t, nullptr));
+  // Its posterior reads the counts against the search's background, which must be one.
+  SearchSetup no_background;
+  no_background.background_cps = 0.0;
+  EXPECT_EQ(p.Reset(area, no_background).code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(DqnPolicyTest, ModelsOfOtherPlaneCountsAreRefused) {
