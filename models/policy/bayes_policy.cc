@@ -6,9 +6,7 @@
 namespace radsearch {
 
 absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
-  if (!(setup.background_cps > 0.0) || !std::isfinite(setup.background_cps)) {
-    return absl::InvalidArgumentError("bayes needs a finite background rate above 0 cps");
-  }
+  if (absl::Status s = CheckBackground(setup, "bayes"); !s.ok()) return s;
   SourcePosteriorOptions posterior_options = options_.posterior;
   posterior_options.background_cps = setup.background_cps;
   posterior_.emplace(area, posterior_options);

@@ -1,7 +1,4 @@
 #include "models/policy/dqn_policy.h"
-
-#include <cmath>
-
 #include "absl/strings/str_cat.h"
 
 namespace radsearch {
@@ -38,9 +35,8 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
   }
   source_plane_.reset();
   if (planes == SourcePlane::kPlanes) {
-    if (!(setup.background_cps > 0.0) || !std::isfinite(setup.background_cps)) {
-      return absl::InvalidArgumentError(
-          "a dqn model with the source plane needs a finite background rate above 0 cps");
+    if (absl::Status s = CheckBackground(setup, "a dqn model with the source plane"); !s.ok()) {
+      return s;
     }
     source_plane_.emplace().Reset(area, setup.background_cps);
   }

@@ -2,6 +2,7 @@
 #ifndef RADSEARCH_MODELS_POLICY_POLICY_H_
 #define RADSEARCH_MODELS_POLICY_POLICY_H_
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -25,6 +26,13 @@ struct SearchSetup {
   // counts (bayes; dqn with a source-plane model).
   double background_cps = 25.0;
 };
+
+// OK when setup.background_cps is finite and above 0, as a policy that models the counts
+// needs it; else INVALID_ARGUMENT naming `who`.
+inline absl::Status CheckBackground(const SearchSetup& setup, const std::string& who) {
+  if (setup.background_cps > 0.0 && std::isfinite(setup.background_cps)) return absl::OkStatus();
+  return absl::InvalidArgumentError(who + " needs a finite background rate above 0 cps");
+}
 
 // A navigator. A policy never knows whether its measurements came from the simulator
 // or from a real detector: it sees only the SearchState. One instance serves one search
