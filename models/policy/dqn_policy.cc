@@ -1,4 +1,5 @@
 #include "models/policy/dqn_policy.h"
+
 #include "absl/strings/str_cat.h"
 
 namespace radsearch {
