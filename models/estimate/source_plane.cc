@@ -9,6 +9,7 @@ SourcePosteriorOptions SourcePlane::PosteriorOptions() {
   SourcePosteriorOptions o;
   o.spacing = 0.25;  // 16 positions per node: a tenth of bayes' work.
   o.intensity_levels = 16;
+  o.narrow_peaks = false;  // The shipped networks learned from planes of the levels' sum.
   return o;
 }
 

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "models/sim/radiation_field.h"
 
@@ -27,8 +28,14 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   for (int k = 0; k < levels_; ++k) {
     const double li = levels_ == 1 ? lo : lo + (hi - lo) * k / (levels_ - 1);
     intensities_.push_back(static_cast<float>(std::exp(li)));
+    level_log_.push_back(li);
+    level_value_.push_back(std::exp(li));
   }
+  level_step_ = levels_ > 1 ? (hi - lo) / (levels_ - 1) : 0.0;
   log_post_.setZero(levels_, num_positions());
+  seen_counts_.setZero(num_positions());
+  exposure_.setZero(num_positions());
+  seen_time_.setZero(num_positions());
   gains_.resize(static_cast<size_t>(area.num_nodes()));
 }
 
@@ -61,24 +68,138 @@ void SourcePosterior::Observe(const Measurement& m) {
   scratch.resize(levels_, np);
   scratch.matrix().noalias() = intensity * gain;  // I g
   lp += y * (scratch * (1.0f / b)).log1p() - t * scratch;
+  const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
+  exposure_ += t * g_array;
+  seen_counts_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, y), 0.0f);
+  seen_time_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, t), 0.0f);
   dirty_ = true;
+}
+
+void SourcePosterior::NarrowPeaks() const {
+  NarrowFit& f = narrow_;
+  f.which.clear();
+  for (auto* v : {&f.log_mass, &f.mean, &f.second}) v->clear();
+  if (!options_.narrow_peaks || levels_ < 4) return;
+  for (auto* v : {&f.log_mass, &f.mean, &f.second}) v->reserve(num_positions());
+  f.which.reserve(static_cast<size_t>(num_positions()));
+  // All positions at once in float arrays (vectorised; the masses come out within a few
+  // hundredths of a nat of double's).
+  const int np = num_positions();
+  const float h = static_cast<float>(level_step_);
+  const float lo = static_cast<float>(std::log(options_.min_intensity_cps));
+  const float hi = static_cast<float>(std::log(options_.max_intensity_cps));
+  // Narrow: a standard deviation 1 / sqrt(Y') of at most half a step.
+  const float min_shape = std::max(20.0f, 4.0f / (h * h));
+  const Eigen::ArrayXf& y = seen_counts_;
+  const Eigen::ArrayXf& a = exposure_;
+  // Y' is about the counts above the background, Y - b T: the anchor s0 = log((Y - b T) / A)
+  // and the first of the four levels about it.
+  thread_local Eigen::ArrayXf excess, log_a, anchor, first, t, level[4];
+  excess = y - static_cast<float>(options_.background_cps) * seen_time_;
+  log_a = a.max(1e-30f).log();
+  anchor = excess.max(1.0f).log() - log_a;
+  const Eigen::ArrayXf from_lo = (anchor - lo) * (1.0f / h);
+  first = (from_lo.floor() - 1.0f).max(0.0f).min(levels_ - 4.0f);
+  t = from_lo - first;  // In [1, 3] where fitted.
+  for (auto& l : level) l.resize(np);
+  for (int i = 0; i < np; ++i) {
+    const float* column = log_post_.col(i).data() + static_cast<int>(first[i]);
+    for (int j = 0; j < 4; ++j) level[j][i] = column[j];
+  }
+  // M = log L - Y s + A e^s and its slope at the anchor, from the cubic through the four
+  // levels (M's curvature, from the measurements where the background is comparable to
+  // the source's counts, is too large for a line between two levels): Lagrange weights.
+  const Eigen::ArrayXf t1 = t - 1.0f, t2 = t - 2.0f, t3 = t - 3.0f;
+  const Eigen::ArrayXf base_log = lo + first * h;
+  const Eigen::ArrayXf base = base_log.exp();
+  Eigen::ArrayXf m0 = Eigen::ArrayXf::Zero(np);
+  Eigen::ArrayXf slope = Eigen::ArrayXf::Zero(np);
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::ArrayXf m =
+        level[j] - y * (base_log + j * h) + a * base * static_cast<float>(std::exp(j * h));
+    switch (j) {
+      case 0:
+        m0 -= (1.0f / 6.0f) * t1 * t2 * t3 * m;
+        slope -= (1.0f / 6.0f) * (t2 * t3 + t1 * t3 + t1 * t2) * m;
+        break;
+      case 1:
+        m0 += 0.5f * t * t2 * t3 * m;
+        slope += 0.5f * (t2 * t3 + t * t3 + t * t2) * m;
+        break;
+      case 2:
+        m0 -= 0.5f * t * t1 * t3 * m;
+        slope -= 0.5f * (t1 * t3 + t * t3 + t * t1) * m;
+        break;
+      default:
+        m0 += (1.0f / 6.0f) * t * t1 * t2 * m;
+        slope += (1.0f / 6.0f) * (t1 * t2 + t * t2 + t * t1) * m;
+        break;
+    }
+  }
+  slope *= 1.0f / h;
+  const Eigen::ArrayXf shape = (y + slope).max(min_shape);
+  const Eigen::ArrayXf log_shape = shape.log();
+  // log Gamma(Y') by Stirling's series to 1 / (12 Y') (Y' >= 20: error below 1e-6).
+  const Eigen::ArrayXf log_mass = m0 - slope * anchor + (shape - 0.5f) * log_shape - shape +
+                                  static_cast<float>(0.5 * std::log(2.0 * M_PI)) +
+                                  (1.0f / 12.0f) * shape.inverse() - shape * log_a - std::log(h);
+  // Where it applies: narrow, the anchor inside the grid, peaking within half a step of it
+  // (so that M is linear enough there) and 4 standard deviations inside the levels' range
+  // (each level stands for a step about it).
+  const Eigen::ArrayXf centre = log_shape - log_a;
+  const Eigen::ArrayXf reach = 4.0f * shape.rsqrt();
+  // The intensity given the position is Gamma(Y', A): its first two moments.
+  const Eigen::ArrayXf mean = shape / a.max(1e-30f);
+  const Eigen::ArrayXf second = mean * (mean + a.max(1e-30f).inverse());
+  for (int i = 0; i < np; ++i) {
+    if (excess[i] >= 0.5f * min_shape && a[i] > 0.0f && from_lo[i] >= 1.0f &&
+        from_lo[i] <= levels_ - 2.0f && y[i] + slope[i] >= min_shape &&
+        std::fabs(centre[i] - anchor[i]) <= 0.5f * h && centre[i] - reach[i] >= lo - 0.5f * h &&
+        centre[i] + reach[i] <= hi + 0.5f * h) {
+      f.which.push_back(i);
+      f.log_mass.push_back(log_mass[i]);
+      f.mean.push_back(mean[i]);
+      f.second.push_back(second[i]);
+    }
+  }
 }
 
 void SourcePosterior::Normalize() const {
   if (!dirty_) return;
   const int np = num_positions();
   Eigen::ArrayXXf& p = post_;
-  p = (log_post_ - log_post_.maxCoeff())
-          .exp();  // Unnormalised; the masses below are divided by the total.
-  const Eigen::RowVectorXf mass = p.colwise().sum();
-  const double scale = 1.0 / mass.cast<double>().sum();
+  const float top = log_post_.maxCoeff();
+  p = (log_post_ - top).exp();  // Unnormalised; the masses below are divided by the total.
+  const Eigen::RowVectorXf sums = p.colwise().sum();
+  NarrowPeaks();
+  // Each position's mass in units of post_'s columns: their sums, or the closed form's.
+  Eigen::ArrayXd weight = sums.transpose().cast<double>();
+  grid_scale_ = 1.0;
+  narrow_of_.assign(static_cast<size_t>(np), -1);
+  const int n = static_cast<int>(narrow_.which.size());
+  if (n > 0) {
+    const Eigen::Map<const Eigen::ArrayXf> log_mass(narrow_.log_mass.data(), n);
+    // Relative to the better of the closed forms' best and the grid's (at most top plus
+    // the log of the number of levels).
+    const double best = std::max(static_cast<double>(log_mass.maxCoeff()),
+                                 static_cast<double>(top) + std::log(static_cast<double>(levels_)));
+    grid_scale_ = std::exp(static_cast<double>(top) - best);
+    weight *= grid_scale_;
+    const Eigen::ArrayXf narrow_weight = (log_mass - static_cast<float>(best)).exp();
+    for (int c = 0; c < n; ++c) {
+      const int i = narrow_.which[static_cast<size_t>(c)];
+      narrow_of_[static_cast<size_t>(i)] = c;
+      weight[i] = narrow_weight[c];
+    }
+  }
+  const double scale = 1.0 / weight.sum();
   node_mass_.assign(static_cast<size_t>(area_.num_nodes()), 0.0);
   position_mass_.resize(np);
   for (int i = 0; i < np; ++i) {
-    position_mass_[i] = mass[i] * scale;
+    position_mass_[i] = weight[i] * scale;
     node_mass_[position_node_[i]] += position_mass_[i];
   }
-  post_scale_ = scale;
+  grid_scale_ *= scale;
   moments_ready_ = false;
   node_moments_ready_ = false;
   dirty_ = false;
@@ -95,8 +216,13 @@ void SourcePosterior::Moments() const {
   m1_.resize(np);
   m2_.resize(np);
   for (int i = 0; i < np; ++i) {
-    m1_[i] = s1[i] * post_scale_;
-    m2_[i] = s2[i] * post_scale_;
+    if (const int c = narrow_of_[static_cast<size_t>(i)]; c >= 0) {
+      m1_[i] = position_mass_[i] * narrow_.mean[c];
+      m2_[i] = position_mass_[i] * narrow_.second[c];
+    } else {
+      m1_[i] = s1[i] * grid_scale_;
+      m2_[i] = s2[i] * grid_scale_;
+    }
   }
   moments_ready_ = true;
 }
@@ -141,26 +267,39 @@ void SourcePosterior::NodeMoments() const {
   Normalize();
   if (node_moments_ready_) return;
   const int nodes = area_.num_nodes();
-  // The posterior summed over each node's positions, per intensity level.
+  // The posterior summed over each node's positions, per intensity level; the closed
+  // forms' positions apart.
   Eigen::ArrayXXf by_node = Eigen::ArrayXXf::Zero(levels_, nodes);
-  for (int i = 0; i < num_positions(); ++i) by_node.col(position_node_[i]) += post_.col(i);
+  for (int i = 0; i < num_positions(); ++i) {
+    if (narrow_of_[static_cast<size_t>(i)] < 0) by_node.col(position_node_[i]) += post_.col(i);
+  }
+  std::vector<double> w(static_cast<size_t>(nodes), 0.0);
+  std::vector<double> s1(static_cast<size_t>(nodes), 0.0);
+  std::vector<double> s2(static_cast<size_t>(nodes), 0.0);
+  for (int j = 0; j < nodes; ++j) {
+    for (int k = 0; k < levels_; ++k) {
+      const double p = by_node(k, j) * grid_scale_;
+      const double in = intensities_[static_cast<size_t>(k)];
+      w[j] += p;
+      s1[j] += p * in;
+      s2[j] += p * in * in;
+    }
+  }
+  for (size_t c = 0; c < narrow_.which.size(); ++c) {
+    const int i = narrow_.which[c];
+    const size_t j = static_cast<size_t>(position_node_[i]);
+    const double mass = position_mass_[i];
+    w[j] += mass;
+    s1[j] += mass * narrow_.mean[c];
+    s2[j] += mass * narrow_.second[c];
+  }
   node_intensity_mean_.assign(static_cast<size_t>(nodes), 0.0);
   node_intensity_var_.assign(static_cast<size_t>(nodes), 0.0);
-  for (int j = 0; j < nodes; ++j) {
-    double w = 0.0;
-    double s1 = 0.0;
-    double s2 = 0.0;
-    for (int k = 0; k < levels_; ++k) {
-      const double p = by_node(k, j);
-      const double in = intensities_[static_cast<size_t>(k)];
-      w += p;
-      s1 += p * in;
-      s2 += p * in * in;
-    }
-    if (w <= 0.0) continue;
-    const double mean = s1 / w;
-    node_intensity_mean_[static_cast<size_t>(j)] = mean;
-    node_intensity_var_[static_cast<size_t>(j)] = std::max(0.0, s2 / w - mean * mean);
+  for (size_t j = 0; j < static_cast<size_t>(nodes); ++j) {
+    if (w[j] <= 0.0) continue;
+    const double mean = s1[j] / w[j];
+    node_intensity_mean_[j] = mean;
+    node_intensity_var_[j] = std::max(0.0, s2[j] / w[j] - mean * mean);
   }
   node_moments_ready_ = true;
 }

@@ -20,6 +20,9 @@ struct SourcePosteriorOptions {
   double min_intensity_cps = 10.0;
   double max_intensity_cps = 100000.0;
   int intensity_levels = 24;  // Log-spaced between min and max.
+  // Integrate each position's intensity in closed form where its likelihood is narrower
+  // than the grid's step (see SourcePosterior); false = always the sum over the levels.
+  bool narrow_peaks = true;
 };
 
 // Hypotheses h = (position p, intensity I) with a uniform prior over the free area (no
@@ -28,6 +31,23 @@ struct SourcePosteriorOptions {
 // lambda_h = b + I * InverseSquareGain(area, m.position, p): one pass over the hypotheses
 // per measurement, never a replay of the history. The geometric gains of a detector node
 // are computed once, when the node is first needed, and cached. Not thread-safe.
+//
+// A position's mass is the sum of its levels' likelihoods, except where thousands of
+// counts pin the intensity more finely than the grid's step (x 1.49 at the defaults): a
+// sum over levels then samples the peak at an arbitrary point, a position whose best
+// intensity falls on a level outweighs one whose falls between two by tens of nats, and
+// the position bends to suit the grid. There (options.narrow_peaks) the intensity is
+// integrated in closed form. With s = log I, log L(s) = Y s - A e^s + M(s), where
+// Y = the counts of the measurements with a line of sight to the position and A = their
+// sum of t g (both kept per position, one pass per measurement like the levels): the
+// first two terms are the source-only likelihood and M, what the background adds, is
+// smooth in s. Taking M linear about an anchor s0 = log((Y - b T) / A) near the peak (T the
+// dwell in Y; M's value and slope there from the cubic through the four levels around it,
+// read off the levels' log L), the integral over s is exp(M(s0) - M' s0) Gamma(Y') / A^Y',
+// Y' = Y + M', and the intensity given the position is Gamma(Y', A) distributed. It is
+// used where the peak's standard deviation 1 / sqrt(Y') is at most half a step, the peak
+// lies within half a step of the anchor and 4 standard deviations inside the grid's
+// range; elsewhere the levels' sum is accurate.
 class SourcePosterior {
  public:
   SourcePosterior(const Area& area, const SourcePosteriorOptions& options);
@@ -58,7 +78,10 @@ class SourcePosterior {
 
  private:
   const std::vector<float>& Gains(Cell node) const;
-  void Normalize() const;    // post_ (unnormalised), masses.
+  void Normalize() const;  // post_ (unnormalised), masses, narrow_.
+  // narrow_: the positions the closed form applies to (see the class comment), its log
+  // mass (in the levels' sum's units) and the intensity's moments.
+  void NarrowPeaks() const;
   void Moments() const;      // m1_, m2_.
   void NodeMoments() const;  // node_intensity_mean_, node_intensity_var_.
 
@@ -66,18 +89,29 @@ class SourcePosterior {
   SourcePosteriorOptions options_;
   int levels_;
   std::vector<Point> positions_;
-  std::vector<int> position_node_;  // Nearest node index of each position.
-  std::vector<float> intensities_;  // The log-spaced grid, cps.
+  std::vector<int> position_node_;               // Nearest node index of each position.
+  std::vector<float> intensities_;               // The log-spaced grid, cps.
+  std::vector<double> level_log_, level_value_;  // Its log I and I in double.
   // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
   // their terms the same way in every run, so equal seeds give equal searches.
   Eigen::ArrayXXf log_post_;
+  double level_step_ = 0.0;     // Of log I between two levels.
+  Eigen::ArrayXf seen_counts_;  // Y per position (see the class comment).
+  Eigen::ArrayXf exposure_;     // A per position.
+  Eigen::ArrayXf seen_time_;    // T per position: the dwell of the measurements in Y.
   mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;
   mutable Eigen::ArrayXXf post_;
   mutable std::vector<double> node_mass_;
   mutable std::vector<double> position_mass_;
-  mutable double post_scale_ = 1.0;  // post_ * post_scale_ sums to 1.
+  mutable double grid_scale_ = 1.0;  // post_ * grid_scale_: normalised masses.
+  struct NarrowFit {                 // The positions `which` it applies to: log mass, E[I], E[I^2].
+    std::vector<int> which;
+    std::vector<float> log_mass, mean, second;
+  };
+  mutable NarrowFit narrow_;
+  mutable std::vector<int> narrow_of_;  // Per position: its fit in narrow_, or -1.
   mutable bool moments_ready_ = false;
   mutable std::vector<double> m1_;  // Per position: sum_I P(p, I) I
   mutable std::vector<double> m2_;  // Per position: sum_I P(p, I) I^2

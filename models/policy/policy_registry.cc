@@ -28,6 +28,7 @@ PolicyRegistry MakeBuiltins() {
                if (o.spread_weight) bo.spread_weight = *o.spread_weight;
                if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
                if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
+               if (o.narrow_peaks) bo.posterior.narrow_peaks = *o.narrow_peaks;
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
   r.Register(

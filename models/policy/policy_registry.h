@@ -23,6 +23,10 @@ struct PolicyOptions {
   std::optional<double> spread_weight;
   // bayes: net signal / background up to which that weight applies; unset = its default.
   std::optional<double> spread_signal_ratio;
+  // bayes: false = sum each position's intensity over the posterior's levels, without the
+  // closed-form integral where the likelihood is narrower than a level
+  // (SourcePosteriorOptions::narrow_peaks); unset = its default.
+  std::optional<bool> narrow_peaks;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "models/sim/radiation_field.h"
@@ -34,6 +35,87 @@ TEST(SourcePosteriorTest, ConcentratesOnAKnownSource) {
   EXPECT_NEAR(e.position.x, 6.3, 0.15);
   EXPECT_NEAR(e.position.y, 2.2, 0.15);
   EXPECT_NEAR(e.intensity_cps / 1000.0, 1.0, 0.25);
+}
+
+// Mean position error over seeded sources whose intensity lies `offset` levels above a
+// level of the grid (about 1,000 to 2,000 cps), from noise-free counts on an L-shaped
+// approach: up the column two nodes left of the source's node, then one node right.
+double MeanErrorBetweenLevels(double offset, bool narrow_peaks) {
+  const Area area = Area::Empty(10, 10);
+  SourcePosteriorOptions o;
+  o.narrow_peaks = narrow_peaks;
+  const double step =
+      std::log(o.max_intensity_cps / o.min_intensity_cps) / (o.intensity_levels - 1);
+  Rng rng(7);
+  double error = 0.0;
+  int n = 0;
+  for (int t = 0; t < 60; ++t) {
+    const int k = 11 + t % 3;
+    const double intensity = o.min_intensity_cps * std::exp(step * (k + offset));
+    const Point s{2.2 + 5.6 * UniformReal(rng, 0, 1), 3.2 + 5.6 * UniformReal(rng, 0, 1)};
+    const Cell node = NearestNode(s);
+    if (std::fabs(s.x - node.x) > 0.35 || std::fabs(s.y - node.y) > 0.35) continue;
+    SourcePosterior post(area, o);
+    auto measure = [&](Cell c) {
+      post.Observe({c, 25.0 + intensity * InverseSquareGain(area, c, s), 1.0});
+    };
+    for (int y = node.y - 3; y <= node.y; ++y) measure({node.x - 2, y});
+    measure({node.x - 1, node.y});
+    const SourceEstimate e = post.Estimate();
+    error += std::hypot(e.position.x - s.x, e.position.y - s.y);
+    ++n;
+  }
+  return error / n;
+}
+
+TEST(SourcePosteriorTest, AnIntensityBetweenTwoLevelsDoesNotBendThePosition) {
+  // Thousands of counts pin the intensity far more finely than the grid's step: summed
+  // over the levels, a source between two of them is placed where a level fits, not where
+  // it is; integrated in closed form, as well as one on a level.
+  const double on_level = MeanErrorBetweenLevels(0.0, true);
+  const double between = MeanErrorBetweenLevels(0.5, true);
+  const double on_level_summed = MeanErrorBetweenLevels(0.0, false);
+  const double between_summed = MeanErrorBetweenLevels(0.5, false);
+  std::printf(
+      "mean position error: %.3f m on a level, %.3f m between two (summed: %.3f m, "
+      "%.3f m)\n",
+      on_level, between, on_level_summed, between_summed);
+  EXPECT_LT(on_level, 0.06);
+  EXPECT_LT(between, 0.06);
+  EXPECT_GT(between_summed, 2.0 * between);
+}
+
+TEST(SourcePosteriorTest, NarrowPeaksAgreeWithAFineSum) {
+  // With 2,000 levels (a step of 0.5 % in I, a few times finer than the peak) the sum over
+  // levels is itself an accurate integral: the closed form on the default grid must give
+  // the same posterior.
+  const Area area = Area::Empty(6, 6);
+  SourcePosteriorOptions fine;
+  fine.intensity_levels = 2000;
+  fine.narrow_peaks = false;
+  SourcePosterior a(area, {});
+  SourcePosterior b(area, fine);
+  const Point source{2.3, 3.4};
+  const RadiationField field(area, source, 1700.0, 25.0);
+  Rng rng(3);
+  for (const Cell c : {Cell{0, 0}, Cell{0, 1}, Cell{0, 2}, Cell{1, 2}, Cell{2, 2}, Cell{1, 3}}) {
+    const double counts = std::poisson_distribution<int>(field.Rate(c))(rng);
+    a.Observe({c, counts, 1.0});
+    b.Observe({c, counts, 1.0});
+  }
+  const SourceEstimate ea = a.Estimate();
+  const SourceEstimate eb = b.Estimate();
+  std::printf(
+      "closed form: (%.4f, %.4f) +- (%.4f, %.4f) m, %.1f +- %.1f cps; 2,000 levels: "
+      "(%.4f, %.4f) +- (%.4f, %.4f) m, %.1f +- %.1f cps\n",
+      ea.position.x, ea.position.y, ea.sigma_x, ea.sigma_y, ea.intensity_cps, ea.sigma_intensity,
+      eb.position.x, eb.position.y, eb.sigma_x, eb.sigma_y, eb.intensity_cps, eb.sigma_intensity);
+  EXPECT_NEAR(ea.position.x, eb.position.x, 0.1 * eb.sigma_x);
+  EXPECT_NEAR(ea.position.y, eb.position.y, 0.1 * eb.sigma_y);
+  EXPECT_NEAR(ea.sigma_x / eb.sigma_x, 1.0, 0.1);
+  EXPECT_NEAR(ea.sigma_y / eb.sigma_y, 1.0, 0.1);
+  EXPECT_NEAR(ea.intensity_cps, eb.intensity_cps, 0.1 * eb.sigma_intensity);
+  EXPECT_NEAR(ea.sigma_intensity / eb.sigma_intensity, 1.0, 0.1);
 }
 
 TEST(SourcePosteriorTest, MassWithinADiscOfTheSource) {

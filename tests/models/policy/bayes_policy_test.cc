@@ -93,8 +93,13 @@ TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart)
   EXPECT_GT(again, 1.5);
   EXPECT_LT(aside, 0.5 * again);
   EXPECT_NEAR(p.ExpectedSpread(s, {5, 0}), aside, 1e-6 * aside);
-  // Once the source's node is certain there is nothing left to learn.
-  for (int i = 0; i < 5; ++i) ASSERT_TRUE(s.Observe({{5, 0}, 1025, 1.0}).ok());
+  // Once the source's node is certain there is nothing left to learn: counts of a
+  // 1,000 cps source at (5.1, 0.1), on its node and both sides of it (measurements at one
+  // node alone leave the distance to trade against the intensity).
+  ASSERT_TRUE(s.Observe({{5, 0}, 50025, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{6, 0}, 1245, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{5, 0}, 50025, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{4, 0}, 845, 1.0}).ok());
   EXPECT_LT(p.ExpectedSpread(s, {3, 0}), 0.05);
 }
 

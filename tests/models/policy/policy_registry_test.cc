@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "models/policy/bayes_policy.h"
+
 namespace radsearch {
 namespace {
 
@@ -49,6 +51,19 @@ TEST(PolicyRegistryTest, OnlyPosteriorPoliciesSayTheyKeepOne) {
     ASSERT_TRUE(p.ok()) << p.status();
     ASSERT_TRUE((*p)->Reset(area, {}).ok());
     EXPECT_EQ((*p)->KeepsPosterior(), std::string(name) == "bayes") << name;
+  }
+}
+
+TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityRule) {
+  const Area area = Area::Empty(10, 10);
+  for (const std::optional<bool> narrow : {std::optional<bool>{}, std::optional<bool>{false}}) {
+    PolicyOptions o;
+    o.narrow_peaks = narrow;
+    absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
+    ASSERT_TRUE(p.ok()) << p.status();
+    ASSERT_TRUE((*p)->Reset(area, {}).ok());
+    const auto& bayes = static_cast<const BayesPolicy&>(**p);
+    EXPECT_EQ(bayes.posterior().options().narrow_peaks, narrow.value_or(true));
   }
 }
 
