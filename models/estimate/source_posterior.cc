@@ -28,8 +28,6 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   for (int k = 0; k < levels_; ++k) {
     const double li = levels_ == 1 ? lo : lo + (hi - lo) * k / (levels_ - 1);
     intensities_.push_back(static_cast<float>(std::exp(li)));
-    level_log_.push_back(li);
-    level_value_.push_back(std::exp(li));
   }
   level_step_ = levels_ > 1 ? (hi - lo) / (levels_ - 1) : 0.0;
   log_post_.setZero(levels_, num_positions());

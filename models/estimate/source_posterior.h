@@ -89,9 +89,8 @@ class SourcePosterior {
   SourcePosteriorOptions options_;
   int levels_;
   std::vector<Point> positions_;
-  std::vector<int> position_node_;               // Nearest node index of each position.
-  std::vector<float> intensities_;               // The log-spaced grid, cps.
-  std::vector<double> level_log_, level_value_;  // Its log I and I in double.
+  std::vector<int> position_node_;  // Nearest node index of each position.
+  std::vector<float> intensities_;  // The log-spaced grid, cps.
   // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
   // their terms the same way in every run, so equal seeds give equal searches.
   Eigen::ArrayXXf log_post_;
