@@ -87,7 +87,7 @@ void SourcePosterior::NarrowPeaks() const {
   const float lo = static_cast<float>(std::log(options_.min_intensity_cps));
   const float hi = static_cast<float>(std::log(options_.max_intensity_cps));
   // Narrow: a standard deviation 1 / sqrt(Y') of at most half a step.
-  const float min_shape = std::max(20.0f, 4.0f / (h * h));
+  const float min_shape = std::max(10.0f, 4.0f / (h * h));
   const Eigen::ArrayXf& y = seen_counts_;
   const Eigen::ArrayXf& a = exposure_;
   // Y' is about the counts above the background, Y - b T: the anchor s0 = log((Y - b T) / A)
@@ -137,7 +137,7 @@ void SourcePosterior::NarrowPeaks() const {
   slope *= 1.0f / h;
   const Eigen::ArrayXf shape = (y + slope).max(min_shape);
   const Eigen::ArrayXf log_shape = shape.log();
-  // log Gamma(Y') by Stirling's series to 1 / (12 Y') (Y' >= 20: error below 1e-6).
+  // log Gamma(Y') by Stirling's series to 1 / (12 Y') (Y' >= 10: error below 1e-5).
   const Eigen::ArrayXf log_mass = m0 - slope * anchor + (shape - 0.5f) * log_shape - shape +
                                   static_cast<float>(0.5 * std::log(2.0 * M_PI)) +
                                   (1.0f / 12.0f) * shape.inverse() - shape * log_a - std::log(h);

@@ -29,6 +29,12 @@ PolicyRegistry MakeBuiltins() {
                if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
                if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
                if (o.narrow_peaks) bo.posterior.narrow_peaks = *o.narrow_peaks;
+               if (o.intensity_levels) {
+                 if (*o.intensity_levels < 2) {
+                   return absl::InvalidArgumentError("bayes: intensity_levels must be at least 2");
+                 }
+                 bo.posterior.intensity_levels = *o.intensity_levels;
+               }
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
   r.Register(

@@ -27,6 +27,8 @@ struct PolicyOptions {
   // closed-form integral where the likelihood is narrower than a level
   // (SourcePosteriorOptions::narrow_peaks); unset = its default.
   std::optional<bool> narrow_peaks;
+  // bayes: the posterior's number of log-spaced intensity levels; unset = its default.
+  std::optional<int> intensity_levels;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

@@ -40,6 +40,7 @@ struct CommonFlags {
   double spread_signal = -1.0;    // bayes; < 0 = its default.
   double revisit_penalty = -1.0;  // dqn, bayes; < 0 = the policy's default.
   bool levels_sum = false;        // bayes: no closed-form narrow peaks.
+  int intensity_levels = 0;       // bayes; 0 = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
   int max_steps = 100;
@@ -82,9 +83,13 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "is at most this many times the background (default 1)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--levels-sum", f->levels_sum,
-                "bayes: sum each position's intensity over the posterior's 24 levels even where "
+                "bayes: sum each position's intensity over the posterior's levels even where "
                 "the counts pin it more finely than a level (default: integrate such narrow "
                 "peaks in closed form)");
+  cmd->add_option("--intensity-levels", f->intensity_levels,
+                  "bayes: log-spaced intensity levels of the posterior, 10 to 100,000 cps "
+                  "(default 24)")
+      ->check(CLI::Range(2, 1000));
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
       ->check(CLI::NonNegativeNumber);
@@ -111,6 +116,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.spread_signal >= 0.0) o.spread_signal_ratio = f.spread_signal;
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   if (f.levels_sum) o.narrow_peaks = false;
+  if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;
   return o;
 }
 

@@ -11,13 +11,15 @@ namespace {
 
 // Plays searches on an empty side x side area with a 1000 cps source; each iteration is
 // one measurement taken in and one move chosen. Second argument 0: the plain distance rule
-// (spread_weight 0), 1: the default rule.
+// (spread_weight 0), 1: the default rule; third: the posterior's intensity levels (0 = its
+// default).
 void BM_BayesDecision(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const Area area = Area::Empty(side, side);
   const TestScenarios gen(area, {0, 0}, 1000.0);
   BayesPolicy::Options options;
   if (state.range(1) == 0) options.spread_weight = 0.0;
+  if (state.range(2) > 0) options.posterior.intensity_levels = static_cast<int>(state.range(2));
   BayesPolicy policy(options);
   SearchEnvOptions o;
   o.max_steps = 4 * side;
@@ -43,10 +45,15 @@ void BM_BayesDecision(benchmark::State& state) {
   state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses, " +
                  (state.range(1) == 0 ? "plain distance rule" : "default rule"));
 }
-BENCHMARK(BM_BayesDecision)->Args({10, 1})->Args({10, 0})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BayesDecision)
-    ->Args({64, 1})
-    ->Args({64, 0})
+    ->Args({10, 1, 0})
+    ->Args({10, 0, 0})
+    ->Args({10, 1, 16})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BayesDecision)
+    ->Args({64, 1, 0})
+    ->Args({64, 0, 0})
+    ->Args({64, 1, 16})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 

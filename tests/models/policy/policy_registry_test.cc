@@ -54,7 +54,7 @@ TEST(PolicyRegistryTest, OnlyPosteriorPoliciesSayTheyKeepOne) {
   }
 }
 
-TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityRule) {
+TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
   const Area area = Area::Empty(10, 10);
   for (const std::optional<bool> narrow : {std::optional<bool>{}, std::optional<bool>{false}}) {
     PolicyOptions o;
@@ -65,6 +65,15 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityRule) {
     const auto& bayes = static_cast<const BayesPolicy&>(**p);
     EXPECT_EQ(bayes.posterior().options().narrow_peaks, narrow.value_or(true));
   }
+  PolicyOptions o;
+  o.intensity_levels = 16;
+  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_TRUE((*p)->Reset(area, {}).ok());
+  EXPECT_EQ(static_cast<const BayesPolicy&>(**p).posterior().options().intensity_levels, 16);
+  o.intensity_levels = 1;
+  EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace
