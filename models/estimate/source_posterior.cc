@@ -66,10 +66,12 @@ void SourcePosterior::Observe(const Measurement& m) {
   scratch.resize(levels_, np);
   scratch.matrix().noalias() = intensity * gain;  // I g
   lp += y * (scratch * (1.0f / b)).log1p() - t * scratch;
-  const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
-  exposure_ += t * g_array;
-  seen_counts_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, y), 0.0f);
-  seen_time_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, t), 0.0f);
+  if (options_.narrow_peaks) {  // The closed form's statistics.
+    const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
+    exposure_ += t * g_array;
+    seen_counts_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, y), 0.0f);
+    seen_time_ += (g_array > 0.0f).select(Eigen::ArrayXf::Constant(np, t), 0.0f);
+  }
   dirty_ = true;
 }
 
@@ -104,36 +106,23 @@ void SourcePosterior::NarrowPeaks() const {
     const float* column = log_post_.col(i).data() + static_cast<int>(first[i]);
     for (int j = 0; j < 4; ++j) level[j][i] = column[j];
   }
-  // M = log L - Y s + A e^s and its slope at the anchor, from the cubic through the four
-  // levels (M's curvature, from the measurements where the background is comparable to
-  // the source's counts, is too large for a line between two levels): Lagrange weights.
-  const Eigen::ArrayXf t1 = t - 1.0f, t2 = t - 2.0f, t3 = t - 3.0f;
+  // M = log L - Y s + A e^s at the four levels (in place), then its value and slope at
+  // the anchor from the cubic through them (M's curvature, from the measurements where the
+  // background is comparable to the source's counts, is too large for a line between two
+  // levels).
   const Eigen::ArrayXf base_log = lo + first * h;
   const Eigen::ArrayXf base = base_log.exp();
-  Eigen::ArrayXf m0 = Eigen::ArrayXf::Zero(np);
-  Eigen::ArrayXf slope = Eigen::ArrayXf::Zero(np);
   for (int j = 0; j < 4; ++j) {
-    const Eigen::ArrayXf m =
-        level[j] - y * (base_log + j * h) + a * base * static_cast<float>(std::exp(j * h));
-    switch (j) {
-      case 0:
-        m0 -= (1.0f / 6.0f) * t1 * t2 * t3 * m;
-        slope -= (1.0f / 6.0f) * (t2 * t3 + t1 * t3 + t1 * t2) * m;
-        break;
-      case 1:
-        m0 += 0.5f * t * t2 * t3 * m;
-        slope += 0.5f * (t2 * t3 + t * t3 + t * t2) * m;
-        break;
-      case 2:
-        m0 -= 0.5f * t * t1 * t3 * m;
-        slope -= 0.5f * (t1 * t3 + t * t3 + t * t1) * m;
-        break;
-      default:
-        m0 += (1.0f / 6.0f) * t * t1 * t2 * m;
-        slope += (1.0f / 6.0f) * (t1 * t2 + t * t2 + t * t1) * m;
-        break;
-    }
+    level[j] += a * base * static_cast<float>(std::exp(j * h)) - y * (base_log + j * h);
   }
+  const auto& m = level;
+  const Eigen::ArrayXf t1 = t - 1.0f, t2 = t - 2.0f, t3 = t - 3.0f;
+  const Eigen::ArrayXf m0 = (1.0f / 6.0f) * (-m[0] * t1 * t2 * t3 + 3.0f * m[1] * t * t2 * t3 -
+                                             3.0f * m[2] * t * t1 * t3 + m[3] * t * t1 * t2);
+  Eigen::ArrayXf slope =
+      (1.0f / 6.0f) *
+      (-m[0] * (t2 * t3 + t1 * t3 + t1 * t2) + 3.0f * m[1] * (t2 * t3 + t * t3 + t * t2) -
+       3.0f * m[2] * (t1 * t3 + t * t3 + t * t1) + m[3] * (t1 * t2 + t * t2 + t * t1));
   slope *= 1.0f / h;
   const Eigen::ArrayXf shape = (y + slope).max(min_shape);
   const Eigen::ArrayXf log_shape = shape.log();
@@ -150,10 +139,9 @@ void SourcePosterior::NarrowPeaks() const {
   const Eigen::ArrayXf mean = shape / a.max(1e-30f);
   const Eigen::ArrayXf second = mean * (mean + a.max(1e-30f).inverse());
   for (int i = 0; i < np; ++i) {
-    if (excess[i] >= 0.5f * min_shape && a[i] > 0.0f && from_lo[i] >= 1.0f &&
-        from_lo[i] <= levels_ - 2.0f && y[i] + slope[i] >= min_shape &&
-        std::fabs(centre[i] - anchor[i]) <= 0.5f * h && centre[i] - reach[i] >= lo - 0.5f * h &&
-        centre[i] + reach[i] <= hi + 0.5f * h) {
+    if (a[i] > 0.0f && from_lo[i] >= 1.0f && from_lo[i] <= levels_ - 2.0f &&
+        y[i] + slope[i] >= min_shape && std::fabs(centre[i] - anchor[i]) <= 0.5f * h &&
+        centre[i] - reach[i] >= lo - 0.5f * h && centre[i] + reach[i] <= hi + 0.5f * h) {
       f.which.push_back(i);
       f.log_mass.push_back(log_mass[i]);
       f.mean.push_back(mean[i]);

@@ -94,10 +94,11 @@ class SourcePosterior {
   // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
   // their terms the same way in every run, so equal seeds give equal searches.
   Eigen::ArrayXXf log_post_;
-  double level_step_ = 0.0;     // Of log I between two levels.
-  Eigen::ArrayXf seen_counts_;  // Y per position (see the class comment).
-  Eigen::ArrayXf exposure_;     // A per position.
-  Eigen::ArrayXf seen_time_;    // T per position: the dwell of the measurements in Y.
+  double level_step_ = 0.0;  // Of log I between two levels.
+  // Y per position (see the class comment; kept with options.narrow_peaks only).
+  Eigen::ArrayXf seen_counts_;
+  Eigen::ArrayXf exposure_;   // A per position.
+  Eigen::ArrayXf seen_time_;  // T per position: the dwell of the measurements in Y.
   mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;
@@ -105,7 +106,8 @@ class SourcePosterior {
   mutable std::vector<double> node_mass_;
   mutable std::vector<double> position_mass_;
   mutable double grid_scale_ = 1.0;  // post_ * grid_scale_: normalised masses.
-  struct NarrowFit {                 // The positions `which` it applies to: log mass, E[I], E[I^2].
+  // The positions `which` the closed form applies to, with their log mass, E[I], E[I^2].
+  struct NarrowFit {
     std::vector<int> which;
     std::vector<float> log_mass, mean, second;
   };
