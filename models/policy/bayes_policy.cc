@@ -5,6 +5,22 @@
 
 namespace radsearch {
 
+namespace {
+
+// E|a - a'| for two independent draws from the unnormalised weights f[0..n-1] with
+// total z: 2 sum_k F(k) (1 - F(k)) with F the normalised cumulative sum.
+double MeanAbsDifference(const double* f, int n, double z) {
+  double cum = 0.0;
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    cum += f[i];
+    sum += cum * (z - cum);
+  }
+  return 2.0 * sum / (z * z);
+}
+
+}  // namespace
+
 absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
   if (absl::Status s = CheckBackground(setup, "bayes"); !s.ok()) return s;
   SourcePosteriorOptions posterior_options = options_.posterior;
@@ -13,7 +29,8 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
   observed_ = 0;
   paths_.clear();
   paths_.resize(static_cast<size_t>(area.num_nodes()));
-  gains_ = std::make_unique<CandidateGrid>(area);
+  // The gains depend on the area alone: a next search on the same area keeps them.
+  if (!gains_ || !(gains_->area() == area)) gains_ = std::make_unique<CandidateGrid>(area);
   return absl::OkStatus();
 }
 
@@ -35,8 +52,25 @@ bool BayesPolicy::SourceReached(const SearchState& state) {
          options_.stop_probability;
 }
 
-double BayesPolicy::SpreadWeight(Cell here) {
+double BayesPolicy::NodeSpread(const std::vector<double>& mass) {
+  const Area& area = posterior_->area();
+  marginal_x_.assign(static_cast<size_t>(area.width()), 0.0);
+  marginal_y_.assign(static_cast<size_t>(area.height()), 0.0);
+  double total = 0.0;
+  for (int i = 0; i < area.num_nodes(); ++i) {
+    const Cell c = area.CellAt(i);
+    marginal_x_[static_cast<size_t>(c.x)] += mass[i];
+    marginal_y_[static_cast<size_t>(c.y)] += mass[i];
+    total += mass[i];
+  }
+  return MeanAbsDifference(marginal_x_.data(), area.width(), total) +
+         MeanAbsDifference(marginal_y_.data(), area.height(), total);
+}
+
+double BayesPolicy::SpreadWeight(const SearchState& state) {
   if (options_.spread_weight <= 0.0) return 0.0;
+  CatchUp(state);
+  const Cell here = state.position();
   const std::vector<double>& mass = posterior_->NodeMass();
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
   const double* g = gains_->NodeKernelFrom(here);
@@ -45,26 +79,13 @@ double BayesPolicy::SpreadWeight(Cell here) {
     const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
     net += mass[j] * g[k] * intensity[j];
   }
-  return net <= options_.spread_signal_ratio * posterior_->options().background_cps
-             ? options_.spread_weight
+  if (net <= options_.spread_signal_ratio * posterior_->options().background_cps) {
+    return options_.spread_weight;
+  }
+  return options_.strong_spread_weight > 0.0 && NodeSpread(mass) > options_.strong_spread_min
+             ? options_.strong_spread_weight
              : 0.0;
 }
-
-namespace {
-
-// E|a - a'| for two independent draws from the unnormalised weights f[0..n-1] with
-// total z: 2 sum_k F(k) (1 - F(k)) with F the normalised cumulative sum.
-double MeanAbsDifference(const double* f, int n, double z) {
-  double cum = 0.0;
-  double sum = 0.0;
-  for (int i = 0; i < n; ++i) {
-    cum += f[i];
-    sum += cum * (z - cum);
-  }
-  return 2.0 * sum / (z * z);
-}
-
-}  // namespace
 
 double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& mass) {
   constexpr double kMinMass = 1e-6;  // Nodes below it are left out of the spread.
@@ -142,7 +163,7 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();
   const Cell here = state.position();
-  const double w = SpreadWeight(here);
+  const double w = SpreadWeight(state);
   std::optional<Move> best;
   double best_score = std::numeric_limits<double>::infinity();
   for (Move m : kAllMoves) {

@@ -37,11 +37,15 @@ namespace radsearch {
 //
 // The weight w is spread_weight while the posterior-expected net signal at the detector
 // (counts per second above the background) is at most
-// spread_signal_ratio * background, and 0 above it: with a strong signal the measurements
-// on the shortest way in tell the candidates apart anyway, a detour for information only
-// costs moves, and the fixed tie order (which walks straight lines, not staircases)
-// breaks mirror images better. w = 0.6 and the ratio 1 were chosen over 2,000 seeded
-// searches with seed 2 (README).
+// spread_signal_ratio * background. Above it w is strong_spread_weight while the
+// posterior's S now exceeds strong_spread_min moves, and 0 once it does not: with a
+// strong signal the measurements on the shortest way in tell the candidates apart anyway,
+// a detour for information only costs moves, and the fixed tie order (which walks
+// straight lines, not staircases) breaks mirror images better. Early on, though, a few
+// strong measurements still leave the source on a curve that trades its distance against
+// its unknown intensity, and the plain distance rule walks off along it. w = 0.6 and
+// the ratio 1 were chosen over 2,000 seeded searches with seed 2, the strong-signal
+// weight 0.3 (against 0.6) with seeds 1 and 2 (README).
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
@@ -54,6 +58,10 @@ class BayesPolicy final : public Policy {
     SourcePosteriorOptions posterior;
     double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.
     double spread_signal_ratio = 1.0;  // Net signal / background up to which w applies.
+    // w above that signal while the source's node is still spread by more than
+    // strong_spread_min moves (0 = the plain rule there).
+    double strong_spread_weight = 0.3;
+    double strong_spread_min = 1.0;
 
     double revisit_penalty = 0.15;
     // SourceReached() when the posterior puts at least this probability on the source
@@ -77,6 +85,10 @@ class BayesPolicy final : public Policy {
   // measurement at `node` (requires Reset; takes in `state` first).
   double ExpectedSpread(const SearchState& state, Cell node);
 
+  // The weight w of the rule above for the next move from the detector's node (after taking
+  // in `state`).
+  double SpreadWeight(const SearchState& state);
+
   // The stopping rule: the posterior probability that the source lies within
   // options.reach_radius of the detector's node is at least options.stop_probability
   // (after taking in `state`).
@@ -85,8 +97,8 @@ class BayesPolicy final : public Policy {
  private:
   void CatchUp(const SearchState& state);
   const ShortestPaths& PathsFrom(Cell node);
-  // w for the detector's current node.
-  double SpreadWeight(Cell here);
+  // S of the posterior now: E|x - x'| + |y - y'| of the source's node; `mass` is NodeMass().
+  double NodeSpread(const std::vector<double>& mass);
   // E_z[S] after a measurement at `node`; `mass` is the posterior's NodeMass().
   double ExpectedSpreadAfter(Cell node, const std::vector<double>& mass);
 

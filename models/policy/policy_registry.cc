@@ -27,6 +27,7 @@ PolicyRegistry MakeBuiltins() {
                BayesPolicy::Options bo;
                if (o.spread_weight) bo.spread_weight = *o.spread_weight;
                if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
+               if (o.strong_spread_weight) bo.strong_spread_weight = *o.strong_spread_weight;
                if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
                if (o.narrow_peaks) bo.posterior.narrow_peaks = *o.narrow_peaks;
                if (o.intensity_levels) {

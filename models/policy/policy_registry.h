@@ -23,6 +23,9 @@ struct PolicyOptions {
   std::optional<double> spread_weight;
   // bayes: net signal / background up to which that weight applies; unset = its default.
   std::optional<double> spread_signal_ratio;
+  // bayes: the weight above that signal while the source's node is still spread; unset =
+  // its default.
+  std::optional<double> strong_spread_weight;
   // bayes: false = sum each position's intensity over the posterior's levels, without the
   // closed-form integral where the likelihood is narrower than a level
   // (SourcePosteriorOptions::narrow_peaks); unset = its default.

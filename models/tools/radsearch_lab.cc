@@ -35,12 +35,13 @@ struct CommonFlags {
   std::string start = "0,0";
   double intensity = 1000.0;
   std::string policy = "gradient";
-  double q = 0.0;                 // 0 = the policy's default.
-  double spread_weight = -1.0;    // bayes; < 0 = its default.
-  double spread_signal = -1.0;    // bayes; < 0 = its default.
-  double revisit_penalty = -1.0;  // dqn, bayes; < 0 = the policy's default.
-  bool levels_sum = false;        // bayes: no closed-form narrow peaks.
-  int intensity_levels = 0;       // bayes; 0 = its default.
+  double q = 0.0;                      // 0 = the policy's default.
+  double spread_weight = -1.0;         // bayes; < 0 = its default.
+  double spread_signal = -1.0;         // bayes; < 0 = its default.
+  double strong_spread_weight = -1.0;  // bayes; < 0 = its default.
+  double revisit_penalty = -1.0;       // dqn, bayes; < 0 = the policy's default.
+  bool levels_sum = false;             // bayes: no closed-form narrow peaks.
+  int intensity_levels = 0;            // bayes; 0 = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
   int max_steps = 100;
@@ -82,6 +83,10 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "bayes: the spread term applies while the expected net signal at the detector "
                   "is at most this many times the background (default 1)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--strong-spread-weight", f->strong_spread_weight,
+                  "bayes: weight of the spread term above that signal while the source's node "
+                  "is still spread by more than one move (0 = the plain rule there; default 0.3)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--levels-sum", f->levels_sum,
                 "bayes: sum each position's intensity over the posterior's levels even where "
                 "the counts pin it more finely than a level (default: integrate such narrow "
@@ -114,6 +119,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   o.model_path = f.model;
   if (f.spread_weight >= 0.0) o.spread_weight = f.spread_weight;
   if (f.spread_signal >= 0.0) o.spread_signal_ratio = f.spread_signal;
+  if (f.strong_spread_weight >= 0.0) o.strong_spread_weight = f.strong_spread_weight;
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   if (f.levels_sum) o.narrow_peaks = false;
   if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;

@@ -46,6 +46,27 @@ TEST(BayesPolicyTest, ReachesSourcesOnTheTrapAreaWithoutTraining) {
   EXPECT_EQ(found, 20);
 }
 
+TEST(BayesPolicyTest, ASearchOnAnotherAreaUsesThatAreasWalls) {
+  // One policy searches the empty area, then trap2: the second search is the one a fresh
+  // policy makes (nothing of the first area's gains is kept for the second).
+  const Area empty = Area::Empty(10, 10);
+  const Area trap2 = *Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/trap2.txt");
+  const EpisodeSpec on_trap2{{0, 0}, {2.2, 8.3}, 1000, 1};
+  SearchOptions o;
+  o.estimate = false;
+  BayesPolicy reused({});
+  ASSERT_TRUE(RunSearch(empty, {{0, 0}, {7.2, 6.3}, 1000, 1}, reused, 1, o).ok());
+  absl::StatusOr<SearchRecord> second = RunSearch(trap2, on_trap2, reused, 2, o);
+  BayesPolicy fresh({});
+  absl::StatusOr<SearchRecord> alone = RunSearch(trap2, on_trap2, fresh, 2, o);
+  ASSERT_TRUE(second.ok() && alone.ok());
+  ASSERT_EQ(second->path.size(), alone->path.size());
+  for (size_t k = 0; k < alone->path.size(); ++k) {
+    EXPECT_EQ(second->path[k].position, alone->path[k].position);
+    EXPECT_TRUE(trap2.IsFree(second->path[k].position));
+  }
+}
+
 TEST(BayesPolicyTest, FalseStopsAreRare) {
   // Over seeded searches, count the moves at which the stopping rule fires with the source
   // farther than the reach radius (0.75 m); its stated confidence is 95 %, so well under
@@ -128,14 +149,47 @@ TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
   EXPECT_LT(informed, plain - 0.3) << "plain " << plain << ", with the spread term " << informed;
 }
 
+TEST(BayesPolicyTest, TheWeightFollowsTheSignalAndWhatIsLeftToLearn) {
+  // The corridor of the test above, background 25 cps.
+  const Area area = Area::Empty(9, 2);
+  BayesPolicy::Options o;
+  o.spread_weight = 0.5;
+  o.strong_spread_weight = 0.2;
+  {
+    // 30 counts: no more signal than background.
+    BayesPolicy p(o);
+    ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+    SearchState s(area);
+    ASSERT_TRUE(s.Observe({{4, 0}, 30, 1.0}).ok());
+    EXPECT_EQ(p.SpreadWeight(s), 0.5);
+  }
+  BayesPolicy p(o);
+  ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+  SearchState s(area);
+  // A strong signal at one node: left or right, and how far, is still open.
+  ASSERT_TRUE(s.Observe({{4, 0}, 845, 1.0}).ok());
+  EXPECT_EQ(p.SpreadWeight(s), 0.2);
+  // Measured on both sides of it (the 1,000 cps source at (5.1, 0.1)): pinned.
+  ASSERT_TRUE(s.Observe({{5, 0}, 50025, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{6, 0}, 1245, 1.0}).ok());
+  EXPECT_EQ(p.SpreadWeight(s), 0.0);
+  BayesPolicy::Options plain_options;
+  plain_options.spread_weight = 0.0;
+  BayesPolicy plain(plain_options);
+  ASSERT_TRUE(plain.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+  EXPECT_EQ(plain.SpreadWeight(s), 0.0);
+}
+
 TEST(BayesPolicyTest, AStrongSignalLeavesThePlainDistanceRule) {
-  // At 50,000 cps the net signal exceeds the background everywhere on the area: the spread
-  // term is off and every move is the plain rule's.
+  // At 50,000 cps the net signal exceeds the background everywhere on the area: without
+  // the strong-signal weight the spread term is off and every move is the plain rule's.
   const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 50000.0);
   BayesPolicy::Options plain_options;
   plain_options.spread_weight = 0.0;
   BayesPolicy plain(plain_options);
-  BayesPolicy informed({});
+  BayesPolicy::Options informed_options;
+  informed_options.strong_spread_weight = 0.0;
+  BayesPolicy informed(informed_options);
   SearchOptions so;
   so.estimate = false;
   for (int i = 0; i < 10; ++i) {

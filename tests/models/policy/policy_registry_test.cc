@@ -76,5 +76,23 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
+  // A weak and a strong measurement in the middle of a corridor (background 25 cps): the
+  // first leaves the weak-signal weight in force, the second the strong-signal one.
+  const Area area = Area::Empty(9, 2);
+  PolicyOptions o;
+  o.spread_weight = 0.4;
+  o.strong_spread_weight = 0.7;
+  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
+  ASSERT_TRUE(p.ok()) << p.status();
+  auto& bayes = static_cast<BayesPolicy&>(**p);
+  for (const auto& [counts, weight] : {std::pair{30.0, 0.4}, std::pair{845.0, 0.7}}) {
+    ASSERT_TRUE(bayes.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+    SearchState s(area);
+    ASSERT_TRUE(s.Observe({{4, 0}, counts, 1.0}).ok());
+    EXPECT_EQ(bayes.SpreadWeight(s), weight) << counts << " counts";
+  }
+}
+
 }  // namespace
 }  // namespace radsearch
