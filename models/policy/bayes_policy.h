@@ -45,7 +45,7 @@ namespace radsearch {
 // strong measurements still leave the source on a curve that trades its distance against
 // its unknown intensity, and the plain distance rule walks off along it. w = 0.6 and
 // the ratio 1 were chosen over 2,000 seeded searches with seed 2, the strong-signal
-// weight 0.3 (against 0.6) with seeds 1 and 2 (README).
+// weight 0.3 (against 0.15, 0.45 and 0.6) with seeds 1 and 2 (README).
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
