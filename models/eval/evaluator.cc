@@ -49,6 +49,23 @@ EvaluationSummary Summarize(std::vector<EpisodeOutcome> outcomes) {
   return s;
 }
 
+NodeExtraMoves ExtraMovesBySourceNode(const Area& area,
+                                      const std::vector<EpisodeOutcome>& outcomes) {
+  NodeExtraMoves m;
+  m.searches.assign(static_cast<size_t>(area.num_nodes()), 0);
+  m.mean_extra.assign(static_cast<size_t>(area.num_nodes()), 0.0);
+  for (const EpisodeOutcome& o : outcomes) {
+    if (!area.InBounds(o.source_node)) continue;
+    const size_t i = static_cast<size_t>(area.Index(o.source_node));
+    ++m.searches[i];
+    m.mean_extra[i] += o.steps - o.oracle_steps;
+  }
+  for (size_t i = 0; i < m.searches.size(); ++i) {
+    if (m.searches[i] > 0) m.mean_extra[i] /= m.searches[i];
+  }
+  return m;
+}
+
 absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
                                            const EvaluationOptions& options) {
   if (options.episodes < 1) return absl::InvalidArgumentError("episodes must be >= 1");
@@ -78,6 +95,7 @@ absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
         o.found = r->found;
         o.oracle_steps = r->oracle_steps;
         o.total_reward = r->total_reward;
+        o.source_node = NearestNode(sc.spec.source);
         if (r->estimate) {
           o.estimated = true;
           o.has_signal = r->estimate->has_signal;

@@ -47,6 +47,7 @@ struct EpisodeOutcome {
   double error_x = 0.0;          // |x_est - x_true|, metres.
   double error_y = 0.0;          // |y_est - y_true|, metres.
   double error_intensity = 0.0;  // |I_est - I_true| / I_true.
+  Cell source_node{};            // The node nearest the true source.
 };
 
 struct EvaluationSummary {
@@ -65,6 +66,16 @@ struct EvaluationSummary {
   double mean_error_intensity = 0.0;
   std::vector<EpisodeOutcome> outcomes;  // In episode order.
 };
+
+// Where on an area a policy loses time: per node (Area::Index order), the searches whose
+// source's nearest node it is and their mean extra moves, steps - oracle_steps (failures
+// at the steps they took; 0 where no search had its source there).
+struct NodeExtraMoves {
+  std::vector<int> searches;
+  std::vector<double> mean_extra;
+};
+NodeExtraMoves ExtraMovesBySourceNode(const Area& area,
+                                      const std::vector<EpisodeOutcome>& outcomes);
 
 // Runs options.episodes searches drawn from `scenarios`. Fails on an unknown policy or
 // an invalid scenario (the first error, by episode order).

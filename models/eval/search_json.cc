@@ -48,4 +48,21 @@ nlohmann::json EvaluationToJson(const EvaluationSummary& s) {
   return j;
 }
 
+nlohmann::json ExtraMovesToJson(const Area& area, const NodeExtraMoves& extra) {
+  nlohmann::json searches = nlohmann::json::array();
+  nlohmann::json mean = nlohmann::json::array();
+  for (int y = 0; y < area.height(); ++y) {
+    nlohmann::json searches_row = nlohmann::json::array();
+    nlohmann::json mean_row = nlohmann::json::array();
+    for (int x = 0; x < area.width(); ++x) {
+      const size_t i = static_cast<size_t>(area.Index({x, y}));
+      searches_row.push_back(extra.searches[i]);
+      mean_row.push_back(extra.searches[i] > 0 ? nlohmann::json(extra.mean_extra[i]) : nullptr);
+    }
+    searches.push_back(searches_row);
+    mean.push_back(mean_row);
+  }
+  return {{"searches", searches}, {"mean_extra_moves", mean}};
+}
+
 }  // namespace radsearch

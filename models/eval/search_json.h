@@ -26,6 +26,10 @@ nlohmann::json SearchRecordToJson(const SearchRecord& record);
 // when the evaluation estimated.
 nlohmann::json EvaluationToJson(const EvaluationSummary& summary);
 
+// {"searches":[[...]...],"mean_extra_moves":[[...]...]} of ExtraMovesBySourceNode, indexed
+// [y][x] (row 0 first); mean_extra_moves is null where no search had its source.
+nlohmann::json ExtraMovesToJson(const Area& area, const NodeExtraMoves& extra);
+
 }  // namespace radsearch
 
 #endif  // RADSEARCH_MODELS_EVAL_SEARCH_JSON_H_

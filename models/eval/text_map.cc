@@ -36,4 +36,26 @@ std::string DrawSearchMap(const Area& area, const MapMarks& marks) {
   return out;
 }
 
+std::string DrawExtraMovesMap(const Area& area, const NodeExtraMoves& extra) {
+  std::string out;
+  for (int y = area.height() - 1; y >= 0; --y) {
+    absl::StrAppendFormat(&out, "%3d", y);
+    for (int x = 0; x < area.width(); ++x) {
+      const size_t i = static_cast<size_t>(area.Index({x, y}));
+      if (!area.IsFree({x, y})) {
+        out += "     #";
+      } else if (extra.searches[i] == 0) {
+        out += "     .";
+      } else {
+        absl::StrAppendFormat(&out, "%6.1f", extra.mean_extra[i]);
+      }
+    }
+    out += "\n";
+  }
+  out += "   ";
+  for (int x = 0; x < area.width(); ++x) absl::StrAppendFormat(&out, "%6d", x);
+  out += "\n    mean extra moves by the source's node  # wall  . no source there\n";
+  return out;
+}
+
 }  // namespace radsearch

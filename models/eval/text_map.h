@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "models/estimate/ml_estimator.h"
+#include "models/eval/evaluator.h"
 #include "models/sim/area.h"
 #include "models/sim/search_state.h"
 
@@ -24,6 +25,10 @@ struct MapMarks {
 // Later marks win where they meet (E over * over D over S over o). Row and column
 // numbers frame the map, and a legend line follows it.
 std::string DrawSearchMap(const Area& area, const MapMarks& marks);
+
+// The mean extra moves per source node (ExtraMovesBySourceNode), top row first, six
+// characters per node: '#' a wall, '.' no search had its source there.
+std::string DrawExtraMovesMap(const Area& area, const NodeExtraMoves& extra);
 
 }  // namespace radsearch
 

@@ -223,8 +223,9 @@ int RunSimulate(const CommonFlags& f, const std::string& source_text) {
 struct EvalFlags {
   int episodes = 200;
   int threads = 2;
-  std::string source;     // Empty: sources drawn uniformly over the free area.
-  bool estimate = false;  // Estimate the source after every search.
+  std::string source;           // Empty: sources drawn uniformly over the free area.
+  bool estimate = false;        // Estimate the source after every search.
+  bool by_source_node = false;  // Add the mean extra moves per source node.
 };
 
 absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Loaded& loaded,
@@ -257,12 +258,15 @@ int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
   if (!loaded.ok()) return Fail(loaded.status());
   absl::StatusOr<EvaluationSummary> s = EvaluateFlags(f, *loaded, e, std::nullopt);
   if (!s.ok()) return Fail(s.status());
+  std::optional<NodeExtraMoves> extra;
+  if (e.by_source_node) extra = ExtraMovesBySourceNode(loaded->area, s->outcomes);
   if (f.json) {
     nlohmann::json j = EvaluationToJson(*s);
     j["policy"] = f.policy;
     j["intensity"] = f.intensity;
     j["seed"] = f.seed;
     j["layout"] = f.layout;
+    if (extra) j["by_source_node"] = ExtraMovesToJson(loaded->area, *extra);
     std::cout << j.dump() << "\n";
     return 0;
   }
@@ -281,6 +285,7 @@ int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
         s->estimates_with_signal, s->estimates, s->mean_error_x, s->mean_error_y,
         100.0 * s->mean_error_intensity);
   }
+  if (extra) std::cout << "\n" << DrawExtraMovesMap(loaded->area, *extra);
   return 0;
 }
 
@@ -395,6 +400,9 @@ int Main(int argc, char** argv) {
                    "Fix the source at X,Y metres (only the noise differs between searches)");
   eval->add_flag("--estimate", eval_extra.estimate,
                  "Estimate the source after every search and report the mean errors");
+  eval->add_flag("--by-source-node", eval_extra.by_source_node,
+                 "Also show where the time goes: a map of the mean extra moves (beyond the "
+                 "shortest path) of the searches whose source lies at each node");
 
   CommonFlags tune_flags;
   EvalFlags tune_extra;

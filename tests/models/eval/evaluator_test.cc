@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "models/sim/random.h"
+
 namespace radsearch {
 namespace {
 
@@ -29,6 +31,57 @@ TEST(EvaluatorTest, SummarizeAveragesEstimateErrorsOverSearchesWithASignal) {
   EXPECT_NEAR(s.mean_error_y, 0.2, 1e-12);
   EXPECT_NEAR(s.mean_error_intensity, 0.04, 1e-12);
   EXPECT_NEAR(s.failure_rate, 0.25, 1e-12);
+}
+
+TEST(EvaluatorTest, ExtraMovesAreAveragedPerSourceNode) {
+  const Area area = *Area::FromLayoutText("...\n.#.\n...\n");
+  std::vector<EpisodeOutcome> o(4);
+  o[0] = {10, true, 4, 0.0};
+  o[0].source_node = {2, 2};
+  o[1] = {6, true, 4, 0.0};
+  o[1].source_node = {2, 2};
+  o[2] = {100, false, 3, 0.0};  // A failure counts at the steps it took.
+  o[2].source_node = {0, 1};
+  o[3] = {1, true, 1, 0.0};
+  o[3].source_node = {1, 0};
+  const NodeExtraMoves m = ExtraMovesBySourceNode(area, o);
+  ASSERT_EQ(m.searches.size(), 9u);
+  ASSERT_EQ(m.mean_extra.size(), 9u);
+  EXPECT_EQ(m.searches[area.Index({2, 2})], 2);
+  EXPECT_DOUBLE_EQ(m.mean_extra[area.Index({2, 2})], 4.0);  // (6 + 2) / 2
+  EXPECT_EQ(m.searches[area.Index({0, 1})], 1);
+  EXPECT_DOUBLE_EQ(m.mean_extra[area.Index({0, 1})], 97.0);
+  EXPECT_EQ(m.searches[area.Index({1, 0})], 1);
+  EXPECT_DOUBLE_EQ(m.mean_extra[area.Index({1, 0})], 0.0);
+  EXPECT_EQ(m.searches[area.Index({0, 0})], 0);
+  EXPECT_EQ(m.searches[area.Index({1, 1})], 0);  // The wall.
+}
+
+TEST(EvaluatorTest, EverySearchRecordsItsSourcesNode) {
+  const Area area = *Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/one-wall.txt");
+  TestScenarios scenarios(area, {0, 0}, 1000.0);
+  EvaluationOptions o;
+  o.policy = "oracle";
+  o.episodes = 200;
+  o.seed = 3;
+  const EvaluationSummary s = *Evaluate(scenarios, o);
+  const NodeExtraMoves m = ExtraMovesBySourceNode(area, s.outcomes);
+  int searches = 0;
+  int nodes = 0;
+  for (int i = 0; i < area.num_nodes(); ++i) {
+    searches += m.searches[i];
+    if (m.searches[i] == 0) continue;
+    ++nodes;
+    EXPECT_TRUE(area.IsFree(area.CellAt(i)));
+    EXPECT_NE(area.CellAt(i), (Cell{0, 0}));  // Never the start.
+    EXPECT_DOUBLE_EQ(m.mean_extra[i], 0.0);   // The oracle walks shortest paths.
+  }
+  EXPECT_EQ(searches, 200);
+  EXPECT_GT(nodes, 50);  // Sources spread over the area's 93 candidate nodes.
+  for (int i = 0; i < 200; ++i) {
+    const Scenario sc = scenarios.Generate(DeriveSeed(3, static_cast<std::uint64_t>(i)));
+    EXPECT_EQ(s.outcomes[i].source_node, NearestNode(sc.spec.source)) << i;
+  }
 }
 
 TEST(EvaluatorTest, OracleMatchesItsOwnLowerBound) {

@@ -48,5 +48,15 @@ TEST(SearchJsonTest, EvaluationFields) {
   EXPECT_EQ(j["mean_oracle_steps"], 6.0);
 }
 
+TEST(SearchJsonTest, ExtraMovesAreIndexedByRowThenColumn) {
+  const Area area = Area::Empty(3, 2);
+  NodeExtraMoves m;
+  m.searches = {0, 0, 2, 1, 0, 0};  // (2, 0) twice, (0, 1) once.
+  m.mean_extra = {0.0, 0.0, 1.5, 4.0, 0.0, 0.0};
+  const nlohmann::json j = ExtraMovesToJson(area, m);
+  EXPECT_EQ(j["searches"], nlohmann::json::parse("[[0, 0, 2], [1, 0, 0]]"));
+  EXPECT_EQ(j["mean_extra_moves"], nlohmann::json::parse("[[null, null, 1.5], [4.0, null, null]]"));
+}
+
 }  // namespace
 }  // namespace radsearch

@@ -30,5 +30,22 @@ TEST(TextMapTest, EstimateShownOnlyWithSignal) {
   EXPECT_EQ(DrawSearchMap(area, marks).substr(0, 10), "  2 . . E\n");
 }
 
+TEST(TextMapTest, DrawsExtraMovesPerNode) {
+  const Area area = *Area::FromLayoutText("...\n.#.\n...\n");
+  NodeExtraMoves m;
+  m.searches.assign(9, 0);
+  m.mean_extra.assign(9, 0.0);
+  m.searches[area.Index({2, 2})] = 2;
+  m.mean_extra[area.Index({2, 2})] = 4.0;
+  m.searches[area.Index({0, 1})] = 1;
+  m.mean_extra[area.Index({0, 1})] = 12.34;
+  const std::string map = DrawExtraMovesMap(area, m);
+  EXPECT_EQ(map.substr(0, map.find("\n    ")),
+            "  2     .     .   4.0\n"
+            "  1  12.3     #     .\n"
+            "  0     .     .     .");
+  EXPECT_NE(map.find("# wall"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace radsearch

@@ -62,6 +62,44 @@ TEST(RadsearchLabTest, SimulateDrawsAMapWithoutJson) {
   EXPECT_NE(r.out.find("estimate"), std::string::npos);
 }
 
+TEST(RadsearchLabTest, EvaluateShowsTheExtraMovesPerSourceNode) {
+  const std::string common =
+      "evaluate --layout one-wall --intensity 1000 --episodes 40 --seed 2 --policy gradient "
+      "--by-source-node";
+  const RunResult text = RunLab(common);
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("mean extra moves by the source's node"), std::string::npos) << text.out;
+  int walls = 0;  // The wall's six nodes, one field each.
+  for (size_t at = text.out.find("     #"); at != std::string::npos;
+       at = text.out.find("     #", at + 1)) {
+    ++walls;
+  }
+  EXPECT_EQ(walls, 6) << text.out;
+  const RunResult json = RunLab(common + " --json");
+  ASSERT_EQ(json.exit_code, 0) << json.out;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  const nlohmann::json& searches = j["by_source_node"]["searches"];
+  const nlohmann::json& extra = j["by_source_node"]["mean_extra_moves"];
+  ASSERT_EQ(searches.size(), 10u);
+  int total = 0;
+  double weighted = 0.0;
+  for (int y = 0; y < 10; ++y) {
+    ASSERT_EQ(searches[y].size(), 10u);
+    for (int x = 0; x < 10; ++x) {
+      const int n = searches[y][x];
+      total += n;
+      EXPECT_EQ(extra[y][x].is_null(), n == 0) << x << "," << y;
+      if (n > 0) weighted += n * extra[y][x].get<double>();
+    }
+  }
+  EXPECT_EQ(searches[0][0], 0);  // The start.
+  EXPECT_EQ(searches[3][5], 0);  // A wall node.
+  EXPECT_EQ(total, 40);
+  // The map splits the summary's extra moves among the nodes.
+  EXPECT_NEAR(weighted / 40, j["mean_steps"].get<double>() - j["mean_oracle_steps"].get<double>(),
+              1e-9);
+}
+
 TEST(RadsearchLabTest, EvaluateJsonContractAndPairedSeeds) {
   const std::string common =
       "evaluate --layout empty --start 0,0 --intensity 1000 --episodes 30 --seed 5 --json";
