@@ -7,6 +7,10 @@ namespace radsearch {
 
 namespace {
 
+// The path length a node cut off from the detector counts with: far beyond any real one,
+// so such a node (which cannot hold the source) never draws the detector.
+constexpr double kCutOffDistance = 1000.0;
+
 // E|a - a'| for two independent draws from the unnormalised weights f[0..n-1] with
 // total z: 2 sum_k F(k) (1 - F(k)) with F the normalised cumulative sum.
 double MeanAbsDifference(const double* f, int n, double z) {
@@ -29,6 +33,12 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
   observed_ = 0;
   paths_.clear();
   paths_.resize(static_cast<size_t>(area.num_nodes()));
+  // A path visits each node at most once: lengths stay below the number of nodes.
+  distance_pow_.resize(static_cast<size_t>(area.num_nodes()));
+  for (size_t d = 0; d < distance_pow_.size(); ++d) {
+    distance_pow_[d] = std::pow(static_cast<double>(d), options_.distance_power);
+  }
+  cut_off_pow_ = std::pow(kCutOffDistance, options_.distance_power);
   // The gains depend on the area alone: a next search on the same area keeps them.
   if (!gains_ || !(gains_->area() == area)) gains_ = std::make_unique<CandidateGrid>(area);
   return absl::OkStatus();
@@ -67,24 +77,37 @@ double BayesPolicy::NodeSpread(const std::vector<double>& mass) {
          MeanAbsDifference(marginal_y_.data(), area.height(), total);
 }
 
-double BayesPolicy::SpreadWeight(const SearchState& state) {
-  if (options_.spread_weight <= 0.0) return 0.0;
-  CatchUp(state);
-  const Cell here = state.position();
-  const std::vector<double>& mass = posterior_->NodeMass();
+double BayesPolicy::NetSignal(Cell here, const std::vector<double>& mass) {
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
   const double* g = gains_->NodeKernelFrom(here);
-  double net = 0.0;  // Expected counts per second above the background.
+  double net = 0.0;
   for (int k = 0; k < gains_->size(); ++k) {
     const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
     net += mass[j] * g[k] * intensity[j];
   }
+  return net;
+}
+
+double BayesPolicy::WeightFor(double net, const std::vector<double>& mass) {
+  if (options_.spread_weight <= 0.0) return 0.0;
   if (net <= options_.spread_signal_ratio * posterior_->options().background_cps) {
     return options_.spread_weight;
   }
   return options_.strong_spread_weight > 0.0 && NodeSpread(mass) > options_.strong_spread_min
              ? options_.strong_spread_weight
              : 0.0;
+}
+
+bool BayesPolicy::PowerFor(double net) const {
+  return options_.distance_power != 1.0 &&
+         net > options_.power_signal_ratio * posterior_->options().background_cps;
+}
+
+double BayesPolicy::SpreadWeight(const SearchState& state) {
+  if (options_.spread_weight <= 0.0) return 0.0;
+  CatchUp(state);
+  const std::vector<double>& mass = posterior_->NodeMass();
+  return WeightFor(NetSignal(state.position(), mass), mass);
 }
 
 double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& mass) {
@@ -154,6 +177,28 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
   return total > 0.0 ? (1.0 - mass[here]) * spread / total : 0.0;
 }
 
+double BayesPolicy::PowerMeanDistance(Cell node, const std::vector<double>& mass, bool power) {
+  const ShortestPaths& d = PathsFrom(node);
+  const Area& area = posterior_->area();
+  double sum = 0.0;  // E[D^p] (E[D] without the power); the masses sum to 1.
+  for (int i = 0; i < area.num_nodes(); ++i) {
+    if (mass[i] == 0.0) continue;
+    const int dist = d.Distance(area.CellAt(i));
+    if (power) {
+      sum += mass[i] * (dist < 0 ? cut_off_pow_ : distance_pow_[static_cast<size_t>(dist)]);
+    } else {
+      sum += mass[i] * (dist < 0 ? kCutOffDistance : dist);
+    }
+  }
+  return power ? std::pow(sum, 1.0 / options_.distance_power) : sum;
+}
+
+double BayesPolicy::DistanceScore(const SearchState& state, Cell node) {
+  CatchUp(state);
+  const std::vector<double>& mass = posterior_->NodeMass();
+  return PowerMeanDistance(node, mass, PowerFor(NetSignal(state.position(), mass)));
+}
+
 double BayesPolicy::ExpectedSpread(const SearchState& state, Cell node) {
   CatchUp(state);
   return ExpectedSpreadAfter(node, posterior_->NodeMass());
@@ -163,22 +208,20 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();
   const Cell here = state.position();
-  const double w = SpreadWeight(state);
+  // The net signal sets the weight w and whether the power mean applies (the plain rule
+  // needs neither).
+  const bool plain = options_.spread_weight <= 0.0 && options_.distance_power == 1.0;
+  const double net = plain ? 0.0 : NetSignal(here, mass);
+  const double w = WeightFor(net, mass);
+  const bool power = PowerFor(net);
   std::optional<Move> best;
   double best_score = std::numeric_limits<double>::infinity();
   for (Move m : kAllMoves) {
     const Cell n = Neighbor(here, m);
     if (!posterior_->area().IsFree(n)) continue;
-    const ShortestPaths& d = PathsFrom(n);
-    double expected = 0.0;
-    for (int i = 0; i < posterior_->area().num_nodes(); ++i) {
-      if (mass[i] == 0.0) continue;
-      const int dist = d.Distance(posterior_->area().CellAt(i));
-      expected += mass[i] * (dist < 0 ? 1000.0 : dist);  // Cut-off nodes cannot hold it.
-    }
     const double spread = w > 0.0 ? ExpectedSpreadAfter(n, mass) : 0.0;
-    const double score =
-        expected + w * spread + options_.revisit_penalty * state.MeasurementCount(n);
+    const double score = PowerMeanDistance(n, mass, power) + w * spread +
+                         options_.revisit_penalty * state.MeasurementCount(n);
     if (score < best_score) {
       best_score = score;
       best = m;

@@ -16,11 +16,23 @@ namespace radsearch {
 
 // Keeps a SourcePosterior over (position, intensity) and moves to the free neighbour n
 // with the lowest
-//   score(n) = E_post[ D(n, s) ] + w * E_z[ S(post | z measured at n) ]
+//   score(n) = M_p[ D(n, s) ] + w * E_z[ S(post | z measured at n) ]
 //              + revisit_penalty * (measurements already taken at n)
 //
 // D is the shortest-path distance around walls to the source's node s, so no layout can
-// trap it: every move lowers the posterior-expected path length or buys information.
+// trap it: every move shortens the path still expected or buys information. M_p is the
+// power mean over the posterior, (E_post[ D^p ])^(1/p), p = distance_power; the default
+// p = 1 is the posterior-expected path length. Above 1 it weighs the far candidates more
+// than their mass alone: where the nearer mass and the farther are on two sides of a wall,
+// the rule keeps to the way that serves both instead of betting on the nearer, because a
+// wrong bet costs the whole detour back. That can pay only while the measurements on the
+// way will tell the two apart, so the power mean applies where the posterior-expected net
+// signal at the detector (counts per second above the background) exceeds
+// power_signal_ratio times the background, the plain mean below it (without that limit, on
+// trap2 at 50 cps p = 2.5 failed 12.5 % of 200 searches, the search keeping between the
+// candidates instead of going to look). Even so it is not the default: with p = 2.5 the
+// searches at 500-1000 cps take 0.6-0.8 % less time on one-wall and trap2 (the same on
+// empty at 500 cps and from 2000 cps up), those at 50-200 cps 0.3-2 % more (README).
 //
 // S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
@@ -56,6 +68,8 @@ class BayesPolicy final : public Policy {
     // The posterior's grids; its background_cps is replaced by the search's
     // (SearchSetup::background_cps) at every Reset.
     SourcePosteriorOptions posterior;
+    double distance_power = 1.0;       // p above; 1 = the posterior-expected path length.
+    double power_signal_ratio = 0.3;   // Net signal / background above which p applies.
     double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.
     double spread_signal_ratio = 1.0;  // Net signal / background up to which w applies.
     // w above that signal while the source's node is still spread by more than
@@ -85,6 +99,11 @@ class BayesPolicy final : public Policy {
   // measurement at `node` (requires Reset; takes in `state` first).
   double ExpectedSpread(const SearchState& state, Cell node);
 
+  // The distance term of the rule above for the next move from the detector's node, in
+  // moves: M_p[D(node, s)], or E[D(node, s)] where the signal is too weak for the power
+  // (after taking in `state`).
+  double DistanceScore(const SearchState& state, Cell node);
+
   // The weight w of the rule above for the next move from the detector's node (after taking
   // in `state`).
   double SpreadWeight(const SearchState& state);
@@ -97,6 +116,13 @@ class BayesPolicy final : public Policy {
  private:
   void CatchUp(const SearchState& state);
   const ShortestPaths& PathsFrom(Cell node);
+  // M_p[D(node, s)] with `power`, else E[D(node, s)]; `mass` is NodeMass().
+  double PowerMeanDistance(Cell node, const std::vector<double>& mass, bool power);
+  // The posterior-expected net signal at `here`, counts per second above the background.
+  double NetSignal(Cell here, const std::vector<double>& mass);
+  // w of the rule above, and whether it takes the power mean, given NetSignal.
+  double WeightFor(double net, const std::vector<double>& mass);
+  bool PowerFor(double net) const;
   // S of the posterior now: E|x - x'| + |y - y'| of the source's node; `mass` is NodeMass().
   double NodeSpread(const std::vector<double>& mass);
   // E_z[S] after a measurement at `node`; `mass` is the posterior's NodeMass().
@@ -106,6 +132,8 @@ class BayesPolicy final : public Policy {
   std::optional<SourcePosterior> posterior_;
   size_t observed_ = 0;
   std::vector<std::unique_ptr<ShortestPaths>> paths_;  // BFS from each node, on demand.
+  std::vector<double> distance_pow_;                   // d^p for every path length d on the area.
+  double cut_off_pow_ = 0.0;  // The p-th power of the length given a cut-off node.
   // Gains from a detector node to each free node's square, on demand (as the planner's
   // running estimate has them).
   std::unique_ptr<CandidateGrid> gains_;

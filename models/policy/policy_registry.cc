@@ -20,11 +20,18 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "posterior-expected shortest path to the source, preferring informative "
+              "shortest path still expected to the source, preferring informative "
               "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
+               if (o.distance_power) {
+                 if (!(*o.distance_power >= 1.0)) {
+                   return absl::InvalidArgumentError("bayes: distance_power must be at least 1");
+                 }
+                 bo.distance_power = *o.distance_power;
+               }
+               if (o.power_signal_ratio) bo.power_signal_ratio = *o.power_signal_ratio;
                if (o.spread_weight) bo.spread_weight = *o.spread_weight;
                if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
                if (o.strong_spread_weight) bo.strong_spread_weight = *o.strong_spread_weight;

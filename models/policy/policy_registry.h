@@ -19,6 +19,10 @@ namespace radsearch {
 struct PolicyOptions {
   // Softmax temperature of the gradient search; unset = the paper's per-area default.
   std::optional<double> q;
+  // bayes: p of the power mean it takes of the path length (at least 1); unset = its default.
+  std::optional<double> distance_power;
+  // bayes: net signal / background above which that power applies; unset = its default.
+  std::optional<double> power_signal_ratio;
   // bayes: weight of the expected spread after the next measurement; unset = its default.
   std::optional<double> spread_weight;
   // bayes: net signal / background up to which that weight applies; unset = its default.

@@ -36,6 +36,8 @@ struct CommonFlags {
   double intensity = 1000.0;
   std::string policy = "gradient";
   double q = 0.0;                      // 0 = the policy's default.
+  double distance_power = 0.0;         // bayes; 0 = its default.
+  double power_signal = -1.0;          // bayes; < 0 = its default.
   double spread_weight = -1.0;         // bayes; < 0 = its default.
   double spread_signal = -1.0;         // bayes; < 0 = its default.
   double strong_spread_weight = -1.0;  // bayes; < 0 = its default.
@@ -75,6 +77,14 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
   cmd->add_option("--q", f->q,
                   "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--distance-power", f->distance_power,
+                  "bayes: p of the power mean (E[D^p])^(1/p) it takes of the shortest-path "
+                  "length D to the source's node (default 1: the posterior-expected path)")
+      ->check(CLI::Range(1.0, 100.0));
+  cmd->add_option("--power-signal-ratio", f->power_signal,
+                  "bayes: the power mean applies while the expected net signal at the detector "
+                  "exceeds this many times the background, the plain mean below (default 0.3)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--spread-weight", f->spread_weight,
                   "bayes: weight of the source's expected spread after the next measurement "
                   "(0 = the plain shortest-expected-path rule; default 0.6)")
@@ -117,6 +127,8 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   PolicyOptions o;
   if (f.q > 0.0) o.q = f.q;
   o.model_path = f.model;
+  if (f.distance_power > 0.0) o.distance_power = f.distance_power;
+  if (f.power_signal >= 0.0) o.power_signal_ratio = f.power_signal;
   if (f.spread_weight >= 0.0) o.spread_weight = f.spread_weight;
   if (f.spread_signal >= 0.0) o.spread_signal_ratio = f.spread_signal;
   if (f.strong_spread_weight >= 0.0) o.strong_spread_weight = f.strong_spread_weight;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "models/eval/search_runner.h"
@@ -147,6 +148,64 @@ TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
   const double plain = mean_steps(0.0);
   const double informed = mean_steps(BayesPolicy::Options{}.spread_weight);
   EXPECT_LT(informed, plain - 0.3) << "plain " << plain << ", with the spread term " << informed;
+}
+
+TEST(BayesPolicyTest, TheDistanceScoreIsThePowerMeanOfThePathLength) {
+  // Two measurements on one-wall leave the source's node spread over both sides of the wall.
+  const Area area = *Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/one-wall.txt");
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{3, 2}, 60, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{4, 2}, 70, 1.0}).ok());
+  for (double p : {1.0, 2.5}) {
+    BayesPolicy::Options o;
+    o.distance_power = p;
+    BayesPolicy policy(o);
+    ASSERT_TRUE(policy.Reset(area, {{3, 2}, std::nullopt, 1}).ok());
+    for (Cell from : {Cell{4, 2}, Cell{4, 6}, Cell{9, 0}}) {
+      const ShortestPaths paths(area, from);
+      const double mean = policy.DistanceScore(s, from);  // Takes in s first.
+      const std::vector<double>& mass = policy.posterior().NodeMass();
+      double sum = 0.0;
+      double mean_length = 0.0;
+      for (int i = 0; i < area.num_nodes(); ++i) {
+        if (mass[i] == 0.0) continue;
+        const int d = paths.Distance(area.CellAt(i));
+        ASSERT_GE(d, 0);
+        sum += mass[i] * std::pow(d, p);
+        mean_length += mass[i] * d;
+      }
+      EXPECT_NEAR(mean, std::pow(sum, 1.0 / p), 1e-9 * mean)
+          << p << " from " << from.x << "," << from.y;
+      // A power mean above 1 exceeds the mean where the length is uncertain.
+      if (p > 1.0) {
+        EXPECT_GT(mean, mean_length + 0.1);
+      }
+    }
+  }
+}
+
+TEST(BayesPolicyTest, AWeakSignalKeepsThePlainMeanDistance) {
+  // Background counts only: the power mean would keep the detector between the candidates.
+  const Area area = *Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/one-wall.txt");
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{3, 2}, 25, 1.0}).ok());
+  ASSERT_TRUE(s.Observe({{4, 2}, 24, 1.0}).ok());
+  BayesPolicy::Options o;
+  o.distance_power = 2.5;
+  BayesPolicy power(o);
+  o.distance_power = 1.0;
+  BayesPolicy mean(o);
+  for (BayesPolicy* p : {&power, &mean})
+    ASSERT_TRUE(p->Reset(area, {{3, 2}, std::nullopt, 1}).ok());
+  for (Cell from : {Cell{4, 2}, Cell{4, 6}, Cell{9, 0}}) {
+    EXPECT_DOUBLE_EQ(power.DistanceScore(s, from), mean.DistanceScore(s, from));
+  }
+  // With the limit at 0 any signal is enough.
+  o.distance_power = 2.5;
+  o.power_signal_ratio = 0.0;
+  BayesPolicy always(o);
+  ASSERT_TRUE(always.Reset(area, {{3, 2}, std::nullopt, 1}).ok());
+  EXPECT_GT(always.DistanceScore(s, {4, 6}), mean.DistanceScore(s, {4, 6}) + 0.1);
 }
 
 TEST(BayesPolicyTest, TheWeightFollowsTheSignalAndWhatIsLeftToLearn) {

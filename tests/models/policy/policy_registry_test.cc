@@ -94,5 +94,38 @@ TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
   }
 }
 
+TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
+  // A strong measurement in the middle of a corridor: the source is about 1.1 m to the left
+  // or to the right, 3 or 5 moves from the corridor's end.
+  const Area area = Area::Empty(9, 2);
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{4, 0}, 845, 1.0}).ok());
+  double score[2];
+  int k = 0;
+  for (double p : {1.0, 3.0}) {
+    PolicyOptions o;
+    o.distance_power = p;
+    absl::StatusOr<std::unique_ptr<Policy>> policy = PolicyRegistry::Global().Create("bayes", o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    auto& bayes = static_cast<BayesPolicy&>(**policy);
+    ASSERT_TRUE(bayes.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+    score[k++] = bayes.DistanceScore(s, {0, 0});
+  }
+  EXPECT_GT(score[1], score[0] + 0.1);  // The cube mean weighs the far candidate more.
+  // Above the net signal (about 820 cps) the power does not apply: the plain mean again.
+  PolicyOptions high;
+  high.distance_power = 3.0;
+  high.power_signal_ratio = 100.0;
+  absl::StatusOr<std::unique_ptr<Policy>> gated = PolicyRegistry::Global().Create("bayes", high);
+  ASSERT_TRUE(gated.ok()) << gated.status();
+  auto& g = static_cast<BayesPolicy&>(**gated);
+  ASSERT_TRUE(g.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+  EXPECT_DOUBLE_EQ(g.DistanceScore(s, {0, 0}), score[0]);
+  PolicyOptions bad;
+  bad.distance_power = 0.5;
+  EXPECT_EQ(PolicyRegistry::Global().Create("bayes", bad).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace radsearch
