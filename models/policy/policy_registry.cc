@@ -20,7 +20,7 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "shortest path still expected to the source, preferring informative "
+              "posterior-expected shortest path to the source, preferring informative "
               "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
