@@ -23,10 +23,10 @@ namespace radsearch {
 // trap it: every move shortens the path still expected or buys information. M_p is the
 // power mean over the posterior, (E_post[ D^p ])^(1/p), p = distance_power; the default
 // p = 1 is the posterior-expected path length. Above 1 it weighs the far candidates more
-// than their mass alone: where the nearer mass and the farther are on two sides of a wall,
-// the rule keeps to the way that serves both instead of betting on the nearer, because a
-// wrong bet costs the whole detour back. That can pay only while the measurements on the
-// way will tell the two apart, so the power mean applies where the posterior-expected net
+// than their mass alone, so the detector keeps nearer to candidates far apart instead of
+// walking toward the bulk of the mass (on one-wall it saves most on sources at the far end
+// of the left edge). That can pay only while the measurements on the way will tell the
+// candidates apart, so the power mean applies where the posterior-expected net
 // signal at the detector (counts per second above the background) exceeds
 // power_signal_ratio times the background, the plain mean below it (without that limit, on
 // trap2 at 50 cps p = 2.5 failed 12.5 % of 200 searches, the search keeping between the
