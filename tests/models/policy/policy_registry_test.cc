@@ -112,7 +112,8 @@ TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
     score[k++] = bayes.DistanceScore(s, {0, 0});
   }
   EXPECT_GT(score[1], score[0] + 0.1);  // The cube mean weighs the far candidate more.
-  // Above the net signal (about 820 cps) the power does not apply: the plain mean again.
+  // With the limit far above the net signal (about 820 cps) the power does not apply: the
+  // plain mean again.
   PolicyOptions high;
   high.distance_power = 3.0;
   high.power_signal_ratio = 100.0;
