@@ -65,7 +65,9 @@ void SourcePosterior::Observe(const Measurement& m) {
   thread_local Eigen::ArrayXXf scratch;
   scratch.resize(levels_, np);
   scratch.matrix().noalias() = intensity * gain;  // I g
-  lp += y * (scratch * (1.0f / b)).log1p() - t * scratch;
+  // log(1 + x) in place of log1p(x) spares log1p's division; rounding 1 + x costs at most
+  // 6e-8 nats per count, far below anything the posterior resolves.
+  lp += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
   if (options_.narrow_peaks) {  // The closed form's statistics.
     const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
     exposure_ += t * g_array;
@@ -156,7 +158,8 @@ void SourcePosterior::Normalize() const {
   Eigen::ArrayXXf& p = post_;
   const float top = log_post_.maxCoeff();
   p = (log_post_ - top).exp();  // Unnormalised; the masses below are divided by the total.
-  const Eigen::RowVectorXf sums = p.colwise().sum();
+  // Column sums as a vector-matrix product (vectorised; colwise().sum() is not).
+  const Eigen::RowVectorXf sums = Eigen::RowVectorXf::Ones(levels_) * p.matrix();
   NarrowPeaks();
   // Each position's mass in units of post_'s columns: their sums, or the closed form's.
   Eigen::ArrayXd weight = sums.transpose().cast<double>();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -179,6 +180,52 @@ TEST(SourcePosteriorTest, HiddenNodesKeepThePriorIntensity) {
   EXPECT_LT(post.NodeIntensityMean()[area.Index({1, 1})], 0.1 * prior_mean);
   EXPECT_NEAR(post.NodeIntensityMean()[area.Index({8, 1})], prior_mean, 1e-3 * prior_mean);
   EXPECT_NEAR(post.NodeIntensityVariance()[area.Index({8, 1})], prior_var, 1e-3 * prior_var);
+}
+
+TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
+  // One position per node on a 64 x 64 area, so that the far weak hypotheses (I g / b down
+  // to 1e-4) count too: the masses match a direct double-precision sum over the levels of
+  // prod_m Poisson(y_m; t (b + I g_m)), relative to the largest.
+  const Area area = Area::Empty(64, 64);
+  SourcePosteriorOptions o;
+  o.spacing = 1.0;
+  o.intensity_levels = 6;
+  o.narrow_peaks = false;
+  SourcePosterior post(area, o);
+  const std::vector<Measurement> ms = {
+      {{0, 0}, 31, 1.0}, {{1, 0}, 27, 1.0}, {{63, 63}, 19, 1.0}, {{20, 40}, 140, 2.0}};
+  for (const Measurement& m : ms) post.Observe(m);
+  std::vector<double> log_mass(static_cast<size_t>(area.num_nodes()));
+  const double lo = std::log(o.min_intensity_cps);
+  const double hi = std::log(o.max_intensity_cps);
+  for (int j = 0; j < area.num_nodes(); ++j) {
+    const Cell c = area.CellAt(j);
+    std::vector<double> per_level;
+    for (int k = 0; k < o.intensity_levels; ++k) {
+      const double intensity = std::exp(lo + (hi - lo) * k / (o.intensity_levels - 1));
+      double l = 0.0;
+      for (const Measurement& m : ms) {
+        const double mu = m.dwell_seconds *
+                          (o.background_cps +
+                           intensity * InverseSquareGain(area, m.position, {1.0 * c.x, 1.0 * c.y}));
+        l += m.counts * std::log(mu) - mu;
+      }
+      per_level.push_back(l);
+    }
+    const double top = *std::max_element(per_level.begin(), per_level.end());
+    double sum = 0.0;
+    for (double l : per_level) sum += std::exp(l - top);
+    log_mass[static_cast<size_t>(j)] = top + std::log(sum);
+  }
+  const double best = *std::max_element(log_mass.begin(), log_mass.end());
+  double total = 0.0;
+  for (double& l : log_mass) total += (l = std::exp(l - best));
+  const std::vector<double>& mass = post.NodeMass();
+  double worst = 0.0;
+  for (size_t j = 0; j < log_mass.size(); ++j) {
+    worst = std::max(worst, std::abs(mass[j] - log_mass[j] / total) / (log_mass[j] / total));
+  }
+  EXPECT_LT(worst, 1e-3);
 }
 
 }  // namespace
