@@ -59,15 +59,18 @@ void SourcePosterior::Observe(const Measurement& m) {
   // As a levels x positions outer product the work is one vectorised pass.
   const Eigen::Map<const Eigen::VectorXf> intensity(intensities_.data(), levels_);
   const Eigen::Map<const Eigen::RowVectorXf> gain(g.data(), np);
-  Eigen::ArrayXXf& lp = log_post_;
-  // The outer product is needed only here: a per-thread buffer, not a per-posterior one
-  // (a planner holds many posteriors).
+  // The product goes through a per-thread buffer, not a per-posterior one (a planner holds
+  // many posteriors), in blocks of positions that stay in the first-level cache.
+  constexpr int kBlock = 256;
   thread_local Eigen::ArrayXXf scratch;
-  scratch.resize(levels_, np);
-  scratch.matrix().noalias() = intensity * gain;  // I g
-  // log(1 + x) in place of log1p(x) spares log1p's division; rounding 1 + x costs at most
-  // 6e-8 nats per count, far below anything the posterior resolves.
-  lp += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
+  for (int first = 0; first < np; first += kBlock) {
+    const int n = std::min(kBlock, np - first);
+    scratch.resize(levels_, n);
+    scratch.matrix().noalias() = intensity * gain.segment(first, n);  // I g
+    // log(1 + x) in place of log1p(x) spares log1p's division; rounding 1 + x costs at
+    // most 6e-8 nats per count, far below anything the posterior resolves.
+    log_post_.middleCols(first, n) += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
+  }
   if (options_.narrow_peaks) {  // The closed form's statistics.
     const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
     exposure_ += t * g_array;
