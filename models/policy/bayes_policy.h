@@ -32,7 +32,7 @@ namespace radsearch {
 // trap2 at 50 cps p = 2.5 failed 12.5 % of 200 searches, the search keeping between the
 // candidates instead of going to look). Even so it is not the default: with p = 2.5 the
 // searches at 500-1000 cps take 0.6-0.8 % less time on one-wall and trap2 (the same on
-// empty at 500 cps and from 2000 cps up), those at 50-200 cps 0.3-2 % more (README).
+// empty at 500 cps and from 2000 cps up), those at 50-200 cps 0.3-2 % more (docs/bayes-tuning.md).
 //
 // S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
@@ -57,7 +57,7 @@ namespace radsearch {
 // strong measurements still leave the source on a curve that trades its distance against
 // its unknown intensity, and the plain distance rule walks off along it. w = 0.6 and
 // the ratio 1 were chosen over 2,000 seeded searches with seed 2, the strong-signal
-// weight 0.3 (against 0.15, 0.45 and 0.6) with seeds 1 and 2 (README).
+// weight 0.3 (against 0.15, 0.45 and 0.6) with seeds 1 and 2 (docs/bayes-tuning.md).
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
