@@ -56,7 +56,7 @@ void SourcePosterior::Observe(const Measurement& m) {
   const int np = num_positions();
   // Relative to background-only, log P(m | h) is y log(1 + I g / b) - t I g: zero where
   // the wall blocks (g = 0), so only the unblocked part changes; the common factor cancels.
-  // As a levels x positions outer product the work is one vectorised pass.
+  // As a levels x positions outer product the work is vectorised.
   const Eigen::Map<const Eigen::VectorXf> intensity(intensities_.data(), levels_);
   const Eigen::Map<const Eigen::RowVectorXf> gain(g.data(), np);
   // The product goes through a per-thread buffer, not a per-posterior one (a planner holds

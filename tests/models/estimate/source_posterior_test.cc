@@ -195,7 +195,7 @@ TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
   const std::vector<Measurement> ms = {
       {{0, 0}, 31, 1.0}, {{1, 0}, 27, 1.0}, {{63, 63}, 19, 1.0}, {{20, 40}, 140, 2.0}};
   for (const Measurement& m : ms) post.Observe(m);
-  std::vector<double> log_mass(static_cast<size_t>(area.num_nodes()));
+  std::vector<double> log_exact(static_cast<size_t>(area.num_nodes()));
   const double lo = std::log(o.min_intensity_cps);
   const double hi = std::log(o.max_intensity_cps);
   for (int j = 0; j < area.num_nodes(); ++j) {
@@ -215,15 +215,16 @@ TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
     const double top = *std::max_element(per_level.begin(), per_level.end());
     double sum = 0.0;
     for (double l : per_level) sum += std::exp(l - top);
-    log_mass[static_cast<size_t>(j)] = top + std::log(sum);
+    log_exact[static_cast<size_t>(j)] = top + std::log(sum);
   }
-  const double best = *std::max_element(log_mass.begin(), log_mass.end());
+  const double best = *std::max_element(log_exact.begin(), log_exact.end());
   double total = 0.0;
-  for (double& l : log_mass) total += (l = std::exp(l - best));
+  for (double l : log_exact) total += std::exp(l - best);
   const std::vector<double>& mass = post.NodeMass();
-  double worst = 0.0;
-  for (size_t j = 0; j < log_mass.size(); ++j) {
-    worst = std::max(worst, std::abs(mass[j] - log_mass[j] / total) / (log_mass[j] / total));
+  double worst = 0.0;  // The largest relative error of a node's mass.
+  for (size_t j = 0; j < log_exact.size(); ++j) {
+    const double exact = std::exp(log_exact[j] - best) / total;
+    worst = std::max(worst, std::abs(mass[j] - exact) / exact);
   }
   EXPECT_LT(worst, 1e-3);
 }
