@@ -7,6 +7,23 @@
 namespace radsearch {
 namespace {
 
+// The registry's bayes policy for `o`, reset for `setup` on `area`; null (and the test
+// fails) when either step fails.
+std::unique_ptr<BayesPolicy> ResetBayes(const PolicyOptions& o, const Area& area,
+                                        const SearchSetup& setup = {}) {
+  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
+  if (!p.ok()) {
+    ADD_FAILURE() << p.status();
+    return nullptr;
+  }
+  std::unique_ptr<BayesPolicy> bayes(static_cast<BayesPolicy*>(p->release()));
+  if (absl::Status s = bayes->Reset(area, setup); !s.ok()) {
+    ADD_FAILURE() << s;
+    return nullptr;
+  }
+  return bayes;
+}
+
 TEST(PolicyRegistryTest, BuiltinsAreRegisteredByName) {
   const PolicyRegistry& r = PolicyRegistry::Global();
   for (const char* name : {"gradient", "uniform1", "uniform2", "uniform3", "oracle"}) {
@@ -59,18 +76,15 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
   for (const std::optional<bool> narrow : {std::optional<bool>{}, std::optional<bool>{false}}) {
     PolicyOptions o;
     o.narrow_peaks = narrow;
-    absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
-    ASSERT_TRUE(p.ok()) << p.status();
-    ASSERT_TRUE((*p)->Reset(area, {}).ok());
-    const auto& bayes = static_cast<const BayesPolicy&>(**p);
-    EXPECT_EQ(bayes.posterior().options().narrow_peaks, narrow.value_or(true));
+    const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
+    ASSERT_NE(bayes, nullptr);
+    EXPECT_EQ(bayes->posterior().options().narrow_peaks, narrow.value_or(true));
   }
   PolicyOptions o;
   o.intensity_levels = 16;
-  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
-  ASSERT_TRUE(p.ok()) << p.status();
-  ASSERT_TRUE((*p)->Reset(area, {}).ok());
-  EXPECT_EQ(static_cast<const BayesPolicy&>(**p).posterior().options().intensity_levels, 16);
+  const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().intensity_levels, 16);
   o.intensity_levels = 1;
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
             absl::StatusCode::kInvalidArgument);
@@ -83,14 +97,12 @@ TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
   PolicyOptions o;
   o.spread_weight = 0.4;
   o.strong_spread_weight = 0.7;
-  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("bayes", o);
-  ASSERT_TRUE(p.ok()) << p.status();
-  auto& bayes = static_cast<BayesPolicy&>(**p);
   for (const auto& [counts, weight] : {std::pair{30.0, 0.4}, std::pair{845.0, 0.7}}) {
-    ASSERT_TRUE(bayes.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+    const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area, {{4, 0}, std::nullopt, 1});
+    ASSERT_NE(bayes, nullptr);
     SearchState s(area);
     ASSERT_TRUE(s.Observe({{4, 0}, counts, 1.0}).ok());
-    EXPECT_EQ(bayes.SpreadWeight(s), weight) << counts << " counts";
+    EXPECT_EQ(bayes->SpreadWeight(s), weight) << counts << " counts";
   }
 }
 
@@ -105,11 +117,9 @@ TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
   for (double p : {1.0, 3.0}) {
     PolicyOptions o;
     o.distance_power = p;
-    absl::StatusOr<std::unique_ptr<Policy>> policy = PolicyRegistry::Global().Create("bayes", o);
-    ASSERT_TRUE(policy.ok()) << policy.status();
-    auto& bayes = static_cast<BayesPolicy&>(**policy);
-    ASSERT_TRUE(bayes.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
-    score[k++] = bayes.DistanceScore(s, {0, 0});
+    const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area, {{4, 0}, std::nullopt, 1});
+    ASSERT_NE(bayes, nullptr);
+    score[k++] = bayes->DistanceScore(s, {0, 0});
   }
   EXPECT_GT(score[1], score[0] + 0.1);  // The cube mean weighs the far candidate more.
   // With the limit far above the net signal (about 820 cps) the power does not apply: the
@@ -117,11 +127,9 @@ TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
   PolicyOptions high;
   high.distance_power = 3.0;
   high.power_signal_ratio = 100.0;
-  absl::StatusOr<std::unique_ptr<Policy>> gated = PolicyRegistry::Global().Create("bayes", high);
-  ASSERT_TRUE(gated.ok()) << gated.status();
-  auto& g = static_cast<BayesPolicy&>(**gated);
-  ASSERT_TRUE(g.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
-  EXPECT_DOUBLE_EQ(g.DistanceScore(s, {0, 0}), score[0]);
+  const std::unique_ptr<BayesPolicy> gated = ResetBayes(high, area, {{4, 0}, std::nullopt, 1});
+  ASSERT_NE(gated, nullptr);
+  EXPECT_DOUBLE_EQ(gated->DistanceScore(s, {0, 0}), score[0]);
   PolicyOptions bad;
   bad.distance_power = 0.5;
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", bad).status().code(),
