@@ -30,7 +30,12 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
     intensities_.push_back(static_cast<float>(std::exp(li)));
   }
   level_step_ = levels_ > 1 ? (hi - lo) / (levels_ - 1) : 0.0;
-  log_post_.setZero(levels_, num_positions());
+  log_post_.resize(levels_, num_positions());
+  for (int k = 0; k < levels_; ++k) {
+    // The log prior, relative to the top level's.
+    log_post_.row(k).setConstant(static_cast<float>(
+        options_.intensity_prior_power * std::log(intensities_[k] / intensities_.back())));
+  }
   seen_counts_.setZero(num_positions());
   exposure_.setZero(num_positions());
   seen_time_.setZero(num_positions());

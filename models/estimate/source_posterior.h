@@ -20,34 +20,38 @@ struct SourcePosteriorOptions {
   double min_intensity_cps = 10.0;
   double max_intensity_cps = 100000.0;
   int intensity_levels = 24;  // Log-spaced between min and max.
+  // The prior weight of a level is proportional to I^intensity_prior_power: 0 = uniform over
+  // the log-spaced levels (log-uniform in I), 1 = uniform in I. Above 0 it favours strong
+  // sources. The positions' prior is uniform.
+  double intensity_prior_power = 0.0;
   // Integrate each position's intensity in closed form where its likelihood is narrower
   // than the grid's step (see SourcePosterior); false = always the sum over the levels.
   bool narrow_peaks = true;
 };
 
 // Hypotheses h = (position p, intensity I) with a uniform prior over the free area (no
-// position inside a wall node's square) and over the log-intensity grid. Observe(m) adds
+// position inside a wall node's square) and, over the log-intensity grid, one proportional to
+// I^options.intensity_prior_power (uniform over the grid at the default 0). Observe(m) adds
 // log P(m | h) = counts * log(t * lambda_h) - t * lambda_h (+ const) to every hypothesis,
 // lambda_h = b + I * InverseSquareGain(area, m.position, p): one pass over the hypotheses
 // per measurement, never a replay of the history. The geometric gains of a detector node
 // are computed once, when the node is first needed, and cached. Not thread-safe.
 //
-// A position's mass is the sum of its levels' likelihoods, except where thousands of
-// counts pin the intensity more finely than the grid's step (x 1.49 at the defaults): a
-// sum over levels then samples the peak at an arbitrary point, a position whose best
-// intensity falls on a level outweighs one whose falls between two by tens of nats, and
-// the position bends to suit the grid. There (options.narrow_peaks) the intensity is
-// integrated in closed form. With s = log I, log L(s) = Y s - A e^s + M(s), where
-// Y = the counts of the measurements with a line of sight to the position and A = their
-// sum of t g (both kept per position, one pass per measurement like the levels): the
-// first two terms are the source-only likelihood and M, what the background adds, is
-// smooth in s. Taking M linear about an anchor s0 = log((Y - b T) / A) near the peak (T the
-// dwell in Y; M's value and slope there from the cubic through the four levels around it,
-// read off the levels' log L), the integral over s is exp(M(s0) - M' s0) Gamma(Y') / A^Y',
-// Y' = Y + M', and the intensity given the position is Gamma(Y', A) distributed. It is
-// used where the peak's standard deviation 1 / sqrt(Y') is at most half a step, the peak
-// lies within half a step of the anchor and 4 standard deviations inside the grid's
-// range; elsewhere the levels' sum is accurate.
+// A position's mass is the sum of its levels' likelihoods times their prior, except where thousands
+// of counts pin the intensity more finely than the grid's step (x 1.49 at the defaults): a sum over
+// levels then samples the peak at an arbitrary point, a position whose best intensity falls on a
+// level outweighs one whose falls between two by tens of nats, and the position bends to suit the
+// grid. There (options.narrow_peaks) the intensity is integrated in closed form. With s = log I,
+// the log of likelihood times prior is log L(s) = Y s - A e^s + M(s), where Y = the counts of the
+// measurements with a line of sight to the position and A = their sum of t g (both kept per
+// position, one pass per measurement like the levels): the first two terms are the source-only
+// likelihood and M, what the background and the intensity prior add, is smooth in s. Taking M
+// linear about an anchor s0 = log((Y - b T) / A) near the peak (T the dwell in Y; M's value and
+// slope there from the cubic through the four levels around it, read off the levels' log L), the
+// integral over s is exp(M(s0) - M' s0) Gamma(Y') / A^Y', Y' = Y + M', and the intensity given the
+// position is Gamma(Y', A) distributed. It is used where the peak's standard deviation 1 / sqrt(Y')
+// is at most half a step, the peak lies within half a step of the anchor and 4 standard deviations
+// inside the grid's range; elsewhere the levels' sum is accurate.
 class SourcePosterior {
  public:
   SourcePosterior(const Area& area, const SourcePosteriorOptions& options);

@@ -64,10 +64,21 @@ namespace radsearch {
 // each other. Ties go to the first of up, down, left, right.
 class BayesPolicy final : public Policy {
  public:
+  // SourcePosteriorOptions' defaults but for the intensity prior, proportional to
+  // I^kIntensityPriorPower over the log-spaced levels (density I^-1/2 in I) instead of
+  // uniform over them: it favours strong sources, so that the measurements that see no
+  // source rule out the ground they cover more sharply (docs/bayes-tuning.md).
+  static constexpr double kIntensityPriorPower = 0.5;
+  static SourcePosteriorOptions DefaultPosterior() {
+    SourcePosteriorOptions o;
+    o.intensity_prior_power = kIntensityPriorPower;
+    return o;
+  }
+
   struct Options {
-    // The posterior's grids; its background_cps is replaced by the search's
-    // (SearchSetup::background_cps) at every Reset.
-    SourcePosteriorOptions posterior;
+    // The posterior's grids and intensity prior; its background_cps is replaced by the
+    // search's (SearchSetup::background_cps) at every Reset.
+    SourcePosteriorOptions posterior = DefaultPosterior();
     double distance_power = 1.0;       // p above; 1 = the posterior-expected path length.
     double power_signal_ratio = 0.3;   // Net signal / background above which p applies.
     double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.

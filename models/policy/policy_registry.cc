@@ -1,5 +1,6 @@
 #include "models/policy/policy_registry.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "absl/strings/numbers.h"
@@ -42,6 +43,13 @@ PolicyRegistry MakeBuiltins() {
                    return absl::InvalidArgumentError("bayes: intensity_levels must be at least 2");
                  }
                  bo.posterior.intensity_levels = *o.intensity_levels;
+               }
+               if (o.intensity_prior_power) {
+                 if (!std::isfinite(*o.intensity_prior_power)) {
+                   return absl::InvalidArgumentError(
+                       "bayes: intensity_prior_power must be a finite number");
+                 }
+                 bo.posterior.intensity_prior_power = *o.intensity_prior_power;
                }
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });

@@ -36,6 +36,9 @@ struct PolicyOptions {
   std::optional<bool> narrow_peaks;
   // bayes: the posterior's number of log-spaced intensity levels; unset = its default.
   std::optional<int> intensity_levels;
+  // bayes: the power a of its intensity prior, proportional to I^a over the levels
+  // (SourcePosteriorOptions::intensity_prior_power); unset = its default.
+  std::optional<double> intensity_prior_power;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

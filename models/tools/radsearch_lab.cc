@@ -17,6 +17,7 @@
 #include "models/eval/search_runner.h"
 #include "models/eval/text_map.h"
 #include "models/experiments/reproduce.h"
+#include "models/policy/bayes_policy.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
@@ -35,15 +36,16 @@ struct CommonFlags {
   std::string start = "0,0";
   double intensity = 1000.0;
   std::string policy = "gradient";
-  double q = 0.0;                      // 0 = the policy's default.
-  double distance_power = 0.0;         // bayes; 0 = its default.
-  double power_signal = -1.0;          // bayes; < 0 = its default.
-  double spread_weight = -1.0;         // bayes; < 0 = its default.
-  double spread_signal = -1.0;         // bayes; < 0 = its default.
-  double strong_spread_weight = -1.0;  // bayes; < 0 = its default.
-  double revisit_penalty = -1.0;       // dqn, bayes; < 0 = the policy's default.
-  bool levels_sum = false;             // bayes: no closed-form narrow peaks.
-  int intensity_levels = 0;            // bayes; 0 = its default.
+  double q = 0.0;                       // 0 = the policy's default.
+  double distance_power = 0.0;          // bayes; 0 = its default.
+  double power_signal = -1.0;           // bayes; < 0 = its default.
+  double spread_weight = -1.0;          // bayes; < 0 = its default.
+  double spread_signal = -1.0;          // bayes; < 0 = its default.
+  double strong_spread_weight = -1.0;   // bayes; < 0 = its default.
+  double revisit_penalty = -1.0;        // dqn, bayes; < 0 = the policy's default.
+  bool levels_sum = false;              // bayes: no closed-form narrow peaks.
+  int intensity_levels = 0;             // bayes; 0 = its default.
+  double intensity_prior_power = -1.0;  // bayes; < 0 = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
   int max_steps = 100;
@@ -105,6 +107,11 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "bayes: log-spaced intensity levels of the posterior, 10 to 100,000 cps "
                   "(default 24)")
       ->check(CLI::Range(2, 1000));
+  cmd->add_option("--intensity-prior-power", f->intensity_prior_power,
+                  "bayes: power a of the intensity prior, proportional to I^a over the "
+                  "log-spaced levels (0 = log-uniform in I, 1 = uniform in I; default " +
+                      absl::StrCat(BayesPolicy::kIntensityPriorPower) + ")")
+      ->check(CLI::Range(0.0, 4.0));
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
       ->check(CLI::NonNegativeNumber);
@@ -135,6 +142,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   if (f.levels_sum) o.narrow_peaks = false;
   if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;
+  if (f.intensity_prior_power >= 0.0) o.intensity_prior_power = f.intensity_prior_power;
   return o;
 }
 

@@ -182,15 +182,17 @@ TEST(SourcePosteriorTest, HiddenNodesKeepThePriorIntensity) {
   EXPECT_NEAR(post.NodeIntensityVariance()[area.Index({8, 1})], prior_var, 1e-3 * prior_var);
 }
 
-TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
-  // One position per node on a 64 x 64 area, so that the far weak hypotheses (I g / b down
-  // to 1e-4) count too: the masses match a direct double-precision sum over the levels of
-  // prod_m Poisson(y_m; t (b + I g_m)), relative to the largest.
+// The largest relative error of a node's mass against a direct double-precision sum over
+// the levels of prior(I) prod_m Poisson(y_m; t (b + I g_m)), prior(I) = I^prior_power. One
+// position per node on a 64 x 64 area, so that the far weak hypotheses (I g / b down to
+// 1e-4) count too.
+double WorstNodeMassError(double prior_power) {
   const Area area = Area::Empty(64, 64);
   SourcePosteriorOptions o;
   o.spacing = 1.0;
   o.intensity_levels = 6;
   o.narrow_peaks = false;
+  o.intensity_prior_power = prior_power;
   SourcePosterior post(area, o);
   const std::vector<Measurement> ms = {
       {{0, 0}, 31, 1.0}, {{1, 0}, 27, 1.0}, {{63, 63}, 19, 1.0}, {{20, 40}, 140, 2.0}};
@@ -202,8 +204,9 @@ TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
     const Cell c = area.CellAt(j);
     std::vector<double> per_level;
     for (int k = 0; k < o.intensity_levels; ++k) {
-      const double intensity = std::exp(lo + (hi - lo) * k / (o.intensity_levels - 1));
-      double l = 0.0;
+      const double log_intensity = lo + (hi - lo) * k / (o.intensity_levels - 1);
+      const double intensity = std::exp(log_intensity);
+      double l = prior_power * log_intensity;
       for (const Measurement& m : ms) {
         const double mu = m.dwell_seconds *
                           (o.background_cps +
@@ -221,12 +224,41 @@ TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
   double total = 0.0;
   for (double l : log_exact) total += std::exp(l - best);
   const std::vector<double>& mass = post.NodeMass();
-  double worst = 0.0;  // The largest relative error of a node's mass.
+  double worst = 0.0;
   for (size_t j = 0; j < log_exact.size(); ++j) {
     const double exact = std::exp(log_exact[j] - best) / total;
     worst = std::max(worst, std::abs(mass[j] - exact) / exact);
   }
-  EXPECT_LT(worst, 1e-3);
+  return worst;
+}
+
+TEST(SourcePosteriorTest, NodeMassesFollowTheExactPoissonLikelihood) {
+  EXPECT_LT(WorstNodeMassError(0.0), 1e-3);  // Uniform over the levels.
+  EXPECT_LT(WorstNodeMassError(1.0), 1e-3);  // Uniform in I.
+}
+
+TEST(SourcePosteriorTest, TheIntensityPriorWeighsTheLevels) {
+  // Before any measurement every free node holds the prior's intensity mean:
+  // sum_k I_k^(1 + a) / sum_k I_k^a over the log-spaced levels I_k.
+  const Area area = Area::Empty(4, 4);
+  for (const double a : {0.0, 0.5, 1.0}) {
+    SourcePosteriorOptions o;
+    o.intensity_prior_power = a;
+    const SourcePosterior post(area, o);
+    double weighted = 0.0;
+    double total = 0.0;
+    for (int k = 0; k < o.intensity_levels; ++k) {
+      const double intensity =
+          o.min_intensity_cps * std::pow(o.max_intensity_cps / o.min_intensity_cps,
+                                         static_cast<double>(k) / (o.intensity_levels - 1));
+      weighted += std::pow(intensity, 1.0 + a);
+      total += std::pow(intensity, a);
+    }
+    EXPECT_NEAR(post.NodeIntensityMean()[area.Index({2, 1})], weighted / total,
+                1e-4 * weighted / total)
+        << "prior power " << a;
+    EXPECT_NEAR(post.NodeMass()[area.Index({2, 1})], 1.0 / 16, 1e-6);
+  }
 }
 
 }  // namespace

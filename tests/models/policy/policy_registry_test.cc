@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "models/policy/bayes_policy.h"
 
 namespace radsearch {
@@ -86,6 +88,21 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
   ASSERT_NE(bayes, nullptr);
   EXPECT_EQ(bayes->posterior().options().intensity_levels, 16);
   o.intensity_levels = 1;
+  EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PolicyRegistryTest, BayesTakesItsIntensityPrior) {
+  const Area area = Area::Empty(10, 10);
+  PolicyOptions o;
+  std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().intensity_prior_power, BayesPolicy::kIntensityPriorPower);
+  o.intensity_prior_power = 1.0;
+  bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().intensity_prior_power, 1.0);
+  o.intensity_prior_power = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
