@@ -1,5 +1,6 @@
 #include "models/policy/bayes_policy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -110,8 +111,9 @@ double BayesPolicy::SpreadWeight(const SearchState& state) {
   return WeightFor(NetSignal(state.position(), mass), mass);
 }
 
-double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& mass) {
-  constexpr double kMinMass = 1e-6;  // Nodes below it are left out of the spread.
+BayesPolicy::Preview BayesPolicy::PreviewAt(Cell node, const std::vector<double>& mass,
+                                            bool lookahead, bool spread) {
+  constexpr double kMinMass = 1e-6;  // Nodes below it are left out.
   constexpr double kStep = 1.0;      // u grid step: about one standard deviation.
   constexpr double kWindow = 5.0;    // Standard deviations a node's likelihood reaches.
   const Area& area = posterior_->area();
@@ -124,7 +126,8 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
     const int j = area.Index(gains_->node(k));
     if (j != here && mass[j] > kMinMass) active_.push_back(k);
   }
-  if (active_.empty()) return 0.0;
+  Preview out;
+  if (active_.empty()) return out;
   const int n = static_cast<int>(active_.size());
   u_mean_.resize(n);
   u_sd_.resize(n);
@@ -141,18 +144,39 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
     u_sd_[k] = std::sqrt((mean + var) / mean);
     weight_[k] = mass[j] / u_sd_[k];
   }
+  // The path lengths from the free neighbours of `node` to each candidate.
+  next_.clear();
+  if (lookahead) {
+    for (Move m : kAllMoves) {
+      const Cell c = Neighbor(node, m);
+      if (area.IsFree(c)) next_.push_back(c);
+    }
+  }
+  const int moves = static_cast<int>(next_.size());
+  if (lookahead && moves == 0) out.distance = PowerMeanDistance(node, mass, false);  // Shut in.
+  next_distance_.resize(static_cast<size_t>(moves) * n);
+  for (int q = 0; q < moves; ++q) {
+    const ShortestPaths& d = PathsFrom(next_[q]);
+    for (int k = 0; k < n; ++k) {
+      const int dist = d.Distance(gains_->node(active_[k]));
+      next_distance_[static_cast<size_t>(k) * moves + q] = dist < 0 ? kCutOffDistance : dist;
+    }
+  }
   // Each node adds to the u grid points within kWindow of its standard deviations: per
-  // point the total likelihood z and the two marginals of the posterior given u.
+  // point the total likelihood z, the two marginals of the posterior given u and the
+  // path length expected from each next node (unnormalised, times z).
   const double lo = (u_mean_ - kWindow * u_sd_).minCoeff();
   const double hi = (u_mean_ + kWindow * u_sd_).maxCoeff();
   const int points = static_cast<int>((hi - lo) / kStep) + 1;
-  const int width = area.width();
-  const int height = area.height();
+  const int width = spread ? area.width() : 0;
+  const int height = spread ? area.height() : 0;
   z_.assign(static_cast<size_t>(points), 0.0);
   marginal_x_.assign(static_cast<size_t>(points) * width, 0.0);
   marginal_y_.assign(static_cast<size_t>(points) * height, 0.0);
+  expected_next_.assign(static_cast<size_t>(points) * moves, 0.0);
   for (int k = 0; k < n; ++k) {
     const Cell c = gains_->node(active_[k]);
+    const double* dist = next_distance_.data() + static_cast<size_t>(k) * moves;
     const int first =
         std::max(0, static_cast<int>(std::ceil((u_mean_[k] - kWindow * u_sd_[k] - lo) / kStep)));
     const int last =
@@ -160,21 +184,36 @@ double BayesPolicy::ExpectedSpreadAfter(Cell node, const std::vector<double>& ma
     for (int i = first; i <= last; ++i) {
       const double r = (lo + i * kStep - u_mean_[k]) / u_sd_[k];
       const double v = weight_[k] * std::exp(-0.5 * r * r);
-      z_[static_cast<size_t>(i)] += v;
-      marginal_x_[static_cast<size_t>(i) * width + c.x] += v;
-      marginal_y_[static_cast<size_t>(i) * height + c.y] += v;
+      const size_t at = static_cast<size_t>(i);
+      z_[at] += v;
+      if (spread) {
+        marginal_x_[at * width + c.x] += v;
+        marginal_y_[at * height + c.y] += v;
+      }
+      for (int q = 0; q < moves; ++q) expected_next_[at * moves + q] += v * dist[q];
     }
   }
   double total = 0.0;
-  double spread = 0.0;
   for (int i = 0; i < points; ++i) {
-    const double z = z_[static_cast<size_t>(i)];
+    const size_t at = static_cast<size_t>(i);
+    const double z = z_[at];
     if (!(z > 1e-300)) continue;
-    spread += z * (MeanAbsDifference(&marginal_x_[static_cast<size_t>(i) * width], width, z) +
-                   MeanAbsDifference(&marginal_y_[static_cast<size_t>(i) * height], height, z));
     total += z;
+    if (spread) {
+      out.spread += z * (MeanAbsDifference(&marginal_x_[at * width], width, z) +
+                         MeanAbsDifference(&marginal_y_[at * height], height, z));
+    }
+    if (moves > 0) {
+      const double* e = &expected_next_[at * moves];
+      out.distance += z + *std::min_element(e, e + moves);  // One move, then the best next.
+    }
   }
-  return total > 0.0 ? (1.0 - mass[here]) * spread / total : 0.0;
+  if (total > 0.0) {
+    // No spread and no path left if the source is at `node`.
+    out.spread *= (1.0 - mass[here]) / total;
+    out.distance *= (1.0 - mass[here]) / total;
+  }
+  return out;
 }
 
 double BayesPolicy::PowerMeanDistance(Cell node, const std::vector<double>& mass, bool power) {
@@ -196,12 +235,14 @@ double BayesPolicy::PowerMeanDistance(Cell node, const std::vector<double>& mass
 double BayesPolicy::DistanceScore(const SearchState& state, Cell node) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();
-  return PowerMeanDistance(node, mass, PowerFor(NetSignal(state.position(), mass)));
+  const bool power = PowerFor(NetSignal(state.position(), mass));
+  return options_.lookahead && !power ? PreviewAt(node, mass, true, false).distance
+                                      : PowerMeanDistance(node, mass, power);
 }
 
 double BayesPolicy::ExpectedSpread(const SearchState& state, Cell node) {
   CatchUp(state);
-  return ExpectedSpreadAfter(node, posterior_->NodeMass());
+  return PreviewAt(node, posterior_->NodeMass(), false, true).spread;
 }
 
 std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
@@ -214,14 +255,17 @@ std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   const double net = plain ? 0.0 : NetSignal(here, mass);
   const double w = WeightFor(net, mass);
   const bool power = PowerFor(net);
+  const bool lookahead = options_.lookahead && !power;
   std::optional<Move> best;
   double best_score = std::numeric_limits<double>::infinity();
   for (Move m : kAllMoves) {
     const Cell n = Neighbor(here, m);
     if (!posterior_->area().IsFree(n)) continue;
-    const double spread = w > 0.0 ? ExpectedSpreadAfter(n, mass) : 0.0;
-    const double score = PowerMeanDistance(n, mass, power) + w * spread +
-                         options_.revisit_penalty * state.MeasurementCount(n);
+    Preview preview;
+    if (lookahead || w > 0.0) preview = PreviewAt(n, mass, lookahead, w > 0.0);
+    const double distance = lookahead ? preview.distance : PowerMeanDistance(n, mass, power);
+    const double score =
+        distance + w * preview.spread + options_.revisit_penalty * state.MeasurementCount(n);
     if (score < best_score) {
       best_score = score;
       best = m;

@@ -16,36 +16,41 @@ namespace radsearch {
 
 // Keeps a SourcePosterior over (position, intensity) and moves to the free neighbour n
 // with the lowest
-//   score(n) = M_p[ D(n, s) ] + w * E_z[ S(post | z measured at n) ]
+//   score(n) = L(n) + w * E_z[ S(post | z measured at n) ]
 //              + revisit_penalty * (measurements already taken at n)
 //
 // D is the shortest-path distance around walls to the source's node s, so no layout can
-// trap it: every move shortens the path still expected or buys information. M_p is the
-// power mean over the posterior, (E_post[ D^p ])^(1/p), p = distance_power; the default
-// p = 1 is the posterior-expected path length. Above 1 it weighs the far candidates more
-// than their mass alone, so the detector keeps nearer to candidates far apart instead of
-// walking toward the bulk of the mass (on one-wall it saves most on sources at the far end
-// of the left edge). That can pay only while the measurements on the way will tell the
-// candidates apart, so the power mean applies where the posterior-expected net
-// signal at the detector (counts per second above the background) exceeds
-// power_signal_ratio times the background, the plain mean below it (without that limit, on
+// trap it: every move shortens the path still expected or buys information. The distance
+// term L looks one measurement ahead (lookahead, the default):
+//   L(n) = P(s != n) * E_z[ 1 + min_m E[ D(m, s) | z measured at n, s != n ] ],
+// m over the free neighbours of n: the path still expected after the move to n if the move
+// after it is chosen knowing the counts z taken at n. It is E[D(n, s)] plus the moves the
+// next choice is expected to lose, so it prefers a node whose measurement will tell which
+// way to go on. Without lookahead, or where the power mean applies (below), L(n) is
+// M_p[D(n, s)]: the power mean over the posterior, (E_post[ D^p ])^(1/p), p =
+// distance_power; p = 1 is the posterior-expected path length. Above 1 it weighs the far
+// candidates more than their mass alone, so the detector keeps nearer to candidates far
+// apart instead of walking toward the bulk of the mass. That can pay only while the
+// measurements on the way will tell the candidates apart, so the power mean applies where
+// the posterior-expected net signal at the detector (counts per second above the
+// background) exceeds power_signal_ratio times the background (without that limit, on
 // trap2 at 50 cps p = 2.5 failed 12.5 % of 200 searches, the search keeping between the
-// candidates instead of going to look). Even so it is not the default: with p = 2.5 the
-// searches at 500-1000 cps take 0.6-0.8 % less time on one-wall and trap2 (the same on
-// empty at 500 cps and from 2000 cps up), those at 50-200 cps 0.3-2 % more (docs/bayes-tuning.md).
+// candidates instead of going to look). It is not the default (p = 1): measured before the
+// look-ahead, p = 2.5 saved 0.6-0.8 % at 500-1000 cps on one-wall and trap2 and cost 0.3-2 %
+// at 50-200 cps (docs/bayes-tuning.md).
 //
 // S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
 // where to walk, computed from the two marginals in O(nodes)). E_z averages it over the
 // counts z the next measurement at n may give (no spread if the source is at n), so the
-// term prefers moves whose measurement tells the candidate sources apart, and a move that
-// is no shorter but better informed wins. The measurement model of E_z: given the
+// term prefers moves whose measurement tells the candidate sources apart, also beyond the
+// next move. The measurement model of E_z (both terms): given the
 // source's node j (intensity mean I_j and variance V_j from the posterior), u = 2 sqrt(z)
 // is normal with mean 2 sqrt(mu_j) and variance (mu_j + var_j) / mu_j, mu_j = t (b + g I_j),
 // var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over j's square (CandidateGrid, 0 behind a
 // wall), b the search's background and t the last measurement's dwell; E_z is a sum over
-// a grid of u with step 1. Cost per move: O(nodes) per
-// neighbour plus one pass over the hypotheses.
+// a grid of u with step 1, one pass for both terms. Cost per move: O(nodes x u points x 4)
+// per neighbour plus one pass over the hypotheses.
 //
 // The weight w is spread_weight while the posterior-expected net signal at the detector
 // (counts per second above the background) is at most
@@ -55,9 +60,10 @@ namespace radsearch {
 // a detour for information only costs moves, and the fixed tie order (which walks
 // straight lines, not staircases) breaks mirror images better. Early on, though, a few
 // strong measurements still leave the source on a curve that trades its distance against
-// its unknown intensity, and the plain distance rule walks off along it. w = 0.6 and
-// the ratio 1 were chosen over 2,000 seeded searches with seed 2, the strong-signal
-// weight 0.3 (against 0.15, 0.45 and 0.6) with seeds 1 and 2 (docs/bayes-tuning.md).
+// its unknown intensity, and the plain distance rule walks off along it. The ratio 1 was
+// chosen over 2,000 seeded searches with seed 2; with the look-ahead, which itself values
+// what the next measurement tells, the weights 0.3 and 0.15 (half of those without it)
+// with seeds 1 and 2 (docs/bayes-tuning.md).
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
@@ -81,11 +87,12 @@ class BayesPolicy final : public Policy {
     SourcePosteriorOptions posterior = DefaultPosterior();
     double distance_power = 1.0;       // p above; 1 = the posterior-expected path length.
     double power_signal_ratio = 0.3;   // Net signal / background above which p applies.
-    double spread_weight = 0.6;        // w above; 0 = the plain greedy distance rule.
+    bool lookahead = true;             // L above looks one measurement ahead.
+    double spread_weight = 0.3;        // w above; 0 = no spread term.
     double spread_signal_ratio = 1.0;  // Net signal / background up to which w applies.
     // w above that signal while the source's node is still spread by more than
     // strong_spread_min moves (0 = the plain rule there).
-    double strong_spread_weight = 0.3;
+    double strong_spread_weight = 0.15;
     double strong_spread_min = 1.0;
 
     double revisit_penalty = 0.15;
@@ -110,9 +117,9 @@ class BayesPolicy final : public Policy {
   // measurement at `node` (requires Reset; takes in `state` first).
   double ExpectedSpread(const SearchState& state, Cell node);
 
-  // The distance term of the rule above for the next move from the detector's node, in
-  // moves: M_p[D(node, s)], or E[D(node, s)] where the signal is too weak for the power
-  // (after taking in `state`).
+  // The distance term L of the rule above for the next move from the detector's node, in
+  // moves: the look-ahead, or M_p[D(node, s)] (E[D(node, s)] where the signal is too weak
+  // for the power) (after taking in `state`).
   double DistanceScore(const SearchState& state, Cell node);
 
   // The weight w of the rule above for the next move from the detector's node (after taking
@@ -136,8 +143,14 @@ class BayesPolicy final : public Policy {
   bool PowerFor(double net) const;
   // S of the posterior now: E|x - x'| + |y - y'| of the source's node; `mass` is NodeMass().
   double NodeSpread(const std::vector<double>& mass);
-  // E_z[S] after a measurement at `node`; `mass` is the posterior's NodeMass().
-  double ExpectedSpreadAfter(Cell node, const std::vector<double>& mass);
+  // What a measurement at `node` is expected to leave: the look-ahead L(node) (when
+  // `lookahead`) and E_z[S] (when `spread`), 0 where not asked for; `mass` is the
+  // posterior's NodeMass().
+  struct Preview {
+    double distance = 0.0;
+    double spread = 0.0;
+  };
+  Preview PreviewAt(Cell node, const std::vector<double>& mass, bool lookahead, bool spread);
 
   Options options_;
   std::optional<SourcePosterior> posterior_;
@@ -148,10 +161,12 @@ class BayesPolicy final : public Policy {
   // Gains from a detector node to each free node's square, on demand (as the planner's
   // running estimate has them).
   std::unique_ptr<CandidateGrid> gains_;
-  // Scratch of ExpectedSpreadAfter.
+  // Scratch of PreviewAt.
   std::vector<int> active_;
   Eigen::ArrayXd u_mean_, u_sd_, weight_;
-  std::vector<double> z_, marginal_x_, marginal_y_;  // Per u grid point.
+  std::vector<Cell> next_;             // The free neighbours m.
+  std::vector<double> next_distance_;  // D(m, candidate), candidate-major.
+  std::vector<double> z_, marginal_x_, marginal_y_, expected_next_;  // Per u grid point.
   double next_dwell_ = 1.0;  // Assumed dwell of the next measurement: the last one's.
 };
 

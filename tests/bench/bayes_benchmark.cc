@@ -13,14 +13,18 @@ namespace {
 
 // Plays searches on an empty side x side area with a 1000 cps source; each iteration is
 // one measurement taken in and one move chosen. Second argument 0: the plain distance rule
-// (spread_weight 0), 1: the default rule, 2: the default rule without its strong-signal
-// term (strong_spread_weight 0); third: the posterior's intensity levels (0 = its default).
+// (no look-ahead, spread_weight 0), 1: the default rule, 2: the default rule without its
+// strong-signal term (strong_spread_weight 0); third: the posterior's intensity levels (0 =
+// its default).
 void BM_BayesDecision(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const Area area = Area::Empty(side, side);
   const TestScenarios gen(area, {0, 0}, 1000.0);
   BayesPolicy::Options options;
-  if (state.range(1) == 0) options.spread_weight = 0.0;
+  if (state.range(1) == 0) {
+    options.lookahead = false;
+    options.spread_weight = 0.0;
+  }
   if (state.range(1) == 2) options.strong_spread_weight = 0.0;
   if (state.range(2) > 0) options.posterior.intensity_levels = static_cast<int>(state.range(2));
   BayesPolicy policy(options);

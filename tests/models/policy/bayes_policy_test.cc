@@ -125,14 +125,45 @@ TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart)
   EXPECT_LT(p.ExpectedSpread(s, {3, 0}), 0.05);
 }
 
-TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
-  // 100 cps at 5 m is a sixth of the background: the rule with the spread term against
-  // the plain distance rule (spread_weight 0) on the same seeded sources.
+TEST(BayesPolicyTest, LookingAheadTellsWhichWayToGoOn) {
+  // The corridor of the test above, measured at its middle: L(n) is E[D(n, s)] plus what
+  // the next move is expected to lose. From (4, 1), on the corridor's axis of symmetry, the
+  // counts cannot tell a source on the left from its mirror image on the right; from
+  // (3, 0) they can.
+  const Area area = Area::Empty(9, 2);
+  BayesPolicy p({});
+  ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{4, 0}, 136, 1.0}).ok());
+  auto loss = [&](Cell n) {
+    const double lookahead = p.DistanceScore(s, n);  // Takes in s first.
+    const ShortestPaths paths(area, n);
+    const std::vector<double>& mass = p.posterior().NodeMass();
+    double mean = 0.0;
+    for (int i = 0; i < area.num_nodes(); ++i) mean += mass[i] * paths.Distance(area.CellAt(i));
+    return lookahead - mean;
+  };
+  const double across = loss({4, 1});
+  const double aside = loss({3, 0});
+  std::printf("expected loss of the next move: %.3f after (4, 1), %.3f after (3, 0)\n", across,
+              aside);
+  EXPECT_GT(across, 0.3);
+  EXPECT_GE(aside, -1e-9);
+  EXPECT_LT(aside, 0.5 * across);
+  EXPECT_NEAR(loss({5, 0}), aside, 1e-6);
+}
+
+TEST(BayesPolicyTest, LookingAheadAndSeekingInformationShortenWeakSourceSearches) {
+  // 100 cps at 5 m is a sixth of the background: the rule (look-ahead and spread term)
+  // against the plain distance rule (neither) on the same seeded sources.
   constexpr int kSearches = 300;
   const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 100.0);
-  auto mean_steps = [&](double weight) {
+  auto mean_steps = [&](bool informed) {
     BayesPolicy::Options o;
-    o.spread_weight = weight;
+    if (!informed) {
+      o.lookahead = false;
+      o.spread_weight = 0.0;
+    }
     BayesPolicy p(o);
     SearchOptions so;
     so.estimate = false;
@@ -145,9 +176,9 @@ TEST(BayesPolicyTest, SeekingInformationShortensWeakSourceSearches) {
     }
     return steps / kSearches;
   };
-  const double plain = mean_steps(0.0);
-  const double informed = mean_steps(BayesPolicy::Options{}.spread_weight);
-  EXPECT_LT(informed, plain - 0.3) << "plain " << plain << ", with the spread term " << informed;
+  const double plain = mean_steps(false);
+  const double informed = mean_steps(true);
+  EXPECT_LT(informed, plain - 0.3) << "plain " << plain << ", the rule " << informed;
 }
 
 TEST(BayesPolicyTest, TheDistanceScoreIsThePowerMeanOfThePathLength) {
@@ -158,6 +189,7 @@ TEST(BayesPolicyTest, TheDistanceScoreIsThePowerMeanOfThePathLength) {
   ASSERT_TRUE(s.Observe({{4, 2}, 70, 1.0}).ok());
   for (double p : {1.0, 2.5}) {
     BayesPolicy::Options o;
+    o.lookahead = false;
     o.distance_power = p;
     BayesPolicy policy(o);
     ASSERT_TRUE(policy.Reset(area, {{3, 2}, std::nullopt, 1}).ok());
@@ -191,6 +223,7 @@ TEST(BayesPolicyTest, AWeakSignalKeepsThePlainMeanDistance) {
   ASSERT_TRUE(s.Observe({{3, 2}, 25, 1.0}).ok());
   ASSERT_TRUE(s.Observe({{4, 2}, 24, 1.0}).ok());
   BayesPolicy::Options o;
+  o.lookahead = false;
   o.distance_power = 2.5;
   BayesPolicy power(o);
   o.distance_power = 1.0;
@@ -239,9 +272,10 @@ TEST(BayesPolicyTest, TheWeightFollowsTheSignalAndWhatIsLeftToLearn) {
   EXPECT_EQ(plain.SpreadWeight(s), 0.0);
 }
 
-TEST(BayesPolicyTest, AStrongSignalLeavesThePlainDistanceRule) {
+TEST(BayesPolicyTest, AStrongSignalTurnsTheSpreadTermOff) {
   // At 50,000 cps the net signal exceeds the background everywhere on the area: without
-  // the strong-signal weight the spread term is off and every move is the plain rule's.
+  // the strong-signal weight the spread term is off and every move is that of the rule
+  // without it (spread_weight 0).
   const TestScenarios gen(Area::Empty(10, 10), {0, 0}, 50000.0);
   BayesPolicy::Options plain_options;
   plain_options.spread_weight = 0.0;
