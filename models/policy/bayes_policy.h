@@ -110,6 +110,8 @@ class BayesPolicy final : public Policy {
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return true; }
 
+  const Options& options() const { return options_; }
+
   // The posterior after the measurements seen so far (requires Reset).
   const SourcePosterior& posterior() const { return *posterior_; }
 

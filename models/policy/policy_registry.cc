@@ -33,6 +33,7 @@ PolicyRegistry MakeBuiltins() {
                  bo.distance_power = *o.distance_power;
                }
                if (o.power_signal_ratio) bo.power_signal_ratio = *o.power_signal_ratio;
+               if (o.lookahead) bo.lookahead = *o.lookahead;
                if (o.spread_weight) bo.spread_weight = *o.spread_weight;
                if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
                if (o.strong_spread_weight) bo.strong_spread_weight = *o.strong_spread_weight;

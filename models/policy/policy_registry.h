@@ -23,6 +23,9 @@ struct PolicyOptions {
   std::optional<double> distance_power;
   // bayes: net signal / background above which that power applies; unset = its default.
   std::optional<double> power_signal_ratio;
+  // bayes: false = the distance term without its one-measurement look-ahead; unset = its
+  // default.
+  std::optional<bool> lookahead;
   // bayes: weight of the expected spread after the next measurement; unset = its default.
   std::optional<double> spread_weight;
   // bayes: net signal / background up to which that weight applies; unset = its default.

@@ -44,6 +44,7 @@ struct CommonFlags {
   double strong_spread_weight = -1.0;   // bayes; < 0 = its default.
   double revisit_penalty = -1.0;        // dqn, bayes; < 0 = the policy's default.
   bool levels_sum = false;              // bayes: no closed-form narrow peaks.
+  bool no_lookahead = false;            // bayes: the distance term without look-ahead.
   int intensity_levels = 0;             // bayes; 0 = its default.
   double intensity_prior_power = -1.0;  // bayes; < 0 = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
@@ -87,9 +88,15 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "bayes: the power mean applies while the expected net signal at the detector "
                   "exceeds this many times the background, the plain mean below (default 0.3)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--spread-weight", f->spread_weight,
-                  "bayes: weight of the source's expected spread after the next measurement "
-                  "(0 = the plain shortest-expected-path rule; default 0.6)")
+  cmd->add_flag("--no-lookahead", f->no_lookahead,
+                "bayes: take the posterior-expected path length (or its power mean) from each "
+                "neighbour, without looking one measurement ahead to what the move after it "
+                "is expected to lose");
+  cmd->add_option(
+         "--spread-weight", f->spread_weight,
+         "bayes: weight of the source's expected spread after the next measurement "
+         "(0 = none; with --no-lookahead, the plain shortest-expected-path rule; default " +
+             absl::StrCat(BayesPolicy::Options{}.spread_weight) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--spread-signal-ratio", f->spread_signal,
                   "bayes: the spread term applies while the expected net signal at the detector "
@@ -97,7 +104,8 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--strong-spread-weight", f->strong_spread_weight,
                   "bayes: weight of the spread term above that signal while the source's node "
-                  "is still spread by more than one move (0 = the plain rule there; default 0.3)")
+                  "is still spread by more than one move (0 = none there; default " +
+                      absl::StrCat(BayesPolicy::Options{}.strong_spread_weight) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--levels-sum", f->levels_sum,
                 "bayes: sum each position's intensity over the posterior's levels even where "
@@ -141,6 +149,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.strong_spread_weight >= 0.0) o.strong_spread_weight = f.strong_spread_weight;
   if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
   if (f.levels_sum) o.narrow_peaks = false;
+  if (f.no_lookahead) o.lookahead = false;
   if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;
   if (f.intensity_prior_power >= 0.0) o.intensity_prior_power = f.intensity_prior_power;
   return o;

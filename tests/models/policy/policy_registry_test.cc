@@ -92,6 +92,18 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST(PolicyRegistryTest, BayesTakesItsLookahead) {
+  const Area area = Area::Empty(10, 10);
+  PolicyOptions o;
+  std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_TRUE(bayes->options().lookahead);
+  o.lookahead = false;
+  bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_FALSE(bayes->options().lookahead);
+}
+
 TEST(PolicyRegistryTest, BayesTakesItsIntensityPrior) {
   const Area area = Area::Empty(10, 10);
   PolicyOptions o;
