@@ -101,15 +101,22 @@ TEST(BayesPolicyTest, FalseStopsAreRare) {
   EXPECT_LE(false_stops, stops / 20);
 }
 
-TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart) {
-  // In a corridor two nodes wide, one measurement at its middle cannot tell a source on the left
-  // from its mirror image on the right (nor, with the intensity unknown, how far either is); a
-  // second one at the same node cannot either, one a step aside can.
+// A corridor two nodes wide, measured once at its middle (136 counts at (4, 0), background
+// 25 cps): that cannot tell a source on the left from its mirror image on the right (nor,
+// with the intensity unknown, how far either is).
+class MirroredCorridorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
+    ASSERT_TRUE(s.Observe({{4, 0}, 136, 1.0}).ok());
+  }
   const Area area = Area::Empty(9, 2);
-  BayesPolicy p({});
-  ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
-  SearchState s(area);
-  ASSERT_TRUE(s.Observe({{4, 0}, 136, 1.0}).ok());
+  BayesPolicy p{{}};
+  SearchState s{area};
+};
+
+TEST_F(MirroredCorridorTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart) {
+  // A second measurement at the same node cannot tell them apart either, one a step aside can.
   const double again = p.ExpectedSpread(s, {4, 0});
   const double aside = p.ExpectedSpread(s, {3, 0});
   EXPECT_GT(again, 1.5);
@@ -125,16 +132,10 @@ TEST(BayesPolicyTest, ExpectsLessSpreadWhereAMeasurementTellsMirrorSourcesApart)
   EXPECT_LT(p.ExpectedSpread(s, {3, 0}), 0.05);
 }
 
-TEST(BayesPolicyTest, LookingAheadTellsWhichWayToGoOn) {
-  // The corridor of the test above, measured at its middle: L(n) is E[D(n, s)] plus what
-  // the next move is expected to lose. From (4, 1), on the corridor's axis of symmetry, the
-  // counts cannot tell a source on the left from its mirror image on the right; from
+TEST_F(MirroredCorridorTest, LookingAheadTellsWhichWayToGoOn) {
+  // L(n) is E[D(n, s)] plus what the next move is expected to lose. From (4, 1), on the
+  // corridor's axis of symmetry, the counts cannot tell the mirror images apart; from
   // (3, 0) they can.
-  const Area area = Area::Empty(9, 2);
-  BayesPolicy p({});
-  ASSERT_TRUE(p.Reset(area, {{4, 0}, std::nullopt, 1}).ok());
-  SearchState s(area);
-  ASSERT_TRUE(s.Observe({{4, 0}, 136, 1.0}).ok());
   auto loss = [&](Cell n) {
     const double lookahead = p.DistanceScore(s, n);  // Takes in s first.
     const ShortestPaths paths(area, n);
@@ -242,7 +243,7 @@ TEST(BayesPolicyTest, AWeakSignalKeepsThePlainMeanDistance) {
 }
 
 TEST(BayesPolicyTest, TheWeightFollowsTheSignalAndWhatIsLeftToLearn) {
-  // The corridor of the test above, background 25 cps.
+  // The corridor of MirroredCorridorTest, background 25 cps.
   const Area area = Area::Empty(9, 2);
   BayesPolicy::Options o;
   o.spread_weight = 0.5;
