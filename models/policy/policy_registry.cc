@@ -21,7 +21,8 @@ PolicyRegistry MakeBuiltins() {
   PolicyRegistry r;
   r.Register({"bayes",
               "grid posterior over source position and intensity; moves to cut the "
-              "posterior-expected shortest path to the source, preferring informative "
+              "posterior-expected shortest path to the source, looking one measurement "
+              "ahead and preferring informative "
               "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {

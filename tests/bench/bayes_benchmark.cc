@@ -14,8 +14,8 @@ namespace {
 // Plays searches on an empty side x side area with a 1000 cps source; each iteration is
 // one measurement taken in and one move chosen. Second argument 0: the plain distance rule
 // (no look-ahead, spread_weight 0), 1: the default rule, 2: the default rule without its
-// strong-signal term (strong_spread_weight 0); third: the posterior's intensity levels (0 =
-// its default).
+// strong-signal term (strong_spread_weight 0), 3: the default rule without its look-ahead;
+// third: the posterior's intensity levels (0 = its default).
 void BM_BayesDecision(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const Area area = Area::Empty(side, side);
@@ -26,6 +26,7 @@ void BM_BayesDecision(benchmark::State& state) {
     options.spread_weight = 0.0;
   }
   if (state.range(1) == 2) options.strong_spread_weight = 0.0;
+  if (state.range(1) == 3) options.lookahead = false;
   if (state.range(2) > 0) options.posterior.intensity_levels = static_cast<int>(state.range(2));
   BayesPolicy policy(options);
   SearchEnvOptions o;
@@ -50,19 +51,22 @@ void BM_BayesDecision(benchmark::State& state) {
     state.ResumeTiming();
   }
   state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses, " +
-                 std::array<const char*, 3>{"plain distance rule", "default rule",
-                                            "no strong-signal term"}[state.range(1)]);
+                 std::array<const char*, 4>{"plain distance rule", "default rule",
+                                            "no strong-signal term",
+                                            "no look-ahead"}[state.range(1)]);
 }
 BENCHMARK(BM_BayesDecision)
     ->Args({10, 1, 0})
     ->Args({10, 0, 0})
     ->Args({10, 2, 0})
+    ->Args({10, 3, 0})
     ->Args({10, 1, 16})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BayesDecision)
     ->Args({64, 1, 0})
     ->Args({64, 0, 0})
     ->Args({64, 2, 0})
+    ->Args({64, 3, 0})
     ->Args({64, 1, 16})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
