@@ -153,7 +153,6 @@ BayesPolicy::Preview BayesPolicy::PreviewAt(Cell node, const std::vector<double>
     }
   }
   const int moves = static_cast<int>(next_.size());
-  if (lookahead && moves == 0) out.distance = PowerMeanDistance(node, mass, false);  // Shut in.
   next_distance_.resize(static_cast<size_t>(moves) * n);
   for (int q = 0; q < moves; ++q) {
     const ShortestPaths& d = PathsFrom(next_[q]);
@@ -213,6 +212,8 @@ BayesPolicy::Preview BayesPolicy::PreviewAt(Cell node, const std::vector<double>
     out.spread *= (1.0 - mass[here]) / total;
     out.distance *= (1.0 - mass[here]) / total;
   }
+  // A node shut in by walls has no move after it: its path is the plain expected one.
+  if (lookahead && moves == 0) out.distance = PowerMeanDistance(node, mass, false);
   return out;
 }
 

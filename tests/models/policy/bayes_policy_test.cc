@@ -154,6 +154,23 @@ TEST_F(MirroredCorridorTest, LookingAheadTellsWhichWayToGoOn) {
   EXPECT_NEAR(loss({5, 0}), aside, 1e-6);
 }
 
+TEST(BayesPolicyTest, AShutInNodeKeepsThePlainExpectedPath) {
+  // (4, 4) is walled in: no move follows a move there, so its distance term is the plain
+  // expected path, as without the look-ahead.
+  const absl::StatusOr<Area> area = Area::FromWalls(7, 7, {{3, 4}, {5, 4}, {4, 3}, {4, 5}});
+  ASSERT_TRUE(area.ok());
+  SearchState s(*area);
+  ASSERT_TRUE(s.Observe({{0, 0}, 40, 1.0}).ok());
+  BayesPolicy::Options o;
+  BayesPolicy ahead(o);
+  o.lookahead = false;
+  BayesPolicy plain(o);
+  for (BayesPolicy* p : {&ahead, &plain})
+    ASSERT_TRUE(p->Reset(*area, {{0, 0}, std::nullopt, 1}).ok());
+  EXPECT_DOUBLE_EQ(ahead.DistanceScore(s, {4, 4}), plain.DistanceScore(s, {4, 4}));
+  EXPECT_GT(ahead.DistanceScore(s, {1, 0}), plain.DistanceScore(s, {1, 0}));
+}
+
 TEST(BayesPolicyTest, LookingAheadAndSeekingInformationShortenWeakSourceSearches) {
   // 100 cps at 5 m is a sixth of the background: the rule (look-ahead and spread term)
   // against the plain distance rule (neither) on the same seeded sources.
