@@ -43,8 +43,9 @@ namespace radsearch {
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
 // where to walk, computed from the two marginals in O(nodes)). E_z averages it over the
 // counts z the next measurement at n may give (no spread if the source is at n), so the
-// term prefers moves whose measurement tells the candidate sources apart, also beyond the
-// next move. The measurement model of E_z (both terms): given the
+// term prefers moves whose measurement tells the candidate sources apart, also where that
+// does not change the next move (what the look-ahead counts). The measurement model of E_z
+// (both terms): given the
 // source's node j (intensity mean I_j and variance V_j from the posterior), u = 2 sqrt(z)
 // is normal with mean 2 sqrt(mu_j) and variance (mu_j + var_j) / mu_j, mu_j = t (b + g I_j),
 // var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over j's square (CandidateGrid, 0 behind a
@@ -63,7 +64,7 @@ namespace radsearch {
 // its unknown intensity, and the plain distance rule walks off along it. The ratio 1 was
 // chosen over 2,000 seeded searches with seed 2; with the look-ahead, which itself values
 // what the next measurement tells, the weights 0.3 and 0.15 (half of those without it)
-// with seeds 1 and 2 (docs/bayes-tuning.md).
+// were chosen with seeds 1 and 2 (docs/bayes-tuning.md).
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
