@@ -80,45 +80,52 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
   cmd->add_option("--q", f->q,
                   "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
       ->check(CLI::PositiveNumber);
+  // bayes' defaults, read off its options so that the help cannot drift from them.
+  const BayesPolicy::Options bayes;
   cmd->add_option("--distance-power", f->distance_power,
                   "bayes: p of the power mean (E[D^p])^(1/p) it takes of the shortest-path "
-                  "length D to the source's node (default 1: the posterior-expected path)")
+                  "length D to the source's node (default " +
+                      absl::StrCat(bayes.distance_power) + ": the posterior-expected path)")
       ->check(CLI::Range(1.0, 100.0));
   cmd->add_option("--power-signal-ratio", f->power_signal,
                   "bayes: the power mean applies while the expected net signal at the detector "
-                  "exceeds this many times the background, the plain mean below (default 0.3)")
+                  "exceeds this many times the background, the plain mean below (default " +
+                      absl::StrCat(bayes.power_signal_ratio) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-lookahead", f->no_lookahead,
                 "bayes: take the posterior-expected path length (or its power mean) from each "
                 "neighbour, without looking one measurement ahead to what the move after it "
                 "is expected to lose");
-  cmd->add_option(
-         "--spread-weight", f->spread_weight,
-         "bayes: weight of the source's expected spread after the next measurement "
-         "(0 = none; with --no-lookahead, the plain shortest-expected-path rule; default " +
-             absl::StrCat(BayesPolicy::Options{}.spread_weight) + ")")
+  cmd->add_option("--spread-weight", f->spread_weight,
+                  "bayes: weight of the source's expected spread after the next measurement "
+                  "(0 = none; with --no-lookahead, the plain shortest-expected-path rule; "
+                  "default " +
+                      absl::StrCat(bayes.spread_weight) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--spread-signal-ratio", f->spread_signal,
                   "bayes: the spread term applies while the expected net signal at the detector "
-                  "is at most this many times the background (default 1)")
+                  "is at most this many times the background (default " +
+                      absl::StrCat(bayes.spread_signal_ratio) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--strong-spread-weight", f->strong_spread_weight,
                   "bayes: weight of the spread term above that signal while the source's node "
                   "is still spread by more than one move (0 = none there; default " +
-                      absl::StrCat(BayesPolicy::Options{}.strong_spread_weight) + ")")
+                      absl::StrCat(bayes.strong_spread_weight) + ")")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--levels-sum", f->levels_sum,
                 "bayes: sum each position's intensity over the posterior's levels even where "
                 "the counts pin it more finely than a level (default: integrate such narrow "
                 "peaks in closed form)");
-  cmd->add_option("--intensity-levels", f->intensity_levels,
-                  "bayes: log-spaced intensity levels of the posterior, 10 to 100,000 cps "
-                  "(default 24)")
+  cmd->add_option(
+         "--intensity-levels", f->intensity_levels,
+         absl::StrCat("bayes: log-spaced intensity levels of the posterior, ",
+                      bayes.posterior.min_intensity_cps, " to ", bayes.posterior.max_intensity_cps,
+                      " cps (default ", bayes.posterior.intensity_levels, ")"))
       ->check(CLI::Range(2, 1000));
   cmd->add_option("--intensity-prior-power", f->intensity_prior_power,
                   "bayes: power a of the intensity prior, proportional to I^a over the "
                   "log-spaced levels (0 = log-uniform in I, 1 = uniform in I; default " +
-                      absl::StrCat(BayesPolicy::kIntensityPriorPower) + ")")
+                      absl::StrCat(bayes.posterior.intensity_prior_power) + ")")
       ->check(CLI::Range(0.0, 4.0));
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
