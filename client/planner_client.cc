@@ -100,6 +100,8 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   start.set_background_cps(env_options.background_cps);
   start.set_max_steps(env_options.max_steps);
   start.set_seed(options.policy_seed);
+  start.set_min_intensity_cps(options.min_intensity_cps);
+  start.set_max_intensity_cps(options.max_intensity_cps);
   RemoteSearch out;
   absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start);
   if (!started.ok()) return started.status();

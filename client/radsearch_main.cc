@@ -101,6 +101,7 @@ struct SearchFlags {
   double background = 25.0;
   int max_steps = 100;
   std::uint64_t seed = 1;
+  std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
   bool json = false;
   double delay = -1.0;
 };
@@ -124,6 +125,10 @@ int Search(const SearchFlags& f) {
   o.env.background_cps = f.background;
   o.env.max_steps = f.max_steps;
   o.policy_seed = f.seed;
+  if (f.intensity_range.size() == 2) {
+    o.min_intensity_cps = f.intensity_range[0];
+    o.max_intensity_cps = f.intensity_range[1];
+  }
   const bool draw = !f.json && isatty(STDOUT_FILENO);
   const double delay = f.delay >= 0.0 ? f.delay : (draw ? 0.15 : 0.0);
   auto on_step = [&](const std::vector<Measurement>& path, const v1::Guidance& g) {
@@ -407,6 +412,13 @@ int Main(int argc, char** argv) {
   search->add_option("--max-steps", sf.max_steps, "moves at most")->capture_default_str();
   search->add_option("--seed", sf.seed, "seeds the simulated counts and the policy")
       ->capture_default_str();
+  search
+      ->add_option("--intensity-range", sf.intensity_range,
+                   "bayes only: MIN,MAX cps the source's intensity is known to lie in (default: "
+                   "the policy's, 10,100000)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(CLI::PositiveNumber);
   search->add_option("--delay", sf.delay,
                      "seconds between drawn steps (default 0.15 on a terminal)");
   search->add_flag("--json", sf.json,

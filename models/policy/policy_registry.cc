@@ -53,6 +53,15 @@ PolicyRegistry MakeBuiltins() {
                  }
                  bo.posterior.intensity_prior_power = *o.intensity_prior_power;
                }
+               if (o.min_intensity_cps) bo.posterior.min_intensity_cps = *o.min_intensity_cps;
+               if (o.max_intensity_cps) bo.posterior.max_intensity_cps = *o.max_intensity_cps;
+               const double lo = bo.posterior.min_intensity_cps;
+               const double hi = bo.posterior.max_intensity_cps;
+               if (!(lo > 0.0 && lo < hi && std::isfinite(hi))) {
+                 return absl::InvalidArgumentError(absl::StrCat(
+                     "bayes: the intensity range needs 0 < min < max cps, finite; got ", lo, " to ",
+                     hi, " cps"));
+               }
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
   r.Register(

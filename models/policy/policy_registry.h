@@ -42,6 +42,11 @@ struct PolicyOptions {
   // bayes: the power a of its intensity prior, proportional to I^a over the levels
   // (SourcePosteriorOptions::intensity_prior_power); unset = its default.
   std::optional<double> intensity_prior_power;
+  // bayes: the range of its intensity levels, cps: what is known of the source's strength
+  // (a source of known activity behind unknown shielding, say); unset = its default
+  // (SourcePosteriorOptions: 10 to 100,000 cps). Needs 0 < min < max.
+  std::optional<double> min_intensity_cps;
+  std::optional<double> max_intensity_cps;
   // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
   // policy's default.
   std::optional<double> revisit_penalty;

@@ -47,6 +47,7 @@ struct CommonFlags {
   bool no_lookahead = false;            // bayes: the distance term without look-ahead.
   int intensity_levels = 0;             // bayes; 0 = its default.
   double intensity_prior_power = -1.0;  // bayes; < 0 = its default.
+  std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
   int max_steps = 100;
@@ -127,6 +128,14 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "log-spaced levels (0 = log-uniform in I, 1 = uniform in I; default " +
                       absl::StrCat(bayes.posterior.intensity_prior_power) + ")")
       ->check(CLI::Range(0.0, 4.0));
+  cmd->add_option("--intensity-range", f->intensity_range,
+                  absl::StrCat("bayes: MIN,MAX cps, the range of the posterior's intensity "
+                               "levels, when the source's strength is known that well (default ",
+                               bayes.posterior.min_intensity_cps, ",",
+                               bayes.posterior.max_intensity_cps, ")"))
+      ->delimiter(',')
+      ->expected(2)
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
       ->check(CLI::NonNegativeNumber);
@@ -159,6 +168,10 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   if (f.no_lookahead) o.lookahead = false;
   if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;
   if (f.intensity_prior_power >= 0.0) o.intensity_prior_power = f.intensity_prior_power;
+  if (f.intensity_range.size() == 2) {
+    o.min_intensity_cps = f.intensity_range[0];
+    o.max_intensity_cps = f.intensity_range[1];
+  }
   return o;
 }
 

@@ -22,6 +22,8 @@ absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& r
   p.model_version = request.model_version();
   p.background_cps = request.background_cps();
   p.max_steps = request.max_steps();
+  p.min_intensity_cps = request.min_intensity_cps();
+  p.max_intensity_cps = request.max_intensity_cps();
   p.seed = request.seed();
   return p;
 }

@@ -116,6 +116,11 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
         absl::StrCat("policy '", policy_name, "' uses no model; leave model empty"));
   }
   if (params.model_version < 0) return absl::InvalidArgumentError("model_version must be >= 0");
+  const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
+  if (intensity_range && policy_name != "bayes") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "policy '", policy_name, "' takes no intensity range; leave min/max_intensity_cps 0"));
+  }
 
   if (live_.load() >= options_.max_sessions) {
     return absl::ResourceExhaustedError(
@@ -125,6 +130,8 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
 
   auto session = std::make_shared<Session>(area);
   PolicyOptions popts;
+  if (params.min_intensity_cps != 0.0) popts.min_intensity_cps = params.min_intensity_cps;
+  if (params.max_intensity_cps != 0.0) popts.max_intensity_cps = params.max_intensity_cps;
   if (info->uses_model) {
     absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
         registry_->Resolve(params.model, params.model_version, area);

@@ -37,6 +37,9 @@ struct StartParams {
   double background_cps = 0;  // 0 = Options::default_background_cps.
   int max_steps = 0;          // 0 = Options::default_max_steps.
   std::uint64_t seed = 0;
+  // bayes only: the range of the source's intensity, cps; 0 = the policy's default.
+  double min_intensity_cps = 0;
+  double max_intensity_cps = 0;
 };
 
 struct StartResult {

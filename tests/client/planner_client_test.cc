@@ -51,6 +51,12 @@ TEST_F(PlannerClientTest, ServerErrorsComeBackAsTheirStatus) {
   EXPECT_TRUE(absl::IsNotFound(
       RunRemoteSearch(*client_, OneWallArea(), {{0, 0}, {7.0, 1.0}, 2000, 4}, o).status()));
   EXPECT_TRUE(absl::IsNotFound(client_->GetModel("nope", 0).status()));
+  // The intensity range reaches the planner: an empty one is refused there.
+  o.policy = "bayes";
+  o.min_intensity_cps = 2000;
+  o.max_intensity_cps = 1000;
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      RunRemoteSearch(*client_, OneWallArea(), {{0, 0}, {7.0, 1.0}, 2000, 4}, o).status()));
   // The simulator refuses an impossible episode before any call.
   EXPECT_TRUE(absl::IsInvalidArgument(
       RunRemoteSearch(*client_, OneWallArea(), {{5, 0}, {7.0, 1.0}, 2000, 4}, {}).status()));

@@ -81,6 +81,13 @@ TEST_F(RadsearchCliTest, SearchDrawsTheMapWithoutATerminal) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("found the source's node"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("final estimate"), std::string::npos) << r.out;
+  // Told what the source's intensity is.
+  const Result told =
+      Cli("search --layout empty --source 6,6 --intensity 2000 --policy bayes "
+          "--intensity-range 1500,2500" +
+          planner_addr_);
+  ASSERT_EQ(told.code, 0) << told.err;
+  EXPECT_NE(told.out.find("found the source's node"), std::string::npos) << told.out;
 }
 
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
@@ -92,6 +99,10 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   r = Cli("search --layout one-wall --source 8,2 --policy teleport" + planner_addr_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("NOT_FOUND"), std::string::npos) << r.err;
+  r = Cli("search --layout one-wall --source 8,2 --policy bayes --intensity-range 2000,1000" +
+          planner_addr_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("intensity range"), std::string::npos) << r.err;
   r = Cli("health --server 127.0.0.1:1");
   EXPECT_EQ(r.code, 1);
 }

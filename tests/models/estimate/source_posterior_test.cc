@@ -157,6 +157,29 @@ TEST(SourcePosteriorTest, OccludedMeasurementsSayNothingAboutPositionsBehindTheW
   EXPECT_GT(std::abs(after[c] / after[a] - before[c] / before[a]), 0.1);
 }
 
+// Counts from a single spot tell the source's distance only as far as they tell its
+// intensity: 45 counts over a 25 cps background at (0, 0) fit 500 cps at 5 m as well as
+// 2,000 cps at 10 m. Known to lie between 450 and 550 cps, the source's node lies 3.5 to
+// 6.5 m away (0.99 of the mass; 0.28 with the default range).
+TEST(SourcePosteriorTest, AKnownIntensityRangePinsTheDistance) {
+  const Area area = Area::Empty(10, 10);
+  auto mass_at_the_distance = [&](const SourcePosteriorOptions& o) {
+    SourcePosterior post(area, o);
+    for (int i = 0; i < 4; ++i) post.Observe({{0, 0}, 45, 1.0});
+    double within = 0.0;
+    for (Cell c : area.FreeCells()) {
+      const double d = std::hypot(c.x, c.y);
+      if (d >= 3.5 && d <= 6.5) within += post.NodeMass()[area.Index(c)];
+    }
+    return within;
+  };
+  SourcePosteriorOptions known;
+  known.min_intensity_cps = 450.0;
+  known.max_intensity_cps = 550.0;
+  EXPECT_GT(mass_at_the_distance(known), 0.9);
+  EXPECT_LT(mass_at_the_distance({}), 0.5);
+}
+
 TEST(SourcePosteriorTest, KnowsTheIntensityGivenEachNode) {
   const Area area = Area::Empty(10, 10);
   SourcePosterior post(area, {});

@@ -119,6 +119,36 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityPrior) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST(PolicyRegistryTest, BayesTakesItsIntensityRange) {
+  const Area area = Area::Empty(10, 10);
+  PolicyOptions o;
+  std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().min_intensity_cps, 10.0);
+  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 100000.0);
+  o.min_intensity_cps = 300.0;
+  o.max_intensity_cps = 800.0;
+  bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().min_intensity_cps, 300.0);
+  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 800.0);
+  // One end alone keeps the other's default.
+  o.max_intensity_cps.reset();
+  bayes = ResetBayes(o, area);
+  ASSERT_NE(bayes, nullptr);
+  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 100000.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const auto& [lo, hi] : {std::pair{800.0, 300.0}, std::pair{500.0, 500.0},
+                               std::pair{0.0, 300.0}, std::pair{-5.0, 300.0}, std::pair{300.0, inf},
+                               std::pair{std::numeric_limits<double>::quiet_NaN(), 300.0}}) {
+    o.min_intensity_cps = lo;
+    o.max_intensity_cps = hi;
+    const absl::Status s = PolicyRegistry::Global().Create("bayes", o).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << lo << " to " << hi;
+    EXPECT_NE(s.message().find("intensity range"), std::string::npos) << s.message();
+  }
+}
+
 TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
   // A weak and a strong measurement in the middle of a corridor (background 25 cps): the
   // first leaves the weak-signal weight in force, the second the strong-signal one.

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "models/policy/bayes_policy.h"
+#include "models/policy/policy_registry.h"
 #include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
@@ -217,6 +217,37 @@ TEST_F(SessionManagerTest, ASourceAtACornerIsReachedAndAMirrorImageShowsInTheSig
   EXPECT_GT(e->final_estimate->sigma_x, 0.3);
 }
 
+// Plays session `id` of `m` against `env` (reset) to its end, checking that every move is
+// `right`'s; returns the number of moves `wrong` would have made otherwise, -1 on a failure.
+int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& env, Policy& right,
+                           Policy& wrong) {
+  SearchState state(env.area());
+  int differ = 0;
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
+  if (!state.Observe(env.first_measurement()).ok()) return -1;
+  while (g.ok() && !g->ended) {
+    if (!g->next_move.has_value()) return -1;
+    EXPECT_EQ(*g->next_move, *right.NextMove(state));
+    differ += *g->next_move != *wrong.NextMove(state) ? 1 : 0;
+    const Measurement next = env.Step(*g->next_move).measurement;
+    if (!state.Observe(next).ok()) return -1;
+    g = m->Observe(id, next);
+  }
+  EXPECT_TRUE(g.ok()) << g.status();
+  EXPECT_TRUE(g.ok() && g->source_reached);
+  return differ;
+}
+
+std::unique_ptr<Policy> ResetBayes(const Area& area, const PolicyOptions& o,
+                                   double background_cps = 25.0) {
+  absl::StatusOr<std::unique_ptr<Policy>> policy = PolicyRegistry::Global().Create("bayes", o);
+  EXPECT_TRUE(policy.ok()) << policy.status();
+  SearchSetup setup;
+  setup.background_cps = background_cps;
+  EXPECT_TRUE((*policy)->Reset(area, setup).ok());
+  return *std::move(policy);
+}
+
 TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
   // Over a 100 cps background the planner's bayes moves are those of a bayes policy told
   // 100 cps, and not those of one that assumes the default 25 cps.
@@ -229,30 +260,41 @@ TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
   eo.end_at_source = false;
   SearchEnv env(eo);
   ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {6.3, 7.6}, 1000.0, 4}).ok());
-  auto told = [&](double background_cps) {
-    auto policy = std::make_unique<BayesPolicy>(BayesPolicy::Options{});
-    SearchSetup setup;
-    setup.background_cps = background_cps;
-    EXPECT_TRUE(policy->Reset(p.area, setup).ok());
-    return policy;
-  };
-  auto right = told(100.0);
-  auto wrong = told(25.0);
-  SearchState state(p.area);
-  int differ = 0;
-  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
-  ASSERT_TRUE(state.Observe(env.first_measurement()).ok());
-  while (g.ok() && !g->ended) {
-    ASSERT_TRUE(g->next_move.has_value());
-    EXPECT_EQ(*g->next_move, *right->NextMove(state));
-    differ += *g->next_move != *wrong->NextMove(state) ? 1 : 0;
-    const Measurement next = env.Step(*g->next_move).measurement;
-    ASSERT_TRUE(state.Observe(next).ok());
-    g = m->Observe(id, next);
-  }
-  ASSERT_TRUE(g.ok()) << g.status();
-  EXPECT_TRUE(g->source_reached);
-  EXPECT_GT(differ, 0);
+  auto right = ResetBayes(p.area, {}, 100.0);
+  auto wrong = ResetBayes(p.area, {}, 25.0);
+  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), id, env, *right, *wrong), 0);
+}
+
+TEST_F(SessionManagerTest, BayesSessionsTakeAnIntensityRange) {
+  // A session told that the source is 800-1250 cps moves as a bayes policy told so, and not
+  // as one with the default range.
+  auto m = Make();
+  StartParams p = Params("bayes");
+  p.min_intensity_cps = 800.0;
+  p.max_intensity_cps = 1250.0;
+  absl::StatusOr<StartResult> started = m->StartSearch(p);
+  ASSERT_TRUE(started.ok()) << started.status();
+  SearchEnvOptions eo;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {6.3, 7.6}, 1000.0, 4}).ok());
+  PolicyOptions told;
+  told.min_intensity_cps = 800.0;
+  told.max_intensity_cps = 1250.0;
+  auto right = ResetBayes(p.area, told);
+  auto wrong = ResetBayes(p.area, {});
+  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), started->session_id, env, *right, *wrong), 0);
+
+  // A range for a policy that has none, or one that is empty, is refused.
+  StartParams dqn = Params("dqn");
+  dqn.max_intensity_cps = 1250.0;
+  absl::Status s = m->StartSearch(dqn).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("intensity range"), std::string::npos) << s.message();
+  p.min_intensity_cps = 2000.0;
+  s = m->StartSearch(p).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("0 < min < max"), std::string::npos) << s.message();
 }
 
 TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
