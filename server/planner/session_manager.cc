@@ -11,6 +11,13 @@
 
 namespace radsearch::planner {
 
+namespace {
+
+// One end of a StartSearch intensity range as the log shows it (0 = the policy's default).
+std::string IntensityEnd(double cps) { return cps == 0.0 ? "default" : absl::StrCat(cps); }
+
+}  // namespace
+
 struct SessionManager::Session {
   Session(const Area& area) : state(area) {}
   std::mutex mu;
@@ -182,9 +189,12 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
     result.model_version = session->model->version.version;
   }
   spdlog::info(
-      "session {} started: policy {}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
+      "session {} started: policy {}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
       result.session_id, policy_name,
       session->model ? absl::StrCat(", model ", result.model, "/", result.model_version) : "",
+      intensity_range ? absl::StrCat(", intensity ", IntensityEnd(params.min_intensity_cps), " to ",
+                                     IntensityEnd(params.max_intensity_cps), " cps")
+                      : "",
       area.width(), area.height(), area.num_walls(), area.Hash(), params.start.x, params.start.y);
   return result;
 }
