@@ -200,11 +200,14 @@ int Policies(const std::string& server, bool json) {
   nlohmann::json j = nlohmann::json::array();
   for (const v1::PolicyInfo& p : r->policies()) {
     if (json) {
-      j.push_back(
-          {{"name", p.name()}, {"description", p.description()}, {"uses_model", p.uses_model()}});
+      j.push_back({{"name", p.name()},
+                   {"description", p.description()},
+                   {"uses_model", p.uses_model()},
+                   {"takes_intensity_range", p.takes_intensity_range()}});
     } else {
-      std::printf("%-10s %s%s\n", p.name().c_str(), p.description().c_str(),
-                  p.uses_model() ? " [model]" : "");
+      std::printf("%-10s %s%s%s\n", p.name().c_str(), p.description().c_str(),
+                  p.uses_model() ? " [model]" : "",
+                  p.takes_intensity_range() ? " [--intensity-range]" : "");
     }
   }
   if (json) PrintJson(j);

@@ -70,6 +70,8 @@ struct PolicyInfo {
   std::string description;
   bool evaluation_only = false;  // Needs the true source (never served to live sessions).
   bool uses_model = false;       // Runs a trained network (PolicyOptions::network).
+  // Models the source's intensity and takes PolicyOptions::min/max_intensity_cps.
+  bool takes_intensity_range = false;
   // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
   // the model.)
 };

@@ -164,6 +164,7 @@ grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerConte
     info->set_name(p.name);
     info->set_description(p.description);
     info->set_uses_model(p.uses_model);
+    info->set_takes_intensity_range(p.takes_intensity_range);
   }
   return Reply(ctx, absl::OkStatus());
 }

@@ -124,7 +124,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   }
   if (params.model_version < 0) return absl::InvalidArgumentError("model_version must be >= 0");
   const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
-  if (intensity_range && policy_name != "bayes") {
+  if (intensity_range && !info->takes_intensity_range) {
     return absl::InvalidArgumentError(absl::StrCat(
         "policy '", policy_name, "' takes no intensity range; leave min/max_intensity_cps 0"));
   }

@@ -120,7 +120,11 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   EXPECT_NE(r.out.find(kDefaultModelName), std::string::npos);
   r = Cli("policies --json" + planner_addr_);
   ASSERT_EQ(r.code, 0);
-  EXPECT_GE(nlohmann::json::parse(r.out).size(), 6u);
+  const nlohmann::json policies = nlohmann::json::parse(r.out);
+  EXPECT_GE(policies.size(), 6u);
+  for (const nlohmann::json& p : policies) {
+    EXPECT_EQ(p["takes_intensity_range"].get<bool>(), p["name"] == "bayes") << p;
+  }
   r = Cli("health" + planner_addr_);
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("SERVING"), std::string::npos);

@@ -146,6 +146,7 @@ TEST_F(PlannerServiceTest, ListPoliciesServesNoEvaluationOnlyPolicy) {
   for (const v1::PolicyInfo& p : r->policies()) {
     names.insert(p.name());
     EXPECT_EQ(p.uses_model(), p.name() == "dqn");
+    EXPECT_EQ(p.takes_intensity_range(), p.name() == "bayes");
   }
   for (const char* want : {"dqn", "bayes", "gradient", "uniform1", "uniform2", "uniform3"}) {
     EXPECT_EQ(names.count(want), 1u) << want;
