@@ -35,7 +35,10 @@ class Likelihood {
     for (size_t j = 0; j < nodes_.size(); ++j)
       gains_[j] = InverseSquareGain(area_, nodes_[j].node, p);
     const double b = options_.background_cps;
-    const double mu = BestIntensity(nodes_, gains_.data(), b, options_.max_intensity_cps);
+    // The likelihood is concave in the intensity: the best within the range is the
+    // unbounded best clamped to it.
+    const double mu = std::max(options_.min_intensity_cps,
+                               BestIntensity(nodes_, gains_.data(), b, options_.max_intensity_cps));
     *intensity = mu;
     return PoissonLogLikelihood(nodes_, gains_.data(), b, mu);
   }
@@ -148,6 +151,10 @@ absl::StatusOr<SourceEstimate> EstimateSource(const Area& area,
   if (measurements.empty()) return absl::InvalidArgumentError("no measurements to estimate from");
   if (!(options.grid_spacing > 0.0) || options.grid_spacing > 0.1) {
     return absl::InvalidArgumentError("grid_spacing must be in (0, 0.1] metres");
+  }
+  if (!(options.min_intensity_cps >= 0.0 && options.min_intensity_cps < options.max_intensity_cps &&
+        std::isfinite(options.max_intensity_cps))) {
+    return absl::InvalidArgumentError("the intensity range needs 0 <= min < max cps, finite");
   }
   if (!(options.background_cps > 0.0)) {
     return absl::InvalidArgumentError("background must be > 0 cps");

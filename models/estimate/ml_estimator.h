@@ -35,7 +35,10 @@ struct MlEstimatorOptions {
   // best of ~10^4 positions tried, background-only data reach 3-6; 10 (about 4.5 sigma)
   // keeps false alarms rare (see the test).
   double min_log_likelihood_ratio = 10.0;
-  // Upper bound on the intensity searched, counts per second.
+  // Bounds on the intensity searched, counts per second (0 <= min < max): where the source's
+  // strength is known, a range ends the trade between its distance and its strength that the
+  // counts of a few spots leave open.
+  double min_intensity_cps = 0.0;
   double max_intensity_cps = 1e8;
 };
 

@@ -109,12 +109,13 @@ void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const floa
   dwell_gain = dwell_gain.max(1e-300);
   // Start from the last answer or else from the moment estimate (M / T - b) / k of the
   // visited node with the largest kernel.
-  ArrayXd mu = ArrayXd::Constant(m, 1.0);
+  const double lowest = std::max(1e-3, options.min_intensity_cps);
+  ArrayXd mu = ArrayXd::Constant(m, std::max(1.0, options.min_intensity_cps));
   ArrayXd largest = ArrayXd::Zero(m);
   for (Eigen::Index j = 0; j < v; ++j) {
     const double excess = nodes[j].counts / nodes[j].dwell - b;
     const auto larger = kernel.col(j) > largest;
-    mu = larger.select((excess / kernel.col(j)).max(1e-3).min(options.max_intensity_cps), mu);
+    mu = larger.select((excess / kernel.col(j)).max(lowest).min(options.max_intensity_cps), mu);
     largest = larger.select(kernel.col(j), largest);
   }
   if (warm != nullptr) {
@@ -135,13 +136,14 @@ void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const floa
     // slope = h - C and curvature = h'; the step on 1 / h is -h (h - C) / (C h').
     step = (curvature < 0.0).select(-(slope + dwell_gain) * slope / (dwell_gain * curvature), 0.0);
     // A step may at most divide mu by 4 (it overshot from the right of the root).
-    next = (mu + step).max(0.25 * mu).min(options.max_intensity_cps);
+    // The log-likelihood is concave in mu: the best within the range is the root clamped to it.
+    next = (mu + step).max(0.25 * mu).max(options.min_intensity_cps).min(options.max_intensity_cps);
     // Converged to 1e-5 relative, or to 1e-3 cps for intensities far below background.
     const double change = (active * (next - mu).abs() / mu.max(100.0)).maxCoeff();
     mu.swap(next);
     if (change <= 1e-5) break;
   }
-  mu = (slope0 > 0.0).select(mu, 0.0);
+  mu = (slope0 > 0.0).select(mu, options.min_intensity_cps);
   if (warm != nullptr) {
     for (int k = 0; k < m; ++k) warm[index[k]] = static_cast<float>(mu[k]);
   }

@@ -77,6 +77,9 @@ struct RunningEstimatorOptions {
   // has_signal needs log L(best source) - log L(background only) at least this large
   // (as MlEstimatorOptions::min_log_likelihood_ratio).
   double min_log_likelihood_ratio = 10.0;
+  // Bounds on each candidate's profile intensity (0 <= min < max), as
+  // MlEstimatorOptions::min_intensity_cps and max_intensity_cps.
+  double min_intensity_cps = 0.0;
   double max_intensity_cps = 1e8;
   // probability_near_detector is for the source lying within this distance (metres) of
   // the detector's node. 0.75 m takes in the whole of the node's square (its corners are

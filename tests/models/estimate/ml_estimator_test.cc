@@ -82,6 +82,45 @@ TEST(MlEstimatorTest, SaysSoWhenThereIsNoSignal) {
   EXPECT_LE(false_alarms, 1);
 }
 
+// Noise-free counts at (0, 0) and (1, 0) fit every point of a circle through the source
+// exactly, each point with its own intensity; a known intensity range picks the arc.
+std::vector<Measurement> TwoSpots(const Area& area, Point source, double intensity) {
+  std::vector<Measurement> m;
+  for (Cell c : {Cell{0, 0}, Cell{1, 0}}) {
+    m.push_back({c, 25.0 + intensity * InverseSquareGain(area, c, source), 1.0});
+  }
+  return m;
+}
+
+TEST(MlEstimatorTest, AKnownIntensityRangePicksThePointOnTheCircle) {
+  const Area area = Area::Empty(10, 10);
+  const Point kSource{1.2, 0.9};
+  const std::vector<Measurement> m = TwoSpots(area, kSource, 500.0);
+  MlEstimatorOptions told;
+  told.min_intensity_cps = 480.0;
+  told.max_intensity_cps = 520.0;
+  absl::StatusOr<SourceEstimate> e = EstimateSource(area, m, told);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_TRUE(e->has_signal);
+  EXPECT_GE(e->intensity_cps, 480.0);
+  EXPECT_LE(e->intensity_cps, 520.0);
+  EXPECT_NEAR(e->position.x, kSource.x, 0.1);
+  EXPECT_NEAR(e->position.y, kSource.y, 0.1);
+  // Told a range the source is not in, the fit goes to the circle's point of that strength:
+  // the two rates' ratio is still the source's, far from it.
+  told.min_intensity_cps = 1500.0;
+  told.max_intensity_cps = 1700.0;
+  e = EstimateSource(area, m, told);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_GE(e->intensity_cps, 1500.0);
+  EXPECT_LE(e->intensity_cps, 1700.0);
+  const auto ratio = [&](Point p) {
+    return InverseSquareGain(area, {1, 0}, p) / InverseSquareGain(area, {0, 0}, p);
+  };
+  EXPECT_NEAR(ratio(e->position), ratio(kSource), 0.02 * ratio(kSource));
+  EXPECT_GT(std::sqrt(SquaredDistance(e->position, kSource)), 0.8);
+}
+
 TEST(MlEstimatorTest, RefusesEmptyOrBadInput) {
   const Area area = Area::Empty(10, 10);
   EXPECT_FALSE(EstimateSource(area, {}).ok());
@@ -89,6 +128,13 @@ TEST(MlEstimatorTest, RefusesEmptyOrBadInput) {
   MlEstimatorOptions coarse;
   coarse.grid_spacing = 0.5;
   EXPECT_FALSE(EstimateSource(area, {{{0, 0}, 5, 1}}, coarse).ok());
+  for (const auto& [lo, hi] :
+       std::vector<std::pair<double, double>>{{-1.0, 100.0}, {100.0, 100.0}, {200.0, 100.0}}) {
+    MlEstimatorOptions range;
+    range.min_intensity_cps = lo;
+    range.max_intensity_cps = hi;
+    EXPECT_FALSE(EstimateSource(area, {{{0, 0}, 5, 1}}, range).ok()) << lo << " to " << hi;
+  }
 }
 
 }  // namespace

@@ -126,6 +126,30 @@ TEST(RunningEstimatorTest, ConcentratesOnTheSourceNodeAndAgreesWithAWarmStart) {
   EXPECT_TRUE(std::isfinite(last.estimate.sigma_intensity));
 }
 
+// Two spots leave the source on a circle (every point of it fits noise-free counts, each with
+// its own intensity); a known intensity range picks the arc, and the estimate honours it.
+TEST(RunningEstimatorTest, AKnownIntensityRangePicksThePointOnTheCircle) {
+  const Area area = Area::Empty(10, 10);
+  const CandidateGrid grid(area);
+  const Point source{1.2, 0.9};
+  SearchState state(area);
+  for (Cell c : {Cell{0, 0}, Cell{1, 0}}) {
+    ASSERT_TRUE(state.Observe(Exact(area, c, source, 500.0)).ok());
+  }
+  RunningEstimatorOptions told;
+  told.min_intensity_cps = 450.0;
+  told.max_intensity_cps = 550.0;
+  const RunningEstimate r = EstimateRunning(grid, state, told);
+  EXPECT_TRUE(r.estimate.has_signal);
+  EXPECT_GE(r.estimate.intensity_cps, 450.0);
+  EXPECT_LE(r.estimate.intensity_cps, 550.0);
+  EXPECT_NEAR(r.estimate.position.x, source.x, 0.25);
+  EXPECT_NEAR(r.estimate.position.y, source.y, 0.25);
+  // Untold, the arc at other strengths is as likely: the spread covers it.
+  const RunningEstimate untold = EstimateRunning(grid, state, {});
+  EXPECT_GT(std::hypot(untold.spread_x, untold.spread_y), 2.0 * std::hypot(r.spread_x, r.spread_y));
+}
+
 TEST(RunningEstimatorTest, OneNodeAwayIsNotTheSource) {
   const Area area = Area::Empty(10, 10);
   const CandidateGrid grid(area);
