@@ -417,8 +417,9 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   search
       ->add_option("--intensity-range", sf.intensity_range,
-                   "bayes only: MIN,MAX cps the source's intensity is known to lie in (default: "
-                   "the policy's, 10,100000)")
+                   "bayes only: MIN,MAX cps the source's intensity is known to lie in; the "
+                   "policy plans with it and the planner's estimates keep to it (default: the "
+                   "policy's, 10,100000)")
       ->delimiter(',')
       ->expected(2)
       ->check(CLI::PositiveNumber);

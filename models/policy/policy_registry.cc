@@ -157,6 +157,16 @@ absl::StatusOr<std::unique_ptr<Policy>> PolicyRegistry::Create(const std::string
     return absl::NotFoundError(
         absl::StrCat("unknown policy '", name, "'; known: ", absl::StrJoin(names, ", ")));
   }
+  if ((options.min_intensity_cps || options.max_intensity_cps) &&
+      !it->second.info.takes_intensity_range) {
+    std::vector<std::string> takers;
+    for (const auto& [n, e] : entries_) {
+      if (e.info.takes_intensity_range) takers.push_back(n);
+    }
+    return absl::InvalidArgumentError(absl::StrCat(
+        "policy '", name,
+        "' takes no intensity range; policies that do: ", absl::StrJoin(takers, ", ")));
+  }
   return it->second.factory(options);
 }
 

@@ -82,7 +82,8 @@ class PolicyRegistry {
   // The registry with every built-in policy.
   static const PolicyRegistry& Global();
 
-  // Creates a fresh instance; NOT_FOUND names the known policies.
+  // Creates a fresh instance; NOT_FOUND names the known policies. An intensity range for a
+  // policy that takes none is INVALID_ARGUMENT.
   absl::StatusOr<std::unique_ptr<Policy>> Create(const std::string& name,
                                                  const PolicyOptions& options = {}) const;
 

@@ -130,7 +130,8 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->check(CLI::Range(0.0, 4.0));
   cmd->add_option("--intensity-range", f->intensity_range,
                   absl::StrCat("bayes: MIN,MAX cps, the range of the posterior's intensity "
-                               "levels, when the source's strength is known that well (default ",
+                               "levels and of the source estimate, when the source's strength "
+                               "is known that well (default ",
                                bayes.posterior.min_intensity_cps, ",",
                                bayes.posterior.max_intensity_cps, ")"))
       ->delimiter(',')
@@ -175,11 +176,17 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   return o;
 }
 
-SearchEnvOptions ToEnvOptions(const CommonFlags& f) {
-  SearchEnvOptions o;
-  o.background_cps = f.background;
-  o.dwell_seconds = f.dwell;
-  o.max_steps = f.max_steps;
+// The physics and the estimate after each search: a told intensity range bounds the
+// estimate as it does the policy's posterior.
+SearchOptions ToSearchOptions(const CommonFlags& f) {
+  SearchOptions o;
+  o.env.background_cps = f.background;
+  o.env.dwell_seconds = f.dwell;
+  o.env.max_steps = f.max_steps;
+  if (f.intensity_range.size() == 2) {
+    o.estimator.min_intensity_cps = f.intensity_range[0];
+    o.estimator.max_intensity_cps = f.intensity_range[1];
+  }
   return o;
 }
 
@@ -239,8 +246,7 @@ int RunSimulate(const CommonFlags& f, const std::string& source_text) {
       PolicyRegistry::Global().Create(f.policy, ToPolicyOptions(f));
   if (!policy.ok()) return Fail(policy.status());
   EpisodeSpec spec{loaded->start, *source, f.intensity, DeriveSeed(f.seed, 1)};
-  SearchOptions options;
-  options.env = ToEnvOptions(f);
+  const SearchOptions options = ToSearchOptions(f);
   absl::StatusOr<SearchRecord> record =
       RunSearch(loaded->area, spec, **policy, DeriveSeed(f.seed, 2), options);
   if (!record.ok()) return Fail(record.status());
@@ -296,7 +302,7 @@ absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Load
   options.episodes = e.episodes;
   options.seed = f.seed;
   options.threads = e.threads;
-  options.search.env = ToEnvOptions(f);
+  options.search = ToSearchOptions(f);
   options.search.estimate = e.estimate;
   options.progress = Progress(absl::StrCat(f.policy, q ? absl::StrFormat(" q=%.2f", *q) : ""));
   return Evaluate(*scenarios, options);

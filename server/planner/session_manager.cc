@@ -124,10 +124,6 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   }
   if (params.model_version < 0) return absl::InvalidArgumentError("model_version must be >= 0");
   const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
-  if (intensity_range && !info->takes_intensity_range) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "policy '", policy_name, "' takes no intensity range; leave min/max_intensity_cps 0"));
-  }
 
   if (live_.load() >= options_.max_sessions) {
     return absl::ResourceExhaustedError(
@@ -159,6 +155,11 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->grid = GridFor(area);
   session->warm = std::make_unique<float[]>(static_cast<size_t>(session->grid->num_candidates()));
   session->estimator.background_cps = background;
+  // A told range bounds the planner's estimates too, not only the policy's posterior.
+  if (params.min_intensity_cps != 0.0)
+    session->estimator.min_intensity_cps = params.min_intensity_cps;
+  if (params.max_intensity_cps != 0.0)
+    session->estimator.max_intensity_cps = params.max_intensity_cps;
   session->max_steps = max_steps;
   session->last_active = options_.clock();
 
@@ -256,6 +257,8 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
   if (refine && s->state.started()) {
     MlEstimatorOptions mo;
     mo.background_cps = s->estimator.background_cps;
+    mo.min_intensity_cps = s->estimator.min_intensity_cps;
+    mo.max_intensity_cps = s->estimator.max_intensity_cps;
     absl::StatusOr<SourceEstimate> e = EstimateSource(s->state.area(), s->state.history(), mo);
     if (e.ok()) {
       // The ML estimate's standard errors come from the curvature at its maximum and cannot

@@ -147,6 +147,20 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityRange) {
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << lo << " to " << hi;
     EXPECT_NE(s.message().find("intensity range"), std::string::npos) << s.message();
   }
+  // A policy that does not model the intensity refuses a range, and names those that do.
+  o.min_intensity_cps = 300.0;
+  o.max_intensity_cps = 800.0;
+  int refused = 0;
+  for (const PolicyInfo& info : PolicyRegistry::Global().List()) {
+    if (info.takes_intensity_range) continue;
+    const absl::Status s = PolicyRegistry::Global().Create(info.name, o).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << info.name;
+    EXPECT_NE(s.message().find("takes no intensity range; policies that do: bayes"),
+              std::string::npos)
+        << s.message();
+    ++refused;
+  }
+  EXPECT_GE(refused, 5);  // dqn, gradient, oracle, uniform1-3.
 }
 
 TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {

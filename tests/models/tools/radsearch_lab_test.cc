@@ -42,6 +42,29 @@ TEST(RadsearchLabTest, SimulateJsonContract) {
   }
 }
 
+TEST(RadsearchLabTest, AnIntensityRangeBoundsThePosteriorAndTheEstimate) {
+  const std::string common =
+      "simulate --layout empty --source 6.3,4.6 --intensity 500 --policy bayes --seed 2 --json";
+  const RunResult untold = RunLab(common);
+  ASSERT_EQ(untold.exit_code, 0) << untold.out;
+  EXPECT_NEAR(nlohmann::json::parse(untold.out)["estimate"]["intensity"].get<double>(), 500.0,
+              100.0);
+  // Told a range the source is not in, the estimate keeps to it.
+  const RunResult told = RunLab(common + " --intensity-range 1500,1700");
+  ASSERT_EQ(told.exit_code, 0) << told.out;
+  const double intensity = nlohmann::json::parse(told.out)["estimate"]["intensity"].get<double>();
+  EXPECT_GE(intensity, 1500.0);
+  EXPECT_LE(intensity, 1700.0);
+  const RunResult bad = RunLab(common + " --intensity-range 1700,1500", /*merge_stderr=*/true);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("0 < min < max"), std::string::npos) << bad.out;
+  const RunResult other =
+      RunLab("simulate --layout empty --source 6.3,4.6 --policy gradient --intensity-range 10,20",
+             /*merge_stderr=*/true);
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.out.find("takes no intensity range"), std::string::npos) << other.out;
+}
+
 TEST(RadsearchLabTest, SimulateAcceptsEqualsFormAndNegativeCoordinates) {
   const RunResult r = RunLab(
       "simulate --layout=empty --source=-0.3,4 --intensity=800 --policy=gradient "

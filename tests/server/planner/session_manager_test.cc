@@ -297,6 +297,31 @@ TEST_F(SessionManagerTest, BayesSessionsTakeAnIntensityRange) {
   EXPECT_NE(s.message().find("0 < min < max"), std::string::npos) << s.message();
 }
 
+TEST_F(SessionManagerTest, AToldIntensityRangeBoundsTheEstimates) {
+  // Two spots leave a 500 cps source at (1.2, 0.9) anywhere on a circle, each point with its
+  // own strength; told 450-550 cps, the running and the refined estimate find the point.
+  auto m = Make();
+  StartParams p = Params("bayes");
+  p.area = Area::Empty(10, 10);
+  p.min_intensity_cps = 450.0;
+  p.max_intensity_cps = 550.0;
+  const std::string id = m->StartSearch(p)->session_id;
+  const Point source{1.2, 0.9};
+  absl::StatusOr<GuidanceResult> g;
+  for (Cell c : {Cell{0, 0}, Cell{1, 0}}) {
+    g = m->Observe(id, {c, 25.0 + 500.0 * InverseSquareGain(p.area, c, source), 1.0});
+    ASSERT_TRUE(g.ok()) << g.status();
+  }
+  for (const SourceEstimate& e :
+       {g->estimate, *m->EndSearch(id, /*refine=*/true)->final_estimate}) {
+    EXPECT_TRUE(e.has_signal);
+    EXPECT_GE(e.intensity_cps, 450.0);
+    EXPECT_LE(e.intensity_cps, 550.0);
+    EXPECT_NEAR(e.position.x, source.x, 0.25);
+    EXPECT_NEAR(e.position.y, source.y, 0.25);
+  }
+}
+
 TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
   auto m = Make();
   StartParams p = Params("uniform1");
