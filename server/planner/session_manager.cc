@@ -123,7 +123,6 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
         absl::StrCat("policy '", policy_name, "' uses no model; leave model empty"));
   }
   if (params.model_version < 0) return absl::InvalidArgumentError("model_version must be >= 0");
-  const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
 
   if (live_.load() >= options_.max_sessions) {
     return absl::ResourceExhaustedError(
@@ -189,6 +188,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
     result.model = session->model->version.name;
     result.model_version = session->model->version.version;
   }
+  const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
   spdlog::info(
       "session {} started: policy {}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
       result.session_id, policy_name,
