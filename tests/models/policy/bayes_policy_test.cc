@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "models/eval/search_runner.h"
+#include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 
 namespace radsearch {
@@ -355,6 +356,41 @@ TEST(BayesPolicyTest, ModelsTheSearchsBackground) {
   SearchSetup bad;
   bad.background_cps = 0.0;
   EXPECT_EQ(p.Reset(area, bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BayesPolicyTest, AToldIntensitySettlesWhereTwoSpotsLeaveACircle) {
+  // Noise-free counts of a 500 cps source at (1.2, 0.9), at (0, 0) and (1, 0): every point of
+  // a circle through the nodes (1, 1), (2, 1), (2, 0) and (3, 0) fits them, each at its own
+  // strength (500 to about 1,700 cps). Untold, the posterior favours the far side and the
+  // rule goes right; told 450-550 cps, it goes up, to the source's node.
+  const Area area = Area::Empty(10, 10);
+  const Point source{1.2, 0.9};
+  SearchState s(area);
+  for (Cell c : {Cell{0, 0}, Cell{1, 0}}) {
+    ASSERT_TRUE(s.Observe({c, 25.0 + 500.0 * InverseSquareGain(area, c, source), 1.0}).ok());
+  }
+  BayesPolicy::Options told_options;
+  told_options.posterior.min_intensity_cps = 450.0;
+  told_options.posterior.max_intensity_cps = 550.0;
+  for (const bool told : {false, true}) {
+    BayesPolicy p(told ? told_options : BayesPolicy::Options{});
+    ASSERT_TRUE(p.Reset(area, {}).ok());
+    const std::optional<Move> move = p.NextMove(s);
+    const std::vector<double>& mass = p.posterior().NodeMass();
+    const double on_source = mass[area.Index({1, 1})];
+    const double far_side = mass[area.Index({3, 0})];
+    std::printf("%s: P(node (1, 1)) %.3f, P(node (3, 0)) %.3f\n",
+                told ? "told 450-550 cps" : "untold", on_source, far_side);
+    ASSERT_TRUE(move.has_value());
+    if (told) {
+      EXPECT_GT(on_source, 0.99);
+      EXPECT_EQ(Neighbor({1, 0}, *move), (Cell{1, 1}));
+    } else {
+      EXPECT_LT(on_source, 0.15);
+      EXPECT_GT(far_side, 0.3);
+      EXPECT_EQ(Neighbor({1, 0}, *move), (Cell{2, 0}));
+    }
+  }
 }
 
 TEST(BayesPolicyTest, SearchesFasterKnowingTheBackground) {
