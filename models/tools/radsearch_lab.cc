@@ -56,28 +56,8 @@ struct CommonFlags {
   bool json = false;
 };
 
-void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
-  cmd->add_option("--layout", f->layout,
-                  "Area layout file, or the name of a shipped layout (empty, one-wall, "
-                  "trap1-{0,2,4,6,8}m, trap2)")
-      ->required();
-  cmd->add_option("--start", f->start, "Detector start node X,Y")->capture_default_str();
-  cmd->add_option("--intensity", f->intensity, "Source intensity I in cps (lambda = b + I/d^2)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  if (with_policy) {
-    cmd->add_option(
-           "--policy", f->policy,
-           "Navigator: " + absl::StrJoin(
-                               [] {
-                                 std::vector<std::string> n;
-                                 for (const PolicyInfo& p : PolicyRegistry::Global().List())
-                                   n.push_back(p.name);
-                                 return n;
-                               }(),
-                               ", "))
-        ->capture_default_str();
-  }
+// The flags of the navigators' own settings (gradient, bayes, dqn).
+void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
   cmd->add_option("--q", f->q,
                   "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
       ->check(CLI::PositiveNumber);
@@ -142,6 +122,31 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--model", f->model,
                   "dqn model: a .rsqn file or a store version folder (default: the shipped model)");
+}
+
+void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
+  cmd->add_option("--layout", f->layout,
+                  "Area layout file, or the name of a shipped layout (empty, one-wall, "
+                  "trap1-{0,2,4,6,8}m, trap2)")
+      ->required();
+  cmd->add_option("--start", f->start, "Detector start node X,Y")->capture_default_str();
+  cmd->add_option("--intensity", f->intensity, "Source intensity I in cps (lambda = b + I/d^2)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  if (with_policy) {
+    cmd->add_option(
+           "--policy", f->policy,
+           "Navigator: " + absl::StrJoin(
+                               [] {
+                                 std::vector<std::string> n;
+                                 for (const PolicyInfo& p : PolicyRegistry::Global().List())
+                                   n.push_back(p.name);
+                                 return n;
+                               }(),
+                               ", "))
+        ->capture_default_str();
+  }
+  if (with_policy) AddPolicyFlags(cmd, f);
   cmd->add_option("--seed", f->seed, "Random seed")->capture_default_str();
   cmd->add_option("--max-steps", f->max_steps, "Step limit T")
       ->check(CLI::Range(1, 100000))

@@ -224,6 +224,13 @@ TEST(RadsearchLabTest, HelpExplainsEveryCommand) {
   }
   const RunResult s = RunLab("simulate --help");
   EXPECT_NE(s.out.find("--source"), std::string::npos);
+  EXPECT_NE(s.out.find("--spread-weight"), std::string::npos);
+  // tune-gradient runs the gradient search at its own q values: no navigator's settings.
+  const RunResult t = RunLab("tune-gradient --help");
+  EXPECT_NE(t.out.find("--q-values"), std::string::npos);
+  for (const char* flag : {"--q ", "--spread-weight", "--intensity-range", "--model"}) {
+    EXPECT_EQ(t.out.find(flag), std::string::npos) << flag;
+  }
 }
 
 }  // namespace
