@@ -51,7 +51,8 @@ struct RemoteSearchOptions {
   int model_version = 0;
   SearchEnvOptions env;  // The simulated detector's physics and step limit.
   std::uint64_t policy_seed = 1;
-  // bayes only: the range of the source's intensity, cps; 0 = the policy's default.
+  // bayes only: the range of the source's intensity, cps; 0 = the policy's default. The
+  // policy plans with it and the planner's estimates keep to it.
   double min_intensity_cps = 0;
   double max_intensity_cps = 0;
   bool refine_estimate = true;  // Ask EndSearch for the full ML estimate.

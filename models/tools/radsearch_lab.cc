@@ -145,8 +145,8 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                                }(),
                                ", "))
         ->capture_default_str();
+    AddPolicyFlags(cmd, f);
   }
-  if (with_policy) AddPolicyFlags(cmd, f);
   cmd->add_option("--seed", f->seed, "Random seed")->capture_default_str();
   cmd->add_option("--max-steps", f->max_steps, "Step limit T")
       ->check(CLI::Range(1, 100000))

@@ -155,10 +155,8 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->warm = std::make_unique<float[]>(static_cast<size_t>(session->grid->num_candidates()));
   session->estimator.background_cps = background;
   // A told range bounds the planner's estimates too, not only the policy's posterior.
-  if (params.min_intensity_cps != 0.0)
-    session->estimator.min_intensity_cps = params.min_intensity_cps;
-  if (params.max_intensity_cps != 0.0)
-    session->estimator.max_intensity_cps = params.max_intensity_cps;
+  if (popts.min_intensity_cps) session->estimator.min_intensity_cps = *popts.min_intensity_cps;
+  if (popts.max_intensity_cps) session->estimator.max_intensity_cps = *popts.max_intensity_cps;
   session->max_steps = max_steps;
   session->last_active = options_.clock();
 
@@ -188,7 +186,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
     result.model = session->model->version.name;
     result.model_version = session->model->version.version;
   }
-  const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
+  const bool intensity_range = popts.min_intensity_cps || popts.max_intensity_cps;
   spdlog::info(
       "session {} started: policy {}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
       result.session_id, policy_name,

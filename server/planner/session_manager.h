@@ -37,7 +37,8 @@ struct StartParams {
   double background_cps = 0;  // 0 = Options::default_background_cps.
   int max_steps = 0;          // 0 = Options::default_max_steps.
   std::uint64_t seed = 0;
-  // bayes only: the range of the source's intensity, cps; 0 = the policy's default.
+  // bayes only: the range of the source's intensity, cps; 0 = the policy's default. The
+  // policy plans with it and the planner's estimates keep to it.
   double min_intensity_cps = 0;
   double max_intensity_cps = 0;
 };
