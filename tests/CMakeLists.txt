@@ -10,6 +10,8 @@ function(radsearch_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+radsearch_test(support_scratch_dir_test SOURCES support/scratch_dir_test.cc)
+
 add_subdirectory(models)
 add_subdirectory(server)
 add_subdirectory(client)

@@ -6,6 +6,7 @@ the planner runs as a child process on 127.0.0.1 with a port it picks itself.
 
 usage: python_e2e_test.py PLANNER_BINARY PROTO_DIR
 """
+import atexit
 import math
 import os
 import queue
@@ -22,6 +23,7 @@ PLANNER, PROTO_DIR = sys.argv[1], sys.argv[2]
 HEALTH_ROOT = "/usr/share/grpc-proto"
 
 GEN = tempfile.mkdtemp(prefix="radsearch_e2e_")
+atexit.register(shutil.rmtree, GEN, ignore_errors=True)
 # The health proto goes into a module of its own name: "grpc" is the installed package.
 os.makedirs(os.path.join(GEN, "healthcheck"))
 shutil.copy(os.path.join(HEALTH_ROOT, "grpc/health/v1/health.proto"),

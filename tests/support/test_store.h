@@ -1,10 +1,10 @@
-// Helpers shared by the tests of the store, trainer and planner: a scratch folder, a copy
-// of the shipped model store, and a fine-tuning recipe small enough for a test.
+// Helpers shared by the tests of the store, trainer and planner: a copy of the shipped model
+// store and a fine-tuning recipe small enough for a test (and, from scratch_dir.h, a scratch
+// folder).
 #ifndef RADSEARCH_TESTS_SUPPORT_TEST_STORE_H_
 #define RADSEARCH_TESTS_SUPPORT_TEST_STORE_H_
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -12,27 +12,9 @@
 #include "models/policy/policy_registry.h"
 #include "models/rl/train_config.h"
 #include "models/store/model_store.h"
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch::testing {
-
-// A fresh folder named after the running test; removed when the object goes.
-class ScratchDir {
- public:
-  ScratchDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("radsearch_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() { std::filesystem::remove_all(path_); }
-  std::string str() const { return path_.string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Makes `dir` (unless it exists) a store holding the shipped default model (the newest
 // version in models/pretrained, with its metadata) as version 1 of kDefaultModelName, so

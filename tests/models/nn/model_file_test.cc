@@ -5,20 +5,16 @@
 #include <filesystem>
 
 #include "models/nn/binary_io.h"
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch::nn {
 namespace {
 
 class ModelFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("radsearch_model_file_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-    net_.Init(5);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
+  void SetUp() override { net_.Init(5); }
+  radsearch::testing::ScratchDir scratch_;
+  const std::filesystem::path& dir_ = scratch_.path();
   QNetwork net_ = *QNetwork::Create(NetworkSpec());
 };
 

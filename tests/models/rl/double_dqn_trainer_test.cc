@@ -1,13 +1,13 @@
 #include "models/rl/double_dqn_trainer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 
 #include "models/eval/search_runner.h"
 #include "models/nn/model_file.h"
 #include "models/policy/dqn_policy.h"
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch::rl {
 namespace {
@@ -89,13 +89,6 @@ TrainConfig CorridorConfig() {
 
 class TrainerTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("radsearch_trainer_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   DoubleDqnTrainer::Options Options() {
     DoubleDqnTrainer::Options o;
     o.config = CorridorConfig();
@@ -103,7 +96,8 @@ class TrainerTest : public ::testing::Test {
     o.scenarios = std::make_shared<CorridorScenarios>();
     return o;
   }
-  std::filesystem::path dir_;
+  radsearch::testing::ScratchDir scratch_;
+  const std::filesystem::path& dir_ = scratch_.path();
 };
 
 class TrainerPlanesTest : public TrainerTest, public ::testing::WithParamInterface<int> {};

@@ -1,25 +1,21 @@
 #include "models/store/model_store.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
+
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch {
 namespace {
 
 class ModelStoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = std::filesystem::temp_directory_path() /
-            ("radsearch_store_test_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(root_);
-    net_.Init(4);
-  }
-  void TearDown() override { std::filesystem::remove_all(root_); }
-  std::filesystem::path root_;
+  void SetUp() override { net_.Init(4); }
+  testing::ScratchDir scratch_;
+  const std::filesystem::path& root_ = scratch_.path();
   nn::QNetwork net_ = *nn::QNetwork::Create(nn::NetworkSpec());
 };
 
