@@ -13,8 +13,8 @@ namespace radsearch::testing {
 
 // The folder's name: "radsearch_<suite>_<test>_<pid>" directly under the system's temporary
 // folder. A parameterised test's names hold slashes ("Planes/TrainerPlanesTest",
-// "Learns/0"), which would nest the folder one level below a parent that nothing removes,
-// so every character but letters, digits, '-' and '_' becomes '_'.
+// "LearnsTheCorridorToOptimal/0"), which would nest the folder one level below a parent that
+// nothing removes, so every character but letters, digits, '-' and '_' becomes '_'.
 inline std::filesystem::path ScratchPathFor(const std::string& suite, const std::string& test) {
   std::string name = "radsearch_" + suite + "_" + test + "_" + std::to_string(::getpid());
   for (char& c : name) {
