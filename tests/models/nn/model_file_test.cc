@@ -14,12 +14,11 @@ class ModelFileTest : public ::testing::Test {
  protected:
   void SetUp() override { net_.Init(5); }
   radsearch::testing::ScratchDir scratch_;
-  const std::filesystem::path& dir_ = scratch_.path();
   QNetwork net_ = *QNetwork::Create(NetworkSpec());
 };
 
 TEST_F(ModelFileTest, RoundTripIsBitIdentical) {
-  const std::string path = (dir_ / "m.rsqn").string();
+  const std::string path = (scratch_.path() / "m.rsqn").string();
   ASSERT_TRUE(SaveModel(net_, path).ok());
   absl::StatusOr<QNetwork> back = LoadModel(path);
   ASSERT_TRUE(back.ok()) << back.status();
@@ -57,16 +56,18 @@ TEST_F(ModelFileTest, RefusesCorruptOrTruncatedFiles) {
     EXPECT_NE(m.status().message().find(c.want), std::string::npos) << m.status();
     EXPECT_NE(m.status().message().find("test.rsqn"), std::string::npos);
   }
-  EXPECT_EQ(LoadModel((dir_ / "missing").string()).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(LoadModel((scratch_.path() / "missing").string()).status().code(),
+            absl::StatusCode::kNotFound);
 }
 
 TEST_F(ModelFileTest, AtomicWriteLeavesNoTemporaryFile) {
-  const std::string path = (dir_ / "x.bin").string();
+  const std::string path = (scratch_.path() / "x.bin").string();
   ASSERT_TRUE(WriteFileAtomic(path, "hello").ok());
   ASSERT_TRUE(WriteFileAtomic(path, "world").ok());
   EXPECT_EQ(*ReadFile(path), "world");
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir_)) files += e.is_regular_file();
+  for (const auto& e : std::filesystem::directory_iterator(scratch_.path()))
+    files += e.is_regular_file();
   EXPECT_EQ(files, 1);
 }
 

@@ -92,12 +92,11 @@ class TrainerTest : public ::testing::Test {
   DoubleDqnTrainer::Options Options() {
     DoubleDqnTrainer::Options o;
     o.config = CorridorConfig();
-    o.out_dir = dir_.string();
+    o.out_dir = scratch_.str();
     o.scenarios = std::make_shared<CorridorScenarios>();
     return o;
   }
   radsearch::testing::ScratchDir scratch_;
-  const std::filesystem::path& dir_ = scratch_.path();
 };
 
 class TrainerPlanesTest : public TrainerTest, public ::testing::WithParamInterface<int> {};
@@ -109,7 +108,7 @@ TEST_P(TrainerPlanesTest, LearnsTheCorridorToOptimal) {
   absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> t = DoubleDqnTrainer::Create(options);
   ASSERT_TRUE(t.ok()) << t.status();
   ASSERT_TRUE((*t)->Run().ok());
-  absl::StatusOr<nn::QNetwork> best = nn::LoadModel((dir_ / "best.rsqn").string());
+  absl::StatusOr<nn::QNetwork> best = nn::LoadModel((scratch_.path() / "best.rsqn").string());
   ASSERT_TRUE(best.ok()) << best.status();
   DqnPolicy policy(std::make_shared<const nn::QNetwork>(*best));
   const CorridorScenarios corridor;
@@ -124,7 +123,7 @@ TEST_P(TrainerPlanesTest, LearnsTheCorridorToOptimal) {
   }
   for (const char* f :
        {"config.json", "curve.csv", "checkpoint.bin", "last.rsqn", "summary.json"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir_ / f)) << f;
+    EXPECT_TRUE(std::filesystem::exists(scratch_.path() / f)) << f;
   }
   EXPECT_TRUE((*t)->progress().done);
   EXPECT_EQ((*t)->progress().episode, 400);

@@ -15,7 +15,6 @@ class ModelStoreTest : public ::testing::Test {
  protected:
   void SetUp() override { net_.Init(4); }
   testing::ScratchDir scratch_;
-  const std::filesystem::path& root_ = scratch_.path();
   nn::QNetwork net_ = *nn::QNetwork::Create(nn::NetworkSpec());
 };
 
@@ -27,7 +26,7 @@ TEST(NowIso8601Test, IsUtcToTheSecond) {
 }
 
 TEST_F(ModelStoreTest, PublishesIncreasingVersionsAndLoadsThem) {
-  ModelStore store(root_.string());
+  ModelStore store(scratch_.str());
   absl::StatusOr<ModelVersion> v1 = store.Publish("dqn", net_, {{"note", "first"}});
   ASSERT_TRUE(v1.ok()) << v1.status();
   EXPECT_EQ(v1->version, 1);
@@ -47,22 +46,22 @@ TEST_F(ModelStoreTest, PublishesIncreasingVersionsAndLoadsThem) {
   EXPECT_EQ(store.Find("dqn", 3).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(store.Find("other").status().code(), absl::StatusCode::kNotFound);
   // No temporary folder is left behind.
-  for (const auto& e : std::filesystem::directory_iterator(root_ / "dqn")) {
+  for (const auto& e : std::filesystem::directory_iterator(scratch_.path() / "dqn")) {
     EXPECT_NE(e.path().filename().string()[0], '.');
   }
 }
 
 TEST_F(ModelStoreTest, CorruptVersionsAreSkippedAndReported) {
-  ModelStore store(root_.string());
+  ModelStore store(scratch_.str());
   ASSERT_TRUE(store.Publish("dqn", net_, {}).ok());
   ASSERT_TRUE(store.Publish("dqn", net_, {}).ok());
   {
-    std::fstream f(root_ / "dqn" / "2" / ModelStore::kWeightsFile,
+    std::fstream f(scratch_.path() / "dqn" / "2" / ModelStore::kWeightsFile,
                    std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(200);
     f.put('\x7f');
   }
-  std::filesystem::create_directories(root_ / "dqn" / "3");  // No metadata at all.
+  std::filesystem::create_directories(scratch_.path() / "dqn" / "3");  // No metadata at all.
   std::vector<std::string> problems;
   const std::vector<ModelVersion> all = store.List(&problems);
   ASSERT_EQ(all.size(), 1u);
