@@ -61,6 +61,7 @@ BENCHMARK(BM_BayesDecision)
     ->Args({10, 2, 0})
     ->Args({10, 3, 0})
     ->Args({10, 1, 16})
+    ->Args({10, 1, 48})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BayesDecision)
     ->Args({64, 1, 0})
