@@ -422,7 +422,7 @@ int Main(int argc, char** argv) {
                    "policy's, 10,100000)")
       ->delimiter(',')
       ->expected(2)
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   search->add_option("--delay", sf.delay,
                      "seconds between drawn steps (default 0.15 on a terminal)");
   search->add_flag("--json", sf.json,
@@ -497,7 +497,7 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   bench->add_option("--seconds", bf.seconds, "measuring time")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   bench->add_option("--layout", bf.layout, "layout file or shipped name")->capture_default_str();
   bench->add_option("--intensity", bf.intensity, "source intensity, cps")->capture_default_str();
   bench->add_option("--policy", bf.policy, "navigator; default: the planner's");

@@ -21,7 +21,23 @@ absl::Status PairError(const std::string& text, const char* what) {
       absl::StrCat("expected ", what, " as X,Y (for example 2,3), got '", text, "'"));
 }
 
+// A check that `text` is a finite number above 0 (`strict`) or at least 0.
+CLI::Validator NumberAbove(bool strict) {
+  const char* bound = strict ? "> 0" : ">= 0";
+  return CLI::Validator(
+      [strict, bound](std::string& text) -> std::string {
+        double v = 0.0;
+        const bool number = absl::SimpleAtod(text, &v) && std::isfinite(v);
+        if (number && (strict ? v > 0.0 : v >= 0.0)) return "";
+        return absl::StrCat("must be a number ", bound, ", got '", text, "'");
+      },
+      strict ? "POSITIVE" : "NONNEGATIVE");
+}
+
 }  // namespace
+
+CLI::Validator Positive() { return NumberAbove(true); }
+CLI::Validator NonNegative() { return NumberAbove(false); }
 
 absl::StatusOr<Point> ParsePoint(const std::string& text) {
   std::vector<std::string> parts = absl::StrSplit(text, ',');

@@ -26,6 +26,12 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
 
+// Option checks for a number > 0 and >= 0 whose error says so ("must be a number > 0, got
+// '-3'"); CLI::PositiveNumber and CLI::NonNegativeNumber print the limits of double instead.
+// They show as POSITIVE and NONNEGATIVE in --help.
+CLI::Validator Positive();
+CLI::Validator NonNegative();
+
 // Parses the command line. Returns nullopt when the tool should go on, otherwise its exit
 // code: 0 after --help or --version, 2 after a one-line error naming `tool`.
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const char* tool);

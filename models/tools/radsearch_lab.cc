@@ -60,7 +60,7 @@ struct CommonFlags {
 void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
   cmd->add_option("--q", f->q,
                   "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   // bayes' defaults, read off its options so that the help cannot drift from them.
   const BayesPolicy::Options bayes;
   cmd->add_option("--distance-power", f->distance_power,
@@ -72,7 +72,7 @@ void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
                   "bayes: the power mean applies while the expected net signal at the detector "
                   "exceeds this many times the background, the plain mean below (default " +
                       absl::StrCat(bayes.power_signal_ratio) + ")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_flag("--no-lookahead", f->no_lookahead,
                 "bayes: take the posterior-expected path length (or its power mean) from each "
                 "neighbour, without looking one measurement ahead to what the move after it "
@@ -82,17 +82,17 @@ void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
                   "(0 = none; with --no-lookahead, the plain shortest-expected-path rule; "
                   "default " +
                       absl::StrCat(bayes.spread_weight) + ")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--spread-signal-ratio", f->spread_signal,
                   "bayes: the spread term applies while the expected net signal at the detector "
                   "is at most this many times the background (default " +
                       absl::StrCat(bayes.spread_signal_ratio) + ")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--strong-spread-weight", f->strong_spread_weight,
                   "bayes: weight of the spread term above that signal while the source's node "
                   "is still spread by more than one move (0 = none there; default " +
                       absl::StrCat(bayes.strong_spread_weight) + ")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_flag("--levels-sum", f->levels_sum,
                 "bayes: sum each position's intensity over the posterior's levels even where "
                 "the counts pin it more finely than a level (default: integrate such narrow "
@@ -116,10 +116,10 @@ void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
                                bayes.posterior.max_intensity_cps, ")"))
       ->delimiter(',')
       ->expected(2)
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   cmd->add_option("--revisit-penalty", f->revisit_penalty,
                   "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--model", f->model,
                   "dqn model: a .rsqn file or a store version folder (default: the shipped model)");
 }
@@ -131,7 +131,7 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->required();
   cmd->add_option("--start", f->start, "Detector start node X,Y")->capture_default_str();
   cmd->add_option("--intensity", f->intensity, "Source intensity I in cps (lambda = b + I/d^2)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   if (with_policy) {
     cmd->add_option(
@@ -152,7 +152,7 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--background", f->background, "Background rate b in cps")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   cmd->add_option("--dwell", f->dwell, "Seconds per measurement")
       ->check(CLI::Range(1e-3, 3600.0))

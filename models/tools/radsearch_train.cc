@@ -293,8 +293,7 @@ int Main(int argc, char** argv) {
   app.add_option("--config", config_path,
                  "Training config (JSON); every key optional, unknown keys are errors");
   app.add_option("--out", out, "Output folder");
-  app.add_option("--episodes", episodes, "Override the config's episode count")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--episodes", episodes, "Override the config's episode count")->check(Positive());
   app.add_option("--seed", seed, "Override the config's seed");
   app.add_option("--threads", threads, "Override the learner threads")->check(CLI::Range(1, 64));
   app.add_option("--base", base,
@@ -303,7 +302,7 @@ int Main(int argc, char** argv) {
   app.add_flag("--resume", resume, "Continue from --out/checkpoint.bin (the replay is refilled)");
   app.add_flag("--benchmark", benchmark, "Print learner and inference speed and exit");
   app.add_option("--benchmark-seconds", bench_seconds, "Seconds per benchmark figure")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   std::string publish;
   std::string store = "models/pretrained";
   std::string model_name = kDefaultModelName;

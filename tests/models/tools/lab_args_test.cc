@@ -34,5 +34,39 @@ TEST(LabArgsTest, LoadsShippedLayoutsByNameOrPath) {
   EXPECT_EQ(names.size(), 8u);
 }
 
+// What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).
+std::string CheckError(const CLI::Validator& check, const std::string& text) {
+  CLI::App app;
+  double value = 0.0;
+  app.add_option("--x", value)->check(check);
+  try {
+    app.parse(std::vector<std::string>{text, "--x"});  // parse() takes the arguments reversed.
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LabArgsTest, PositiveTakesNumbersAboveZeroAndSaysWhy) {
+  for (const char* good : {"2.5", "7", "1e-9"}) EXPECT_EQ(CheckError(Positive(), good), "") << good;
+  for (const char* bad : {"0", "-3", "nan", "inf", "abc", "1x"}) {
+    const std::string error = CheckError(Positive(), bad);
+    EXPECT_NE(error.find("must be a number > 0, got '" + std::string(bad) + "'"), std::string::npos)
+        << error;
+    // Not the limits of double, which CLI::PositiveNumber prints.
+    EXPECT_EQ(error.find("1797693"), std::string::npos) << error;
+  }
+}
+
+TEST(LabArgsTest, NonNegativeAlsoTakesZero) {
+  for (const char* good : {"0", "0.0", "3"}) {
+    EXPECT_EQ(CheckError(NonNegative(), good), "") << good;
+  }
+  for (const char* bad : {"-0.5", "nan", "-1e3"}) {
+    EXPECT_NE(CheckError(NonNegative(), bad).find("must be a number >= 0"), std::string::npos)
+        << bad;
+  }
+}
+
 }  // namespace
 }  // namespace radsearch
