@@ -4,4 +4,4 @@ target_link_libraries(radsearch_planner PUBLIC radsearch_server_common radsearch
   radsearch_store radsearch_estimate spdlog::spdlog absl::str_format)
 
 add_executable(radsearch-planner radsearch_planner_main.cc)
-target_link_libraries(radsearch-planner PRIVATE radsearch_planner CLI11::CLI11)
+target_link_libraries(radsearch-planner PRIVATE radsearch_planner radsearch_tools_args CLI11::CLI11)

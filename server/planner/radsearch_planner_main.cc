@@ -2,8 +2,10 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "models/tools/lab_args.h"
 #include "server/common/grpc_server.h"
 #include "server/planner/planner_server.h"
 
@@ -25,16 +27,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-sessions", options.sessions.max_sessions,
                  "live sessions at most; more are refused with RESOURCE_EXHAUSTED")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(radsearch::Positive());
   app.add_option("--max-large-sessions", options.sessions.max_large_sessions,
                  "of them, sessions that keep a posterior over the source (bayes: ~1 MB each; dqn "
                  "with a source-plane model: ~0.3 MB)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(radsearch::Positive());
   app.add_option("--session-idle-timeout", options.sessions.idle_timeout_seconds,
                  "seconds after which an untouched session is freed")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(radsearch::Positive());
   app.add_option("--stop-probability", options.sessions.stop_probability,
                  "source_reached when the estimate puts this probability on the source lying "
                  "within 0.75 m of the detector's node")
@@ -43,8 +45,10 @@ int main(int argc, char** argv) {
   app.add_option("--poll-seconds", options.poll_seconds,
                  "how often the store is rescanned for new versions")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+      ->check(radsearch::Positive());
+  if (std::optional<int> done = radsearch::ParseCommandLine(app, argc, argv, "radsearch-planner")) {
+    return *done;
+  }
 
   using radsearch::planner::PlannerServer;
   return radsearch::server::ServeUntilSignal<PlannerServer>(

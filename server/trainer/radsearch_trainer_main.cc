@@ -2,7 +2,9 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <optional>
 
+#include "models/tools/lab_args.h"
 #include "server/common/grpc_server.h"
 #include "server/trainer/trainer_server.h"
 
@@ -29,7 +31,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--max-queued", options.jobs.max_queued, "queued jobs at most")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(radsearch::Positive());
   app.add_option("--eval-searches", options.jobs.eval_searches,
                  "searches per layout in a job's base-vs-tuned evaluation")
       ->capture_default_str()
@@ -40,7 +42,9 @@ int main(int argc, char** argv) {
                  "without layouts; each request sets the layouts, episodes and seed; default: "
                  "the recipe of models/rl/configs/finetune-trap2.json")
       ->check(CLI::ExistingFile);
-  CLI11_PARSE(app, argc, argv);
+  if (std::optional<int> done = radsearch::ParseCommandLine(app, argc, argv, "radsearch-trainer")) {
+    return *done;
+  }
 
   if (!recipe.empty()) {
     absl::StatusOr<radsearch::rl::TrainConfig> config =

@@ -15,3 +15,15 @@ endforeach()
 add_dependencies(server_trainer_trainer_server_test radsearch-trainer)
 target_compile_definitions(server_trainer_trainer_server_test PRIVATE
   RADSEARCH_TRAINER_BIN="$<TARGET_FILE:radsearch-trainer>")
+
+# The server binaries' command lines.
+radsearch_test(server_planner_radsearch_planner_main_test
+               SOURCES planner/radsearch_planner_main_test.cc)
+add_dependencies(server_planner_radsearch_planner_main_test radsearch-planner)
+target_compile_definitions(server_planner_radsearch_planner_main_test PRIVATE
+  RADSEARCH_PLANNER_BIN="$<TARGET_FILE:radsearch-planner>")
+radsearch_test(server_trainer_radsearch_trainer_main_test
+               SOURCES trainer/radsearch_trainer_main_test.cc)
+add_dependencies(server_trainer_radsearch_trainer_main_test radsearch-trainer)
+target_compile_definitions(server_trainer_radsearch_trainer_main_test PRIVATE
+  RADSEARCH_TRAINER_BIN="$<TARGET_FILE:radsearch-trainer>")
