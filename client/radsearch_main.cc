@@ -26,9 +26,13 @@ namespace {
 
 constexpr char kTool[] = "radsearch";
 
+// One line: the message and its code, and for a server that cannot be reached (the gRPC
+// message names the address tried) what to check.
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "%s: %s (%s)\n", kTool, std::string(status.message()).c_str(),
-               absl::StatusCodeToString(status.code()).c_str());
+  const char* hint =
+      absl::IsUnavailable(status) ? ": is a server running at the --server address?" : "";
+  std::fprintf(stderr, "%s: %s (%s%s)\n", kTool, std::string(status.message()).c_str(),
+               absl::StatusCodeToString(status.code()).c_str(), hint);
   return 1;
 }
 

@@ -103,8 +103,12 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
           planner_addr_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("intensity range"), std::string::npos) << r.err;
+  // Nothing listens there: the error says what to check.
   r = Cli("health --server 127.0.0.1:1");
   EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("(UNAVAILABLE: is a server running at the --server address?)"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
