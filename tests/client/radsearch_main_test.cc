@@ -55,9 +55,9 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
     EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
   }
   const Result none = Cli("");
-  EXPECT_EQ(none.code, 2);
+  EXPECT_TRUE(testing::IsUsageError(none, "radsearch")) << none.err;
   const Result bad = Cli("fly");
-  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(testing::IsUsageError(bad, "radsearch")) << bad.err;
 }
 
 TEST_F(RadsearchCliTest, SearchJsonMatchesTheLabContract) {

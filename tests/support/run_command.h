@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -41,6 +42,13 @@ inline CommandResult RunCommand(const std::string& command) {
   if (e != nullptr) fclose(e);
   unlink(err_path);
   return r;
+}
+
+// Whether `r` is a command-line error as the radsearch tools report one: exit code 2 and a
+// single line on stderr that starts with "<tool>: ".
+inline bool IsUsageError(const CommandResult& r, const std::string& tool) {
+  return r.code == 2 && r.err.rfind(tool + ": ", 0) == 0 &&
+         std::count(r.err.begin(), r.err.end(), '\n') == 1;
 }
 
 }  // namespace radsearch::testing

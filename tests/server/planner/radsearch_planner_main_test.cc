@@ -2,7 +2,6 @@
 // for bad flags (it never starts serving on them).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <string>
 
 #include "tests/support/run_command.h"
@@ -10,12 +9,8 @@
 namespace radsearch::planner {
 namespace {
 
-testing::CommandResult RunPlanner(const std::string& args) {
-  return testing::RunCommand(std::string(RADSEARCH_PLANNER_BIN) + " " + args);
-}
-
 TEST(RadsearchPlannerMainTest, HelpDescribesTheServerAndItsChecks) {
-  const testing::CommandResult r = RunPlanner("--help");
+  const testing::CommandResult r = testing::RunCommand(RADSEARCH_PLANNER_BIN " --help");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("radsearch-planner: the search-planning server"), std::string::npos);
   EXPECT_NE(r.out.find("--max-sessions"), std::string::npos);
@@ -32,11 +27,10 @@ TEST(RadsearchPlannerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
                         Case{"--session-idle-timeout soon", "must be a number > 0, got 'soon'"},
                         Case{"--stop-probability 2", "--stop-probability"},
                         Case{"--no-such-flag", "--no-such-flag"}}) {
-    const testing::CommandResult r = RunPlanner(std::string("--listen 127.0.0.1:0 ") + c.args);
-    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
-    EXPECT_EQ(r.err.rfind("radsearch-planner: ", 0), 0u) << r.err;
+    const testing::CommandResult r =
+        testing::RunCommand(std::string(RADSEARCH_PLANNER_BIN " --listen 127.0.0.1:0 ") + c.args);
+    EXPECT_TRUE(testing::IsUsageError(r, "radsearch-planner")) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.find("1797693"), std::string::npos) << r.err;  // No limits of double.
   }
 }

@@ -2,7 +2,6 @@
 // for bad or missing flags (it never starts serving on them).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <string>
 
 #include "tests/support/run_command.h"
@@ -10,12 +9,8 @@
 namespace radsearch::trainer {
 namespace {
 
-testing::CommandResult RunTrainer(const std::string& args) {
-  return testing::RunCommand(std::string(RADSEARCH_TRAINER_BIN) + " " + args);
-}
-
 TEST(RadsearchTrainerMainTest, HelpDescribesTheServer) {
-  const testing::CommandResult r = RunTrainer("--help");
+  const testing::CommandResult r = testing::RunCommand(RADSEARCH_TRAINER_BIN " --help");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("radsearch-trainer: the fine-tuning server"), std::string::npos);
   EXPECT_NE(r.out.find("--max-queued"), std::string::npos);
@@ -31,11 +26,10 @@ TEST(RadsearchTrainerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
         Case{"--store /tmp --max-queued 0", "--max-queued: must be a number > 0, got '0'"},
         Case{"--store /tmp --threads 99", "--threads"},
         Case{"--store /tmp --recipe /no/such/recipe.json", "/no/such/recipe.json"}}) {
-    const testing::CommandResult r = RunTrainer(c.args);
-    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
-    EXPECT_EQ(r.err.rfind("radsearch-trainer: ", 0), 0u) << r.err;
+    const testing::CommandResult r =
+        testing::RunCommand(std::string(RADSEARCH_TRAINER_BIN " ") + c.args);
+    EXPECT_TRUE(testing::IsUsageError(r, "radsearch-trainer")) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
 }
 
