@@ -22,7 +22,7 @@ absl::Status PairError(const std::string& text, const char* what) {
 }
 
 // A check that `text` is a finite number above 0 (`strict`) or at least 0.
-CLI::Validator NumberAbove(bool strict) {
+CLI::Validator SignCheck(bool strict) {
   const char* bound = strict ? "> 0" : ">= 0";
   return CLI::Validator(
       [strict, bound](std::string& text) -> std::string {
@@ -36,8 +36,8 @@ CLI::Validator NumberAbove(bool strict) {
 
 }  // namespace
 
-CLI::Validator Positive() { return NumberAbove(true); }
-CLI::Validator NonNegative() { return NumberAbove(false); }
+CLI::Validator Positive() { return SignCheck(true); }
+CLI::Validator NonNegative() { return SignCheck(false); }
 
 absl::StatusOr<Point> ParsePoint(const std::string& text) {
   std::vector<std::string> parts = absl::StrSplit(text, ',');

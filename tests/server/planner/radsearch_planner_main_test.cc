@@ -22,13 +22,15 @@ TEST(RadsearchPlannerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
     const char* args;
     const char* says;
   };
+  // Should a case parse after all, the planner serves on loopback and is stopped after 10 s
+  // (exit code 124, not a usage error).
   for (const Case& c : {Case{"--max-sessions -3", "--max-sessions: must be a number > 0, got '-3'"},
                         Case{"--poll-seconds 0", "--poll-seconds: must be a number > 0, got '0'"},
                         Case{"--session-idle-timeout soon", "must be a number > 0, got 'soon'"},
                         Case{"--stop-probability 2", "--stop-probability"},
                         Case{"--no-such-flag", "--no-such-flag"}}) {
-    const testing::CommandResult r =
-        testing::RunCommand(std::string(RADSEARCH_PLANNER_BIN " --listen 127.0.0.1:0 ") + c.args);
+    const testing::CommandResult r = testing::RunCommand(
+        std::string("timeout 10 " RADSEARCH_PLANNER_BIN " --listen 127.0.0.1:0 ") + c.args);
     EXPECT_TRUE(testing::IsUsageError(r, "radsearch-planner")) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("1797693"), std::string::npos) << r.err;  // No limits of double.

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "tests/support/run_command.h"
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch::trainer {
 namespace {
@@ -17,17 +18,21 @@ TEST(RadsearchTrainerMainTest, HelpDescribesTheServer) {
 }
 
 TEST(RadsearchTrainerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
+  // Should a case parse after all, the trainer serves on loopback from a scratch store and is
+  // stopped after 10 s (exit code 124, not a usage error).
+  const testing::ScratchDir dir;
+  const std::string store = " --store " + dir.str();
   struct Case {
-    const char* args;
+    std::string args;
     const char* says;
   };
   for (const Case& c :
-       {Case{"--listen 127.0.0.1:0", "--store is required"},
-        Case{"--store /tmp --max-queued 0", "--max-queued: must be a number > 0, got '0'"},
-        Case{"--store /tmp --threads 99", "--threads"},
-        Case{"--store /tmp --recipe /no/such/recipe.json", "/no/such/recipe.json"}}) {
-    const testing::CommandResult r =
-        testing::RunCommand(std::string(RADSEARCH_TRAINER_BIN " ") + c.args);
+       {Case{"", "--store is required"},
+        Case{store + " --max-queued 0", "--max-queued: must be a number > 0, got '0'"},
+        Case{store + " --threads 99", "--threads"},
+        Case{store + " --recipe /no/such/recipe.json", "/no/such/recipe.json"}}) {
+    const testing::CommandResult r = testing::RunCommand(
+        std::string("timeout 10 " RADSEARCH_TRAINER_BIN " --listen 127.0.0.1:0") + c.args);
     EXPECT_TRUE(testing::IsUsageError(r, "radsearch-trainer")) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
   }
