@@ -13,8 +13,13 @@
 
 namespace radsearch::nn {
 
-// FNV-1a, 64 bits.
-std::uint64_t Fnv1a64(std::string_view bytes);
+// The 64-bit checksum of model files, checkpoints and the store's "weights_fnv1a64": FNV-1a's
+// step (xor in the byte, multiply by the 64-bit FNV prime 1099511628211) from the offset basis
+// kChecksum64Basis. That basis is not FNV-1a's published one (14695981039346656037, a digit
+// longer), so a standard FNV-1a tool gives other values. Every file and store already written
+// holds values from this basis, so it stays; Area::Hash uses the same one.
+inline constexpr std::uint64_t kChecksum64Basis = 1469598103934665603ULL;
+std::uint64_t Checksum64(std::string_view bytes);
 
 // Appends values in little-endian order (this code runs on little-endian hosts only;
 // see the static_assert in binary_io.cc).

@@ -32,7 +32,7 @@ std::string SerializeModel(const QNetwork& net) {
   }
   w.U32(spec.num_actions);
   w.Floats(net.params());
-  w.U64(Fnv1a64(w.data()));
+  w.U64(Checksum64(w.data()));
   return w.data();
 }
 
@@ -91,7 +91,7 @@ absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& n
   if (!r.U64(&checksum)) return bad("truncated before the checksum");
   if (r.remaining() != 0)
     return bad(absl::StrCat(r.remaining(), " unexpected bytes after the checksum"));
-  if (checksum != Fnv1a64(bytes.substr(0, body)))
+  if (checksum != Checksum64(bytes.substr(0, body)))
     return bad("checksum mismatch (the file is corrupt)");
   return net;
 }

@@ -7,7 +7,7 @@
 //   u32 #dense, then per dense: u32 units, u32 activation
 //   u32 num_actions
 //   u64 #params, then that many little-endian float32 parameters
-//   u64 FNV-1a 64 checksum of every byte before it
+//   u64 Checksum64 (binary_io.h) of every byte before it
 #ifndef RADSEARCH_MODELS_NN_MODEL_FILE_H_
 #define RADSEARCH_MODELS_NN_MODEL_FILE_H_
 

@@ -303,7 +303,7 @@ absl::Status DoubleDqnTrainer::SaveCheckpoint() const {
   w.Floats(adam_.v());
   w.U64(static_cast<std::uint64_t>(adam_.steps()));
   w.Floats(best_params_);
-  w.U64(nn::Fnv1a64(w.data()));
+  w.U64(nn::Checksum64(w.data()));
   return nn::WriteFileAtomic(CheckpointPath(options_.out_dir), w.data());
 }
 
@@ -320,7 +320,7 @@ absl::Status DoubleDqnTrainer::LoadCheckpoint() {
   const std::string_view body(bytes->data(), bytes->size() - 8);
   std::uint64_t stored_sum = 0;
   std::memcpy(&stored_sum, bytes->data() + bytes->size() - 8, 8);
-  if (stored_sum != nn::Fnv1a64(body)) return bad("checksum mismatch (corrupt)");
+  if (stored_sum != nn::Checksum64(body)) return bad("checksum mismatch (corrupt)");
   nn::ByteReader r(body.substr(4));
   std::uint32_t version = 0;
   std::string config;

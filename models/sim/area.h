@@ -60,8 +60,10 @@ class Area {
   // The layout text of this area (FromLayoutText(ToLayoutText()) == *this).
   std::string ToLayoutText() const;
 
-  // A stable 64-bit FNV-1a hash of the size and wall set, as 16 hex digits; equal areas
-  // have equal hashes. Used to tag models with the layouts they were tuned on.
+  // A stable 64-bit hash of the size and wall set, as 16 hex digits; equal areas have equal
+  // hashes. Used to tag models with the layouts they were tuned on, so its values must never
+  // change: FNV-1a's step over the width, the height and a byte per node, from the same
+  // non-standard offset basis as nn::Checksum64 (models/nn/binary_io.h).
   std::string Hash() const;
 
   friend bool operator==(const Area& a, const Area& b) {

@@ -125,7 +125,7 @@ absl::StatusOr<nn::QNetwork> ModelStore::Load(const ModelVersion& version) const
   if (!bytes.ok())
     return absl::DataLossError(absl::StrCat(version.dir, ": no readable ", kWeightsFile));
   const std::string want = version.metadata.value("weights_fnv1a64", "");
-  if (want != Hex64(nn::Fnv1a64(*bytes))) {
+  if (want != Hex64(nn::Checksum64(*bytes))) {
     return absl::DataLossError(absl::StrCat(path, ": checksum does not match ", kMetadataFile));
   }
   return nn::ParseModel(*bytes, path);
@@ -159,7 +159,7 @@ absl::StatusOr<ModelVersion> ModelStore::Publish(const std::string& name, const 
     metadata["created"] = NowIso8601();
     metadata["architecture"] = net.spec().ToString();
     metadata["weights_file"] = kWeightsFile;
-    metadata["weights_fnv1a64"] = Hex64(nn::Fnv1a64(weights));
+    metadata["weights_fnv1a64"] = Hex64(nn::Checksum64(weights));
     if (absl::Status s = nn::WriteFileAtomic((tmp / kWeightsFile).string(), weights); !s.ok())
       return s;
     if (absl::Status s =

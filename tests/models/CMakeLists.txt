@@ -36,7 +36,7 @@ target_compile_definitions(tools_radsearch_lab_test PRIVATE
   RADSEARCH_LAB_BIN="$<TARGET_FILE:radsearch-lab>" ${RADSEARCH_TEST_DEFS}
   RADSEARCH_PRETRAINED_DIR="${PROJECT_SOURCE_DIR}/models/pretrained")
 
-foreach(t activation adam conv2d dense denormals max_pool model_file network_spec q_network)
+foreach(t activation adam binary_io conv2d dense denormals max_pool model_file network_spec q_network)
   radsearch_test(nn_${t}_test SOURCES nn/${t}_test.cc LIBS radsearch_nn)
 endforeach()
 

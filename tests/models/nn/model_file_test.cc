@@ -2,9 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
+#include <cstring>
 
-#include "models/nn/binary_io.h"
 #include "tests/support/scratch_dir.h"
 
 namespace radsearch::nn {
@@ -58,17 +57,6 @@ TEST_F(ModelFileTest, RefusesCorruptOrTruncatedFiles) {
   }
   EXPECT_EQ(LoadModel((scratch_.path() / "missing").string()).status().code(),
             absl::StatusCode::kNotFound);
-}
-
-TEST_F(ModelFileTest, AtomicWriteLeavesNoTemporaryFile) {
-  const std::string path = (scratch_.path() / "x.bin").string();
-  ASSERT_TRUE(WriteFileAtomic(path, "hello").ok());
-  ASSERT_TRUE(WriteFileAtomic(path, "world").ok());
-  EXPECT_EQ(*ReadFile(path), "world");
-  int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(scratch_.path()))
-    files += e.is_regular_file();
-  EXPECT_EQ(files, 1);
 }
 
 }  // namespace

@@ -84,6 +84,8 @@ TEST(AreaTest, HashDependsOnWallsAndSize) {
   EXPECT_NE(a.Hash(), Area::Empty(10, 11).Hash());
   EXPECT_NE(a.Hash(), Area::FromWalls(10, 10, {{2, 2}})->Hash());
   EXPECT_EQ(a.Hash().size(), 16u);
+  // Models in existing stores are tagged with these values: they must never change.
+  EXPECT_EQ(a.Hash(), "e75aa6a3f96e8c23");
 }
 
 TEST(AreaTest, ContainsCoversNodeSquares) {
