@@ -15,7 +15,9 @@
 #include "models/eval/search_json.h"
 #include "models/eval/text_map.h"
 #include "models/tools/lab_args.h"
+#include "server/common/grpc_server.h"
 #include "server/common/proto_convert.h"
+#include "server/common/tls.h"
 
 #ifndef RADSEARCH_LAYOUT_DIR
 #define RADSEARCH_LAYOUT_DIR "models/layouts"
@@ -25,12 +27,19 @@ namespace radsearch::client {
 namespace {
 
 constexpr char kTool[] = "radsearch";
+constexpr char kTlsFooter[] =
+    "TLS: --tls, --tls-ca FILE, --tls-cert FILE, --tls-key FILE, --tls-server-name NAME (see "
+    "radsearch --help); without them the call is plaintext.";
+
+using ChannelPtr = std::shared_ptr<grpc::Channel>;
 
 // One line: the message and its code, and for a server that cannot be reached (the gRPC
-// message names the address tried) what to check.
+// message names the address tried, and a failed TLS handshake) what to check.
 int Fail(const absl::Status& status) {
-  const char* hint =
-      absl::IsUnavailable(status) ? ": is a server running at the --server address?" : "";
+  const char* hint = absl::IsUnavailable(status)
+                         ? ": is a server running at the --server address, and does it serve "
+                           "TLS exactly when --tls or --tls-ca is given?"
+                         : "";
   std::fprintf(stderr, "%s: %s (%s%s)\n", kTool, std::string(status.message()).c_str(),
                absl::StatusCodeToString(status.code()).c_str(), hint);
   return 1;
@@ -110,7 +119,7 @@ struct SearchFlags {
   double delay = -1.0;
 };
 
-int Search(const SearchFlags& f) {
+int Search(const ChannelPtr& channel, const SearchFlags& f) {
   const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
   absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
   if (!area.ok()) return Fail(area.status());
@@ -121,7 +130,7 @@ int Search(const SearchFlags& f) {
   EpisodeSpec spec{*start, *source, f.intensity, f.seed};
   if (absl::Status s = ValidateEpisode(*area, spec); !s.ok()) return Fail(s);
 
-  PlannerClient client(MakeChannel(f.server));
+  PlannerClient client(channel);
   RemoteSearchOptions o;
   o.policy = f.policy;
   o.model = f.model;
@@ -197,8 +206,8 @@ int Search(const SearchFlags& f) {
 
 // --- the others ---------------------------------------------------------------------------
 
-int Policies(const std::string& server, bool json) {
-  PlannerClient client(MakeChannel(server));
+int Policies(const ChannelPtr& channel, bool json) {
+  PlannerClient client(channel);
   absl::StatusOr<v1::ListPoliciesResponse> r = client.ListPolicies();
   if (!r.ok()) return Fail(r.status());
   nlohmann::json j = nlohmann::json::array();
@@ -218,8 +227,8 @@ int Policies(const std::string& server, bool json) {
   return 0;
 }
 
-int ModelsList(const std::string& server, bool json) {
-  PlannerClient client(MakeChannel(server));
+int ModelsList(const ChannelPtr& channel, bool json) {
+  PlannerClient client(channel);
   absl::StatusOr<v1::ListModelsResponse> r = client.ListModels();
   if (!r.ok()) return Fail(r.status());
   nlohmann::json j = nlohmann::json::array();
@@ -242,16 +251,16 @@ int ModelsList(const std::string& server, bool json) {
   return 0;
 }
 
-int ModelsShow(const std::string& server, const std::string& name, int version) {
-  PlannerClient client(MakeChannel(server));
+int ModelsShow(const ChannelPtr& channel, const std::string& name, int version) {
+  PlannerClient client(channel);
   absl::StatusOr<v1::ModelInfo> m = client.GetModel(name, version);
   if (!m.ok()) return Fail(m.status());
   PrintJson(ModelJson(*m, true));
   return 0;
 }
 
-int Health(const std::string& server, const std::string& service) {
-  PlannerClient client(MakeChannel(server), 3.0);
+int Health(const ChannelPtr& channel, const std::string& server, const std::string& service) {
+  PlannerClient client(channel, 3.0);
   absl::StatusOr<std::string> s = client.Health(service);
   if (!s.ok()) return Fail(s.status());
   std::printf("%s %s\n", server.c_str(), s->c_str());
@@ -288,7 +297,7 @@ int WatchJob(TrainerClient& client, const std::string& id, bool json) {
   return last->state() == v1::JOB_STATE_SUCCEEDED ? 0 : 1;
 }
 
-int FineTune(const FineTuneFlags& f) {
+int FineTune(const ChannelPtr& channel, const FineTuneFlags& f) {
   v1::FineTuneRequest request;
   for (const std::string& l : f.layouts) {
     absl::StatusOr<Area> area = LoadLayout(l, RADSEARCH_LAYOUT_DIR);
@@ -300,7 +309,7 @@ int FineTune(const FineTuneFlags& f) {
   request.set_base_model(f.base);
   request.set_base_version(f.base_version);
   request.set_output_model(f.output_model);
-  TrainerClient client(MakeChannel(f.server));
+  TrainerClient client(channel);
   absl::StatusOr<v1::Job> job = client.Submit(request);
   if (!job.ok()) return Fail(job.status());
   if (!f.wait) {
@@ -317,8 +326,8 @@ int FineTune(const FineTuneFlags& f) {
   return WatchJob(client, job->job_id(), f.json);
 }
 
-int Jobs(const std::string& action, const std::string& server, const std::string& id, bool json) {
-  TrainerClient client(MakeChannel(server));
+int Jobs(const ChannelPtr& channel, const std::string& action, const std::string& id, bool json) {
+  TrainerClient client(channel);
   if (action == "list") {
     absl::StatusOr<v1::ListJobsResponse> r = client.List();
     if (!r.ok()) return Fail(r.status());
@@ -353,7 +362,7 @@ struct BenchFlags {
   bool json = false;
 };
 
-int Bench(const BenchFlags& f) {
+int Bench(const ChannelPtr& channel, const BenchFlags& f) {
   absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
   if (!area.ok()) return Fail(area.status());
   LoadOptions o;
@@ -367,7 +376,7 @@ int Bench(const BenchFlags& f) {
     std::fprintf(stderr, "%d sessions searching %s at %.0f cps through %s for %.0f s...\n",
                  f.sessions, f.layout.c_str(), f.intensity, f.server.c_str(), f.seconds);
   }
-  absl::StatusOr<LoadReport> r = RunLoad(MakeChannel(f.server), o);
+  absl::StatusOr<LoadReport> r = RunLoad(channel, o);
   if (!r.ok()) return Fail(r.status());
   if (f.json) {
     PrintJson({{"sessions", f.sessions},
@@ -390,12 +399,30 @@ int Bench(const BenchFlags& f) {
 }
 
 int Main(int argc, char** argv) {
+  // A failed call's message already holds what gRPC says (a refused TLS handshake, say).
+  server::SilenceGrpcLogs();
   CLI::App app{
       "radsearch: the client of the radsearch planner (search, policies, models, health, "
       "bench) and trainer (finetune, jobs) servers.\n"
       "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
-      "--server of the trainer (default 127.0.0.1:50052)."};
+      "--server of the trainer (default 127.0.0.1:50052). Calls are plaintext unless a --tls "
+      "option is given (before or after the command)."};
   app.require_subcommand(1);
+  // The TLS options belong to the whole tool; the commands pass them up.
+  app.fallthrough();
+  server::ClientTls tls;
+  app.add_flag("--tls", tls.tls,
+               "call the server over TLS, verifying it against the system's root certificates");
+  app.add_option("--tls-ca", tls.ca_file,
+                 "call over TLS, verifying the server against these PEM roots (a private CA)");
+  CLI::Option* cert = app.add_option(
+      "--tls-cert", tls.cert_file,
+      "PEM client certificate, for a server that requires one (mutual TLS; with --tls-key)");
+  CLI::Option* key = app.add_option("--tls-key", tls.key_file, "PEM private key of --tls-cert");
+  cert->needs(key);
+  key->needs(cert);
+  app.add_option("--tls-server-name", tls.server_name,
+                 "name to verify in the server's certificate, where --server does not hold it");
 
   SearchFlags sf;
   CLI::App* search = app.add_subcommand(
@@ -508,15 +535,35 @@ int Main(int argc, char** argv) {
   bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();
   bench->add_flag("--json", bf.json, "JSON output");
 
+  for (CLI::App* command : {search, policies, models_list, models_show, health, finetune, bench})
+    command->footer(kTlsFooter);
+  for (CLI::App* command : jobs->get_subcommands({})) command->footer(kTlsFooter);
   if (std::optional<int> code = ParseCommandLine(app, argc, argv, kTool)) return *code;
-  if (search->parsed()) return Search(sf);
-  if (policies->parsed()) return Policies(server_planner, json);
-  if (models_list->parsed()) return ModelsList(server_planner, json);
-  if (models_show->parsed()) return ModelsShow(server_planner, model_name, model_version);
-  if (health->parsed()) return Health(server_planner, health_service);
-  if (finetune->parsed()) return FineTune(ff);
-  if (jobs->parsed()) return Jobs(jobs_action, server_trainer, job_id, json);
-  if (bench->parsed()) return Bench(bf);
+  // Runs `command` on a channel to `address` with the TLS options.
+  auto on = [&tls](const std::string& address, auto command) {
+    absl::StatusOr<ChannelPtr> channel = server::MakeTlsChannel(address, tls);
+    return channel.ok() ? command(*channel) : Fail(channel.status());
+  };
+  if (search->parsed()) return on(sf.server, [&](const ChannelPtr& c) { return Search(c, sf); });
+  if (policies->parsed())
+    return on(server_planner, [&](const ChannelPtr& c) { return Policies(c, json); });
+  if (models_list->parsed())
+    return on(server_planner, [&](const ChannelPtr& c) { return ModelsList(c, json); });
+  if (models_show->parsed()) {
+    return on(server_planner,
+              [&](const ChannelPtr& c) { return ModelsShow(c, model_name, model_version); });
+  }
+  if (health->parsed()) {
+    return on(server_planner,
+              [&](const ChannelPtr& c) { return Health(c, server_planner, health_service); });
+  }
+  if (finetune->parsed())
+    return on(ff.server, [&](const ChannelPtr& c) { return FineTune(c, ff); });
+  if (jobs->parsed()) {
+    return on(server_trainer,
+              [&](const ChannelPtr& c) { return Jobs(c, jobs_action, job_id, json); });
+  }
+  if (bench->parsed()) return on(bf.server, [&](const ChannelPtr& c) { return Bench(c, bf); });
   return 2;
 }
 

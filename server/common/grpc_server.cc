@@ -1,5 +1,6 @@
 #include "server/common/grpc_server.h"
 
+#include <grpc/support/log.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <sched.h>
 #include <signal.h>
@@ -18,9 +19,12 @@ namespace radsearch::server {
 absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const GrpcServerOptions& options) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(options.listen, *credentials, &port);
   builder.SetMaxReceiveMessageSize(options.max_receive_message_bytes);
   // A port another server holds is an error, not a silent share of its traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
@@ -28,8 +32,11 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const GrpcServerOp
   std::unique_ptr<GrpcServer> server(new GrpcServer());
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || port == 0) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot listen on ", options.listen, " (address in use or invalid?)"));
+    return absl::UnavailableError(absl::StrCat(
+        "cannot listen on ", options.listen,
+        options.tls.enabled()
+            ? " (address in use or invalid, or a certificate and key that do not match?)"
+            : " (address in use or invalid?)"));
   }
   server->port_ = port;
   server->SetServing(false, {});
@@ -98,13 +105,38 @@ absl::Status PinToCpus(const std::string& list) {
   return absl::OkStatus();
 }
 
-void AddServerFlags(CLI::App& app, std::string* listen, ServerFlags* flags) {
+void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, ServerFlags* flags) {
   app.add_option("--listen", *listen, "host:port to listen on (port 0: any free port)")
       ->capture_default_str();
+  CLI::Option* cert = app.add_option(
+      "--tls-cert", tls->cert_file,
+      "PEM certificate chain to serve TLS with (with --tls-key); default: plaintext, for "
+      "loopback and trusted networks");
+  CLI::Option* key = app.add_option("--tls-key", tls->key_file, "PEM private key of --tls-cert");
+  cert->needs(key);
+  key->needs(cert);
+  app.add_option("--tls-client-ca", tls->client_ca_file,
+                 "PEM roots: require every client to present a certificate they verify "
+                 "(mutual TLS)")
+      ->needs(cert);
   app.add_option("--log-level", flags->log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
   app.add_option("--cpus", flags->cpus,
                  "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
+}
+
+void LogGrpcThroughSpdlog() {
+  gpr_set_log_function([](gpr_log_func_args* args) {
+    const spdlog::level::level_enum level =
+        args->severity == GPR_LOG_SEVERITY_ERROR  ? spdlog::level::err
+        : args->severity == GPR_LOG_SEVERITY_INFO ? spdlog::level::info
+                                                  : spdlog::level::debug;
+    spdlog::log(level, "grpc: {} ({}:{})", args->message, args->file, args->line);
+  });
+}
+
+void SilenceGrpcLogs() {
+  gpr_set_log_function([](gpr_log_func_args*) {});
 }
 
 absl::Status SetLogLevel(const std::string& level) {

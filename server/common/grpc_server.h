@@ -14,12 +14,14 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/common/tls.h"
 
 namespace radsearch::server {
 
 struct GrpcServerOptions {
   // host:port to listen on; port 0 picks a free one (see GrpcServer::port()).
   std::string listen = "127.0.0.1:50051";
+  ServerTls tls;  // Empty: plaintext.
   // The services to serve; owned by the caller and outliving the server.
   std::vector<grpc::Service*> services;
   // Largest request accepted, bytes (a 64 x 64 area with every wall listed is ~40 KiB).
@@ -59,6 +61,13 @@ std::string WaitForTerminationSignal();
 // INVALID_ARGUMENT for a bad list or CPUs this machine does not have.
 absl::Status PinToCpus(const std::string& list);
 
+// Sends gRPC's own log lines (a client's failed TLS handshake, say) to spdlog as
+// "grpc: MESSAGE (FILE:LINE)" at their own severity, so that a server logs in one format.
+void LogGrpcThroughSpdlog();
+// Drops gRPC's own log lines: for a command-line tool whose error messages already carry
+// what gRPC says.
+void SilenceGrpcLogs();
+
 // "trace", "debug", "info", "warn", "error", "critical" or "off".
 absl::Status SetLogLevel(const std::string& level);
 
@@ -68,8 +77,9 @@ struct ServerFlags {
   std::string cpus;  // Empty: all CPUs.
 };
 
-// Adds --listen (into `listen`), --log-level and --cpus to `app`.
-void AddServerFlags(CLI::App& app, std::string* listen, ServerFlags* flags);
+// Adds --listen (into `listen`), --tls-cert, --tls-key and --tls-client-ca (into `tls`),
+// --log-level and --cpus to `app`.
+void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, ServerFlags* flags);
 
 // The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
 // pinning before any thread starts, the log level), creates the server, waits for SIGINT
@@ -86,6 +96,7 @@ int ServeUntilSignal(const std::string& name, const ServerFlags& flags,
     spdlog::critical("{}", s.ToString());
     return 2;
   }
+  LogGrpcThroughSpdlog();
   absl::StatusOr<std::unique_ptr<Server>> server = create();
   if (!server.ok()) {
     spdlog::critical("cannot start the {}: {}", name, server.status().ToString());

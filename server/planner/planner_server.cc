@@ -21,13 +21,14 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(PlannerOpti
   p->registry_service_ = std::make_unique<RegistryService>(p->registry_.get());
   server::GrpcServerOptions so;
   so.listen = options.listen;
+  so.tls = options.tls;
   so.services = {p->planner_service_.get(), p->registry_service_.get()};
   absl::StatusOr<std::unique_ptr<server::GrpcServer>> server = server::GrpcServer::Start(so);
   if (!server.ok()) return server.status();
   p->server_ = *std::move(server);
   p->UpdateHealth();
-  spdlog::info("planner listening on port {} (model store {}, {} model versions)", p->port(),
-               ro.store_dir, p->registry_->List().size());
+  spdlog::info("planner listening on port {}, {} (model store {}, {} model versions)", p->port(),
+               options.tls.Describe(), ro.store_dir, p->registry_->List().size());
   return p;
 }
 

@@ -12,12 +12,14 @@ absl::StatusOr<std::unique_ptr<TrainerServer>> TrainerServer::Create(TrainerOpti
   t->service_ = std::make_unique<TrainerService>(t->jobs_.get());
   server::GrpcServerOptions so;
   so.listen = options.listen;
+  so.tls = options.tls;
   so.services = {t->service_.get()};
   absl::StatusOr<std::unique_ptr<server::GrpcServer>> server = server::GrpcServer::Start(so);
   if (!server.ok()) return server.status();
   t->server_ = *std::move(server);
   t->server_->SetServing(true, {v1::Trainer::service_full_name()});
-  spdlog::info("trainer listening on port {} (model store {})", t->port(), options.jobs.store_dir);
+  spdlog::info("trainer listening on port {}, {} (model store {})", t->port(),
+               options.tls.Describe(), options.jobs.store_dir);
   return t;
 }
 

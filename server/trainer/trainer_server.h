@@ -14,6 +14,7 @@ namespace radsearch::trainer {
 
 struct TrainerOptions {
   std::string listen = "127.0.0.1:50052";  // host:port; port 0 picks a free one.
+  server::ServerTls tls;                   // Empty: plaintext.
   JobManager::Options jobs;                // jobs.store_dir is required.
 };
 

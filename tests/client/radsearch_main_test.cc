@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -15,6 +16,9 @@ namespace radsearch::client {
 namespace {
 
 using Result = testing::CommandResult;
+
+// A file of the test certificates in tests/data/tls.
+std::string Tls(const std::string& file) { return std::string(RADSEARCH_TLS_DIR) + "/" + file; }
 
 Result RunCli(const std::string& args) {
   return testing::RunCommand(std::string(RADSEARCH_CLI_BIN) + " " + args);
@@ -106,9 +110,53 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   // Nothing listens there: the error says what to check.
   r = Cli("health --server 127.0.0.1:1");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("(UNAVAILABLE: is a server running at the --server address?)"),
+  EXPECT_NE(r.err.find("(UNAVAILABLE: is a server running at the --server address, and does it "
+                       "serve TLS exactly when --tls or --tls-ca is given?)"),
             std::string::npos)
       << r.err;
+  r = Cli("health --tls-ca " + dir_.str() + "/missing.pem" + planner_addr_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--tls-ca: cannot read"), std::string::npos) << r.err;
+  r = Cli("health --tls-cert " + Tls("client.pem") + planner_addr_);
+  EXPECT_TRUE(testing::IsUsageError(r, "radsearch")) << r.err;
+  EXPECT_NE(r.err.find("--tls-cert requires --tls-key"), std::string::npos) << r.err;
+}
+
+TEST_F(RadsearchCliTest, CallsServersOverTls) {
+  const std::string store = dir_.str() + "/store";
+  planner::PlannerOptions po;
+  po.listen = "127.0.0.1:0";
+  po.store_dir = store;
+  po.tls = {Tls("server.pem"), Tls("server.key"), Tls("ca.pem")};  // Mutual TLS.
+  std::unique_ptr<planner::PlannerServer> planner = *planner::PlannerServer::Create(po);
+  trainer::TrainerOptions to;
+  to.listen = "127.0.0.1:0";
+  to.jobs.store_dir = store;
+  to.tls = {Tls("server.pem"), Tls("server.key"), ""};
+  std::unique_ptr<trainer::TrainerServer> trainer = *trainer::TrainerServer::Create(to);
+  const std::string at_planner = " --server 127.0.0.1:" + std::to_string(planner->port());
+  const std::string ca = " --tls-ca " + Tls("ca.pem");
+  const std::string certificate =
+      " --tls-cert " + Tls("client.pem") + " --tls-key " + Tls("client.key");
+
+  Result r =
+      Cli("search --layout one-wall --source 8.2,2.3 --json" + at_planner + ca + certificate);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["found"].get<bool>());
+  // The options may come before the command too.
+  r = Cli(ca + certificate + " health" + at_planner);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("SERVING"), std::string::npos);
+  // Without the client certificate, or without TLS, the planner refuses the call.
+  for (const std::string& flags : {ca, std::string()}) {
+    r = Cli("health" + at_planner + flags);
+    EXPECT_EQ(r.code, 1) << flags;
+    EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  r = Cli("jobs list --json --server 127.0.0.1:" + std::to_string(trainer->port()) + ca);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
 }
 
 TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {

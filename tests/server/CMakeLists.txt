@@ -1,6 +1,8 @@
-foreach(t status_util proto_convert grpc_server periodic_task)
+foreach(t status_util proto_convert grpc_server periodic_task tls)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)
+  target_compile_definitions(server_common_${t}_test PRIVATE
+    RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
 endforeach()
 
 foreach(t model_registry session_manager planner_service planner_server)

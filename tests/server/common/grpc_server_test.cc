@@ -1,8 +1,12 @@
 #include "server/common/grpc_server.h"
 
+#include <grpc/grpc.h>
+#include <grpc/support/log.h>
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <spdlog/sinks/ostream_sink.h>
 
+#include <sstream>
 #include <thread>
 
 #include "client/planner_client.h"
@@ -52,11 +56,17 @@ TEST(GrpcServerTest, CpuLists) {
 TEST(GrpcServerTest, ServerFlags) {
   CLI::App app;
   std::string listen = "127.0.0.1:1";
+  ServerTls tls;
   ServerFlags flags;
-  AddServerFlags(app, &listen, &flags);
-  const char* argv[] = {"server", "--listen", "127.0.0.1:0", "--log-level", "warn", "--cpus", "0"};
-  app.parse(7, const_cast<char**>(argv));
+  AddServerFlags(app, &listen, &tls, &flags);
+  const char* argv[] = {
+      "server", "--listen",  "127.0.0.1:0", "--log-level",     "warn",  "--cpus", "0", "--tls-cert",
+      "s.pem",  "--tls-key", "s.key",       "--tls-client-ca", "ca.pem"};
+  app.parse(13, const_cast<char**>(argv));
   EXPECT_EQ(listen, "127.0.0.1:0");
+  EXPECT_EQ(tls.cert_file, "s.pem");
+  EXPECT_EQ(tls.key_file, "s.key");
+  EXPECT_EQ(tls.client_ca_file, "ca.pem");
   EXPECT_EQ(flags.log_level, "warn");
   EXPECT_EQ(flags.cpus, "0");
   // A server that cannot start is exit code 1; bad flags are 2.
@@ -80,6 +90,25 @@ TEST(GrpcServerTest, LogLevels) {
   EXPECT_TRUE(SetLogLevel("off").ok());
   EXPECT_TRUE(absl::IsInvalidArgument(SetLogLevel("loud")));
   EXPECT_TRUE(SetLogLevel("info").ok());
+}
+
+TEST(GrpcServerTest, GrpcLogLinesGoThroughSpdlogOrNowhere) {
+  std::ostringstream captured;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(captured);
+  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
+  spdlog::set_pattern("[%l] %v");
+  LogGrpcThroughSpdlog();
+  grpc_init();  // gRPC reads its log verbosity here; a server's start calls it.
+  gpr_log(GPR_ERROR, "handshake failed: %s", "certificate verify failed");
+  EXPECT_NE(captured.str().find("[error] grpc: handshake failed: certificate verify failed ("),
+            std::string::npos)
+      << captured.str();
+  SilenceGrpcLogs();
+  gpr_log(GPR_ERROR, "dropped");
+  EXPECT_EQ(captured.str().find("dropped"), std::string::npos) << captured.str();
+  grpc_shutdown();
+  spdlog::set_default_logger(previous);
 }
 
 }  // namespace

@@ -15,6 +15,19 @@ TEST(RadsearchPlannerMainTest, HelpDescribesTheServerAndItsChecks) {
   EXPECT_NE(r.out.find("radsearch-planner: the search-planning server"), std::string::npos);
   EXPECT_NE(r.out.find("--max-sessions"), std::string::npos);
   EXPECT_NE(r.out.find("POSITIVE"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--tls-cert"), std::string::npos) << r.out;
+}
+
+TEST(RadsearchPlannerMainTest, TlsFilesThatCannotBeReadStopTheStart) {
+  const testing::CommandResult r =
+      testing::RunCommand("timeout 10 " RADSEARCH_PLANNER_BIN
+                          " --listen 127.0.0.1:0 --tls-cert /nonexistent.pem --tls-key /x.key");
+  EXPECT_EQ(r.code, 1) << r.err;
+  // The server's log (spdlog, on standard output) says why.
+  EXPECT_NE(r.out.find("cannot start the planner: NOT_FOUND: --tls-cert: cannot read "
+                       "/nonexistent.pem"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(RadsearchPlannerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
@@ -28,6 +41,8 @@ TEST(RadsearchPlannerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
                         Case{"--poll-seconds 0", "--poll-seconds: must be a number > 0, got '0'"},
                         Case{"--session-idle-timeout soon", "must be a number > 0, got 'soon'"},
                         Case{"--stop-probability 2", "--stop-probability"},
+                        Case{"--tls-cert server.pem", "--tls-cert requires --tls-key"},
+                        Case{"--tls-client-ca ca.pem", "--tls-client-ca requires --tls-cert"},
                         Case{"--no-such-flag", "--no-such-flag"}}) {
     const testing::CommandResult r = testing::RunCommand(
         std::string("timeout 10 " RADSEARCH_PLANNER_BIN " --listen 127.0.0.1:0 ") + c.args);

@@ -1,0 +1,86 @@
+#include "server/common/tls.h"
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "models/nn/binary_io.h"
+
+namespace radsearch::server {
+namespace {
+
+// The file's text, which must hold a PEM block; `what` names the flag it came from.
+absl::StatusOr<std::string> ReadPem(const std::string& path, const std::string& what) {
+  absl::StatusOr<std::string> text = nn::ReadFile(path);
+  if (!text.ok())
+    return absl::Status(text.status().code(), absl::StrCat(what, ": ", text.status().message()));
+  if (!absl::StrContains(*text, "-----BEGIN ")) {
+    return absl::FailedPreconditionError(absl::StrCat(what, ": ", path, " holds no PEM block"));
+  }
+  return text;
+}
+
+// Reads a certificate chain and its private key (--tls-cert, --tls-key), both or neither.
+absl::Status ReadPair(const std::string& cert_file, const std::string& key_file, std::string* cert,
+                      std::string* key) {
+  if (cert_file.empty() != key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "--tls-cert / --tls-key: a certificate needs its private key and the other way round");
+  }
+  if (cert_file.empty()) return absl::OkStatus();
+  absl::StatusOr<std::string> c = ReadPem(cert_file, "--tls-cert");
+  if (!c.ok()) return c.status();
+  absl::StatusOr<std::string> k = ReadPem(key_file, "--tls-key");
+  if (!k.ok()) return k.status();
+  *cert = *std::move(c);
+  *key = *std::move(k);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string ServerTls::Describe() const {
+  if (!enabled()) return "plaintext";
+  return client_ca_file.empty() ? "TLS" : "TLS, client certificates required";
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
+    const ServerTls& tls) {
+  if (!tls.enabled()) return grpc::InsecureServerCredentials();
+  if (tls.cert_file.empty() && tls.key_file.empty()) {
+    return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
+  }
+  grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
+  if (absl::Status s = ReadPair(tls.cert_file, tls.key_file, &pair.cert_chain, &pair.private_key);
+      !s.ok()) {
+    return s;
+  }
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back(std::move(pair));
+  if (!tls.client_ca_file.empty()) {
+    absl::StatusOr<std::string> roots = ReadPem(tls.client_ca_file, "--tls-client-ca");
+    if (!roots.ok()) return roots.status();
+    options.pem_root_certs = *std::move(roots);
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(options);
+}
+
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string& address,
+                                                              const ClientTls& tls) {
+  if (!tls.enabled()) return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  grpc::SslCredentialsOptions options;
+  if (absl::Status s =
+          ReadPair(tls.cert_file, tls.key_file, &options.pem_cert_chain, &options.pem_private_key);
+      !s.ok()) {
+    return s;
+  }
+  if (!tls.ca_file.empty()) {
+    absl::StatusOr<std::string> roots = ReadPem(tls.ca_file, "--tls-ca");
+    if (!roots.ok()) return roots.status();
+    options.pem_root_certs = *std::move(roots);
+  }
+  grpc::ChannelArguments args;
+  if (!tls.server_name.empty()) args.SetSslTargetNameOverride(tls.server_name);
+  return grpc::CreateCustomChannel(address, grpc::SslCredentials(options), args);
+}
+
+}  // namespace radsearch::server
