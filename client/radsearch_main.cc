@@ -277,6 +277,7 @@ struct FineTuneFlags {
   std::string output_model;
   bool wait = false;
   bool json = false;
+  std::string tls_args;  // The TLS options given, for the follow-up command it suggests.
 };
 
 int WatchJob(TrainerClient& client, const std::string& id, bool json) {
@@ -317,9 +318,9 @@ int FineTune(const ChannelPtr& channel, const FineTuneFlags& f) {
       PrintJson(JobJson(*job));
     } else {
       std::printf(
-          "%s queued (%lld episodes); follow it with: radsearch jobs watch %s --server %s\n",
+          "%s queued (%lld episodes); follow it with: radsearch jobs watch %s --server %s%s\n",
           job->job_id().c_str(), static_cast<long long>(job->episodes_total()),
-          job->job_id().c_str(), f.server.c_str());
+          job->job_id().c_str(), f.server.c_str(), f.tls_args.c_str());
     }
     return 0;
   }
@@ -539,6 +540,10 @@ int Main(int argc, char** argv) {
     command->footer(kTlsFooter);
   for (CLI::App* command : jobs->get_subcommands({})) command->footer(kTlsFooter);
   if (std::optional<int> code = ParseCommandLine(app, argc, argv, kTool)) return *code;
+  ff.tls_args = absl::StrCat(tls.tls ? " --tls" : "", tls.ca_file.empty() ? "" : " --tls-ca ",
+                             tls.ca_file, tls.cert_file.empty() ? "" : " --tls-cert ",
+                             tls.cert_file, tls.key_file.empty() ? "" : " --tls-key ", tls.key_file,
+                             tls.server_name.empty() ? "" : " --tls-server-name ", tls.server_name);
   // Runs `command` on a channel to `address` with the TLS options.
   auto on = [&tls](const std::string& address, auto command) {
     absl::StatusOr<ChannelPtr> channel = server::MakeTlsChannel(address, tls);

@@ -132,6 +132,9 @@ TEST_F(RadsearchCliTest, CallsServersOverTls) {
   trainer::TrainerOptions to;
   to.listen = "127.0.0.1:0";
   to.jobs.store_dir = store;
+  to.jobs.recipe = testing::TinyRecipe();
+  to.jobs.threads = 1;
+  to.jobs.eval_searches = 3;
   to.tls = {Tls("server.pem"), Tls("server.key"), ""};
   std::unique_ptr<trainer::TrainerServer> trainer = *trainer::TrainerServer::Create(to);
   const std::string at_planner = " --server 127.0.0.1:" + std::to_string(planner->port());
@@ -154,9 +157,15 @@ TEST_F(RadsearchCliTest, CallsServersOverTls) {
     EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
-  r = Cli("jobs list --json --server 127.0.0.1:" + std::to_string(trainer->port()) + ca);
+  // The trainer over TLS; the command it suggests carries the TLS options.
+  const std::string at_trainer = " --server 127.0.0.1:" + std::to_string(trainer->port());
+  r = Cli("finetune --layout trap2 --episodes 20" + at_trainer + ca);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("follow it with: radsearch jobs watch job-"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(at_trainer + ca + "\n"), std::string::npos) << r.out;
+  r = Cli("jobs list --json" + at_trainer + ca);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
+  EXPECT_EQ(nlohmann::json::parse(r.out).size(), 1u);
 }
 
 TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
