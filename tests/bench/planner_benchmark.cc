@@ -20,6 +20,7 @@
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
+#include "server/common/tls.h"
 #include "server/planner/planner_server.h"
 
 namespace radsearch {
@@ -98,32 +99,41 @@ void IdleMemory(planner::SessionManager& sessions, int n) {
   for (const std::string& id : ids) sessions.EndSearch(id).IgnoreError();
 }
 
-void Loopback(planner::PlannerServer& server, int sessions, double seconds) {
+// One load run over a channel with `tls`; `security` names it in the figures' line.
+void Loopback(planner::PlannerServer& server, int sessions, double seconds,
+              const server::ClientTls& tls = {}, const std::string& security = "plaintext") {
   client::LoadOptions o;
   o.sessions = sessions;
   o.seconds = seconds;
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
+      server::MakeTlsChannel("127.0.0.1:" + std::to_string(server.port()), tls);
   absl::StatusOr<client::LoadReport> r =
-      client::RunLoad(client::MakeChannel("127.0.0.1:" + std::to_string(server.port())), o);
+      channel.ok() ? client::RunLoad(*channel, o) : channel.status();
   if (!r.ok()) {
     std::printf("load failed: %s\n", std::string(r.status().message()).c_str());
     return;
   }
   std::printf(
-      "loopback gRPC, %d session(s), %.0f s: %.0f observations/s, Observe latency p50 "
+      "loopback gRPC (%s), %d session(s), %.0f s: %.0f observations/s, Observe latency p50 "
       "%.0f us, p90 %.0f us, p99 %.0f us (%lld errors)\n",
-      sessions, r->seconds, r->observations_per_second, r->p50_us, r->p90_us, r->p99_us,
-      static_cast<long long>(r->errors));
+      security.c_str(), sessions, r->seconds, r->observations_per_second, r->p50_us, r->p90_us,
+      r->p99_us, static_cast<long long>(r->errors));
 }
 
 int Main(int argc, char** argv) {
   int idle = 10000;
   double seconds = 10.0;
   int searches = 500;
+  std::string tls_dir = RADSEARCH_TLS_DIR;
   CLI::App app{"radsearch-bench-planner: planner speed and memory figures"};
   app.add_option("--sessions", idle, "idle sessions for the memory figure")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring time of each loopback run")
       ->capture_default_str();
   app.add_option("--searches", searches, "searches for the in-process Observe cost")
+      ->capture_default_str();
+  app.add_option("--tls-dir", tls_dir,
+                 "folder of ca.pem, server.pem / .key and client.pem / .key for the mutual-TLS "
+                 "runs (the test certificates by default; empty: no TLS runs)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::printf("radsearch-bench-planner on %s\n", MachineDescription().c_str());
@@ -143,6 +153,22 @@ int Main(int argc, char** argv) {
   IdleMemory((*server)->sessions(), idle);
   Loopback(**server, 1, seconds);
   Loopback(**server, 64, seconds);
+  if (tls_dir.empty()) return 0;
+
+  // The same load over mutual TLS: what a planner serving detectors over a network pays.
+  (*server)->Shutdown();
+  po.tls = {tls_dir + "/server.pem", tls_dir + "/server.key", tls_dir + "/ca.pem"};
+  server = planner::PlannerServer::Create(po);
+  if (!server.ok()) {
+    std::printf("cannot start the TLS planner: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  server::ClientTls tls;
+  tls.ca_file = tls_dir + "/ca.pem";
+  tls.cert_file = tls_dir + "/client.pem";
+  tls.key_file = tls_dir + "/client.key";
+  Loopback(**server, 1, seconds, tls, "mutual TLS");
+  Loopback(**server, 64, seconds, tls, "mutual TLS");
   return 0;
 }
 
