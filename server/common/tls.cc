@@ -3,6 +3,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "models/nn/binary_io.h"
+#include "models/sim/status_macros.h"
 
 namespace radsearch::server {
 namespace {
@@ -49,10 +50,8 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
   }
   grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
-  if (absl::Status s = ReadPair(tls.cert_file, tls.key_file, &pair.cert_chain, &pair.private_key);
-      !s.ok()) {
-    return s;
-  }
+  RADSEARCH_RETURN_IF_ERROR(
+      ReadPair(tls.cert_file, tls.key_file, &pair.cert_chain, &pair.private_key));
   grpc::SslServerCredentialsOptions options;
   options.pem_key_cert_pairs.push_back(std::move(pair));
   if (!tls.client_ca_file.empty()) {
@@ -68,11 +67,8 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string&
                                                               const ClientTls& tls) {
   if (!tls.enabled()) return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
   grpc::SslCredentialsOptions options;
-  if (absl::Status s =
-          ReadPair(tls.cert_file, tls.key_file, &options.pem_cert_chain, &options.pem_private_key);
-      !s.ok()) {
-    return s;
-  }
+  RADSEARCH_RETURN_IF_ERROR(
+      ReadPair(tls.cert_file, tls.key_file, &options.pem_cert_chain, &options.pem_private_key));
   if (!tls.ca_file.empty()) {
     absl::StatusOr<std::string> roots = ReadPem(tls.ca_file, "--tls-ca");
     if (!roots.ok()) return roots.status();
