@@ -29,7 +29,8 @@ namespace {
 constexpr char kTool[] = "radsearch";
 constexpr char kTlsFooter[] =
     "TLS: --tls, --tls-ca FILE, --tls-cert FILE, --tls-key FILE, --tls-server-name NAME (see "
-    "radsearch --help); without them the call is plaintext.";
+    "radsearch --help; RADSEARCH_TLS, RADSEARCH_TLS_CA, ... set them too); without them the call "
+    "is plaintext.";
 
 using ChannelPtr = std::shared_ptr<grpc::Channel>;
 
@@ -406,31 +407,40 @@ int Main(int argc, char** argv) {
       "radsearch: the client of the radsearch planner (search, policies, models, health, "
       "bench) and trainer (finetune, jobs) servers.\n"
       "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
-      "--server of the trainer (default 127.0.0.1:50052). Calls are plaintext unless a --tls "
-      "option is given (before or after the command)."};
+      "--server of the trainer (default 127.0.0.1:50052); RADSEARCH_PLANNER and RADSEARCH_TRAINER "
+      "set them for every command. Calls are plaintext unless a --tls option is given (before "
+      "or after the command, or in its RADSEARCH_TLS* variable)."};
   app.require_subcommand(1);
   // The TLS options belong to the whole tool; the commands pass them up.
   app.fallthrough();
   server::ClientTls tls;
   app.add_flag("--tls", tls.tls,
-               "call the server over TLS, verifying it against the system's root certificates");
+               "call the server over TLS, verifying it against the system's root certificates")
+      ->envname("RADSEARCH_TLS");
   app.add_option("--tls-ca", tls.ca_file,
-                 "call over TLS, verifying the server against these PEM roots (a private CA)");
-  CLI::Option* cert = app.add_option(
-      "--tls-cert", tls.cert_file,
-      "PEM client certificate, for a server that requires one (mutual TLS; with --tls-key)");
-  CLI::Option* key = app.add_option("--tls-key", tls.key_file, "PEM private key of --tls-cert");
+                 "call over TLS, verifying the server against these PEM roots (a private CA)")
+      ->envname("RADSEARCH_TLS_CA");
+  CLI::Option* cert =
+      app.add_option(
+             "--tls-cert", tls.cert_file,
+             "PEM client certificate, for a server that requires one (mutual TLS; with --tls-key)")
+          ->envname("RADSEARCH_TLS_CERT");
+  CLI::Option* key = app.add_option("--tls-key", tls.key_file, "PEM private key of --tls-cert")
+                         ->envname("RADSEARCH_TLS_KEY");
   cert->needs(key);
   key->needs(cert);
   app.add_option("--tls-server-name", tls.server_name,
-                 "name to verify in the server's certificate, where --server does not hold it");
+                 "name to verify in the server's certificate, where --server does not hold it")
+      ->envname("RADSEARCH_TLS_SERVER_NAME");
 
   SearchFlags sf;
   CLI::App* search = app.add_subcommand(
       "search",
       "play a simulated detector against the planner and draw the search live: the planner "
       "chooses every move and says when its estimate puts the source at the detector");
-  search->add_option("--server", sf.server, "planner address")->capture_default_str();
+  search->add_option("--server", sf.server, "planner address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
   search->add_option("--layout", sf.layout, "layout file, or a shipped layout name")
       ->capture_default_str();
   search->add_option("--start", sf.start, "start node X,Y")->capture_default_str();
@@ -464,13 +474,17 @@ int Main(int argc, char** argv) {
   std::string server_trainer = "127.0.0.1:50052";
   bool json = false;
   CLI::App* policies = app.add_subcommand("policies", "list the navigators the planner serves");
-  policies->add_option("--server", server_planner, "planner address")->capture_default_str();
+  policies->add_option("--server", server_planner, "planner address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
   policies->add_flag("--json", json, "JSON output");
 
   CLI::App* models = app.add_subcommand("models", "the planner's models: list | show NAME");
   models->require_subcommand(1);
   CLI::App* models_list = models->add_subcommand("list", "every loaded model version");
-  models_list->add_option("--server", server_planner, "planner address")->capture_default_str();
+  models_list->add_option("--server", server_planner, "planner address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
   models_list->add_flag("--json", json, "JSON output");
   std::string model_name;
   int model_version = 0;
@@ -478,12 +492,16 @@ int Main(int argc, char** argv) {
       models->add_subcommand("show", "one model version with its metadata (JSON)");
   models_show->add_option("name", model_name, "model name (default: the default model)");
   models_show->add_option("--version", model_version, "version; 0 = newest")->capture_default_str();
-  models_show->add_option("--server", server_planner, "planner address")->capture_default_str();
+  models_show->add_option("--server", server_planner, "planner address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
 
   std::string health_service;
   CLI::App* health =
       app.add_subcommand("health", "grpc.health.v1 status of a server (exit 0 when SERVING)");
-  health->add_option("--server", server_planner, "server address")->capture_default_str();
+  health->add_option("--server", server_planner, "server address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
   health->add_option("--service", health_service, "service name; default: the whole server");
 
   FineTuneFlags ff;
@@ -491,7 +509,9 @@ int Main(int argc, char** argv) {
       app.add_subcommand("finetune",
                          "submit wall layouts to the trainer: it fine-tunes a model on them and "
                          "publishes a new version the planner then uses for those layouts");
-  finetune->add_option("--server", ff.server, "trainer address")->capture_default_str();
+  finetune->add_option("--server", ff.server, "trainer address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_TRAINER");
   finetune->add_option("--layout", ff.layouts, "layout file or shipped name (repeat for several)")
       ->required();
   finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
@@ -513,7 +533,9 @@ int Main(int argc, char** argv) {
   for (const char* action : {"list", "show", "watch", "cancel"}) {
     CLI::App* sub = jobs->add_subcommand(
         action, std::string(action) + (std::string(action) == "list" ? " every job" : " one job"));
-    sub->add_option("--server", server_trainer, "trainer address")->capture_default_str();
+    sub->add_option("--server", server_trainer, "trainer address")
+        ->capture_default_str()
+        ->envname("RADSEARCH_TRAINER");
     sub->add_flag("--json", json, "JSON output");
     if (std::string(action) != "list") sub->add_option("job_id", job_id, "job id")->required();
     sub->callback([&jobs_action, action] { jobs_action = action; });
@@ -523,7 +545,9 @@ int Main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench",
                                        "load generator: concurrent simulated searches; prints "
                                        "Observe latency percentiles and observations per second");
-  bench->add_option("--server", bf.server, "planner address")->capture_default_str();
+  bench->add_option("--server", bf.server, "planner address")
+      ->capture_default_str()
+      ->envname("RADSEARCH_PLANNER");
   bench->add_option("--sessions", bf.sessions, "concurrent searches")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

@@ -146,8 +146,14 @@ TEST_F(RadsearchCliTest, CallsServersOverTls) {
       Cli("search --layout one-wall --source 8.2,2.3 --json" + at_planner + ca + certificate);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out)["found"].get<bool>());
-  // The options may come before the command too.
+  // The options may come before the command too, and from the environment, as the address.
   r = Cli(ca + certificate + " health" + at_planner);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("SERVING"), std::string::npos);
+  r = testing::RunCommand(
+      "env RADSEARCH_PLANNER=127.0.0.1:" + std::to_string(planner->port()) +
+      " RADSEARCH_TLS_CA=" + Tls("ca.pem") + " RADSEARCH_TLS_CERT=" + Tls("client.pem") +
+      " RADSEARCH_TLS_KEY=" + Tls("client.key") + " " + RADSEARCH_CLI_BIN + " health");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("SERVING"), std::string::npos);
   // Without the client certificate, or without TLS, the planner refuses the call.
@@ -189,6 +195,17 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   r = Cli("health" + planner_addr_);
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("SERVING"), std::string::npos);
+  // The addresses may come from the environment; --server wins over it.
+  const std::string bin = std::string(" ") + RADSEARCH_CLI_BIN;
+  r = testing::RunCommand("env RADSEARCH_PLANNER=127.0.0.1:1" + bin + " health" + planner_addr_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = testing::RunCommand("env RADSEARCH_PLANNER=127.0.0.1:" + std::to_string(planner_->port()) +
+                          bin + " policies");
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = testing::RunCommand("env RADSEARCH_TRAINER=127.0.0.1:" + std::to_string(trainer_->port()) +
+                          bin + " jobs list --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
 }
 
 TEST_F(RadsearchCliTest, FinetuneWaitThenThePlannerServesTheLayout) {
