@@ -15,6 +15,7 @@ TEST(RadsearchTrainerMainTest, HelpDescribesTheServer) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("radsearch-trainer: the fine-tuning server"), std::string::npos);
   EXPECT_NE(r.out.find("--max-queued"), std::string::npos);
+  EXPECT_NE(r.out.find("--tls-client-ca"), std::string::npos);
 }
 
 TEST(RadsearchTrainerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
@@ -30,7 +31,8 @@ TEST(RadsearchTrainerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {
        {Case{"", "--store is required"},
         Case{store + " --max-queued 0", "--max-queued: must be a number > 0, got '0'"},
         Case{store + " --threads 99", "--threads"},
-        Case{store + " --recipe /no/such/recipe.json", "/no/such/recipe.json"}}) {
+        Case{store + " --recipe /no/such/recipe.json", "/no/such/recipe.json"},
+        Case{store + " --tls-key trainer.key", "--tls-key requires --tls-cert"}}) {
     const testing::CommandResult r = testing::RunCommand(
         std::string("timeout 10 " RADSEARCH_TRAINER_BIN " --listen 127.0.0.1:0") + c.args);
     EXPECT_TRUE(testing::IsUsageError(r, "radsearch-trainer")) << c.args << ": " << r.err;
