@@ -28,24 +28,34 @@ class RadsearchCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     spdlog::set_level(spdlog::level::warn);
-    const std::string store = testing::ShippedStoreCopy(dir_.str() + "/store");
-    planner::PlannerOptions po;
-    po.listen = "127.0.0.1:0";
-    po.store_dir = store;
-    po.poll_seconds = 0.05;
-    planner_ = *planner::PlannerServer::Create(po);
-    trainer::TrainerOptions to;
-    to.listen = "127.0.0.1:0";
-    to.jobs.store_dir = store;
-    to.jobs.recipe = testing::TinyRecipe();
-    to.jobs.threads = 1;
-    to.jobs.eval_searches = 3;
-    trainer_ = *trainer::TrainerServer::Create(to);
+    store_ = testing::ShippedStoreCopy(dir_.str() + "/store");
+    planner_ = StartPlanner({});
+    trainer_ = StartTrainer({});
     planner_addr_ = " --server 127.0.0.1:" + std::to_string(planner_->port());
     trainer_addr_ = " --server 127.0.0.1:" + std::to_string(trainer_->port());
   }
+  // A planner and a trainer on 127.0.0.1:0 and the fixture's store.
+  std::unique_ptr<planner::PlannerServer> StartPlanner(const server::ServerTls& tls) {
+    planner::PlannerOptions po;
+    po.listen = "127.0.0.1:0";
+    po.store_dir = store_;
+    po.poll_seconds = 0.05;
+    po.tls = tls;
+    return *planner::PlannerServer::Create(po);
+  }
+  std::unique_ptr<trainer::TrainerServer> StartTrainer(const server::ServerTls& tls) {
+    trainer::TrainerOptions to;
+    to.listen = "127.0.0.1:0";
+    to.jobs.store_dir = store_;
+    to.jobs.recipe = testing::TinyRecipe();
+    to.jobs.threads = 1;
+    to.jobs.eval_searches = 3;
+    to.tls = tls;
+    return *trainer::TrainerServer::Create(to);
+  }
   Result Cli(const std::string& args) { return RunCli(args); }
   testing::ScratchDir dir_;
+  std::string store_;
   std::unique_ptr<planner::PlannerServer> planner_;
   std::unique_ptr<trainer::TrainerServer> trainer_;
   std::string planner_addr_, trainer_addr_;
@@ -123,20 +133,10 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
 }
 
 TEST_F(RadsearchCliTest, CallsServersOverTls) {
-  const std::string store = dir_.str() + "/store";
-  planner::PlannerOptions po;
-  po.listen = "127.0.0.1:0";
-  po.store_dir = store;
-  po.tls = {Tls("server.pem"), Tls("server.key"), Tls("ca.pem")};  // Mutual TLS.
-  std::unique_ptr<planner::PlannerServer> planner = *planner::PlannerServer::Create(po);
-  trainer::TrainerOptions to;
-  to.listen = "127.0.0.1:0";
-  to.jobs.store_dir = store;
-  to.jobs.recipe = testing::TinyRecipe();
-  to.jobs.threads = 1;
-  to.jobs.eval_searches = 3;
-  to.tls = {Tls("server.pem"), Tls("server.key"), ""};
-  std::unique_ptr<trainer::TrainerServer> trainer = *trainer::TrainerServer::Create(to);
+  const std::unique_ptr<planner::PlannerServer> planner =
+      StartPlanner({Tls("server.pem"), Tls("server.key"), Tls("ca.pem")});  // Mutual TLS.
+  const std::unique_ptr<trainer::TrainerServer> trainer =
+      StartTrainer({Tls("server.pem"), Tls("server.key"), ""});
   const std::string at_planner = " --server 127.0.0.1:" + std::to_string(planner->port());
   const std::string ca = " --tls-ca " + Tls("ca.pem");
   const std::string certificate =
