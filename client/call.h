@@ -11,12 +11,14 @@
 
 #include "absl/status/statusor.h"
 #include "server/common/status_util.h"
+#include "server/common/tls.h"
 
 namespace radsearch::client {
 
-// A channel to host:port without TLS (loopback and trusted networks).
+// A channel to host:port without TLS (loopback and trusted networks); server::MakeTlsChannel
+// makes one with TLS.
 inline std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
-  return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  return *server::MakeTlsChannel(address, {});  // Without TLS it cannot fail.
 }
 
 // `call(ClientContext*, Response*)` makes the RPC and returns its grpc::Status.

@@ -1,8 +1,11 @@
 #include "client/planner_client.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "client/call.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/common/proto_convert.h"
@@ -82,6 +85,15 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
   return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r->status());
 }
 
+namespace {
+// What a planner that restarts or drops off the network answers: the session is unknown
+// (NOT_FOUND), the planner cannot be reached (UNAVAILABLE), or it shut down with the call in
+// flight (CANCELLED).
+bool SessionLost(const absl::Status& s) {
+  return absl::IsNotFound(s) || absl::IsUnavailable(s) || absl::IsCancelled(s);
+}
+}  // namespace
+
 absl::StatusOr<RemoteSearch> RunRemoteSearch(
     PlannerClient& client, const Area& area, const EpisodeSpec& spec,
     const RemoteSearchOptions& options,
@@ -107,14 +119,59 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   if (!started.ok()) return started.status();
   out.started = *started;
   out.record.policy = started->policy();
+  // A resumed session runs on the model version this one pinned.
+  if (!started->model().empty()) {
+    start.set_model(started->model());
+    start.set_model_version(started->model_version());
+  }
+  std::string session = started->session_id();
 
   std::vector<Measurement>& path = out.record.path;
+  // Starts a session in place of the lost one and replays every measurement but the last,
+  // which the loop sends next; retries while the planner cannot be reached, until the
+  // deadline.
+  auto resume = [&](const absl::Status& lost) -> absl::Status {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(options.resume_seconds);
+    double wait = 0.1;
+    while (true) {
+      absl::Status s = [&]() -> absl::Status {
+        absl::StatusOr<v1::StartSearchResponse> again = client.StartSearch(start);
+        if (!again.ok()) return again.status();
+        session = again->session_id();
+        for (size_t i = 0; i + 1 < path.size(); ++i) {
+          if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path[i]); !g.ok())
+            return g.status();
+        }
+        return absl::OkStatus();
+      }();
+      if (s.ok()) {
+        ++out.resumed;
+        return s;
+      }
+      if (!(absl::IsUnavailable(s) || absl::IsCancelled(s)) ||
+          std::chrono::steady_clock::now() + std::chrono::duration<double>(wait) > deadline) {
+        return absl::Status(s.code(), absl::StrCat("the planner lost the session (", lost.message(),
+                                                   ") and resuming it failed: ", s.message()));
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      wait = std::min(2 * wait, 2.0);
+    }
+  };
   path.push_back(env.first_measurement());
   bool found = env.position() == env.source_node();
+  size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
-    absl::StatusOr<v1::Guidance> g = client.Observe(started->session_id(), path.back());
+    absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back());
+    if (!g.ok() && SessionLost(g.status()) && options.resume_seconds > 0 &&
+        lost_at != path.size()) {
+      lost_at = path.size();
+      client.EndSearch(session).IgnoreError();  // Should the planner still hold it.
+      if (absl::Status s = resume(g.status()); !s.ok()) return s;
+      continue;
+    }
     if (!g.ok()) {
-      client.EndSearch(started->session_id()).IgnoreError();
+      client.EndSearch(session).IgnoreError();
       return g.status();
     }
     out.last = *g;
@@ -126,9 +183,9 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
     path.push_back(step.measurement);
     found = found || env.position() == env.source_node();
   }
-  absl::StatusOr<v1::EndSearchResponse> ended =
-      client.EndSearch(started->session_id(), options.refine_estimate);
+  absl::StatusOr<v1::EndSearchResponse> ended = client.EndSearch(session, options.refine_estimate);
   if (!ended.ok()) return ended.status();
+  out.started.set_session_id(session);
   out.record.steps = static_cast<int>(path.size()) - 1;
   out.record.found = found;
   out.record.oracle_steps = env.paths().Distance(spec.start);

@@ -56,19 +56,27 @@ struct RemoteSearchOptions {
   double min_intensity_cps = 0;
   double max_intensity_cps = 0;
   bool refine_estimate = true;  // Ask EndSearch for the full ML estimate.
+  // How long a search tries to resume when the planner loses its session (a restart: NOT_FOUND,
+  // or CANCELLED in flight) or cannot be reached (UNAVAILABLE): it starts a new session pinned to
+  // the same model version, replays the measurements so far, and goes on with the next answer,
+  // which is the one the lost session would have given. 0: such an error ends the search.
+  double resume_seconds = 30.0;
 };
 
 struct RemoteSearch {
   SearchRecord record;  // As radsearch-lab simulate reports it (estimate: the final one).
-  v1::StartSearchResponse started;
-  v1::Guidance last;            // The planner's last answer.
-  bool source_reached = false;  // The planner's own stopping rule fired.
-  double final_distance = 0.0;  // Metres from the detector's last node to the true source.
+  v1::StartSearchResponse started;  // The last session's (the same model version throughout).
+  v1::Guidance last;                // The planner's last answer.
+  bool source_reached = false;      // The planner's own stopping rule fired.
+  double final_distance = 0.0;      // Metres from the detector's last node to the true source.
+  int resumed = 0;                  // Sessions started again after the planner lost one.
 };
 
 // Plays a simulated detector (SearchEnv with `spec`) against the planner: StartSearch,
 // one Observe per measurement until the planner ends the search, EndSearch. `on_step`
-// (optional) sees every answer with the measurements so far.
+// (optional) sees every answer with the measurements so far. A session the planner loses is
+// resumed (RemoteSearchOptions::resume_seconds); one lost twice at the same measurement is an
+// error.
 absl::StatusOr<RemoteSearch> RunRemoteSearch(
     PlannerClient& client, const Area& area, const EpisodeSpec& spec,
     const RemoteSearchOptions& options,

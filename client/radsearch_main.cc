@@ -118,6 +118,7 @@ struct SearchFlags {
   std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
   bool json = false;
   double delay = -1.0;
+  double resume_seconds = RemoteSearchOptions{}.resume_seconds;
 };
 
 int Search(const ChannelPtr& channel, const SearchFlags& f) {
@@ -139,6 +140,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
   o.env.background_cps = f.background;
   o.env.max_steps = f.max_steps;
   o.policy_seed = f.seed;
+  o.resume_seconds = f.resume_seconds;
   if (f.intensity_range.size() == 2) {
     o.min_intensity_cps = f.intensity_range[0];
     o.max_intensity_cps = f.intensity_range[1];
@@ -178,6 +180,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
     j["source_reached"] = r->source_reached;
     j["final_distance_m"] = r->final_distance;
     j["session_id"] = r->started.session_id();
+    j["resumed_sessions"] = r->resumed;
     PrintJson(j);
     return 0;
   }
@@ -194,6 +197,12 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
                 .c_str(),
       r->final_distance,
       r->source_reached ? "says the source is reached" : "ended without declaring the source");
+  if (r->resumed > 0) {
+    std::printf(
+        "the planner lost the session %d time(s); the search went on each time in a new session "
+        "that replayed its measurements\n",
+        r->resumed);
+  }
   if (r->record.estimate && r->record.estimate->has_signal) {
     const SourceEstimate& e = *r->record.estimate;
     std::printf(
@@ -467,6 +476,13 @@ int Main(int argc, char** argv) {
       ->check(Positive());
   search->add_option("--delay", sf.delay,
                      "seconds between drawn steps (default 0.15 on a terminal)");
+  search
+      ->add_option("--resume-seconds", sf.resume_seconds,
+                   "when the planner loses the session (a restart) or cannot be reached, keep "
+                   "trying this long to go on in a new session that replays the measurements; 0: "
+                   "give up at once")
+      ->capture_default_str()
+      ->check(NonNegative());
   search->add_flag("--json", sf.json,
                    "print the search as JSON (as radsearch-lab simulate --json)");
 

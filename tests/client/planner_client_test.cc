@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "models/sim/scenarios.h"
 #include "server/planner/planner_server.h"
 #include "tests/support/loopback.h"
@@ -60,6 +63,88 @@ TEST_F(PlannerClientTest, ServerErrorsComeBackAsTheirStatus) {
   // The simulator refuses an impossible episode before any call.
   EXPECT_TRUE(absl::IsInvalidArgument(
       RunRemoteSearch(*client_, OneWallArea(), {{5, 0}, {7.0, 1.0}, 2000, 4}, {}).status()));
+}
+
+// The cells a search measured at, in order.
+std::vector<Cell> Cells(const RemoteSearch& r) {
+  std::vector<Cell> cells;
+  for (const Measurement& m : r.record.path) cells.push_back(m.position);
+  return cells;
+}
+
+class PlannerRestartTest : public PlannerClientTest {
+ protected:
+  // Stops the planner, losing every live session, and starts a new one on the same port
+  // after `down_seconds` (in the background when that is not 0).
+  void RestartPlanner(double down_seconds) {
+    const int port = server_->port();
+    server_.reset();
+    auto start = [this, port, down_seconds] {
+      std::this_thread::sleep_for(std::chrono::duration<double>(down_seconds));
+      planner::PlannerOptions po;
+      po.listen = testing::Loopback(port);
+      absl::StatusOr<std::unique_ptr<planner::PlannerServer>> s =
+          planner::PlannerServer::Create(po);
+      ASSERT_TRUE(s.ok()) << s.status();
+      server_ = *std::move(s);
+    };
+    if (down_seconds == 0) {
+      start();
+    } else {
+      restarter_ = std::thread(start);
+    }
+  }
+  void TearDown() override {
+    if (restarter_.joinable()) restarter_.join();
+  }
+  // A search for kSpec that restarts the planner after its `at`-th answer.
+  absl::StatusOr<RemoteSearch> SearchWithRestart(const RemoteSearchOptions& o, int at,
+                                                 double down_seconds) {
+    int answers = 0;
+    return RunRemoteSearch(*client_, OneWallArea(), kSpec, o,
+                           [&](const std::vector<Measurement>&, const v1::Guidance&) {
+                             if (++answers == at) RestartPlanner(down_seconds);
+                           });
+  }
+  static constexpr EpisodeSpec kSpec{{0, 0}, {7.0, 1.0}, 2000, 4};
+  std::thread restarter_;
+};
+
+TEST_F(PlannerRestartTest, ASearchResumesWithTheSameMovesAfterThePlannerRestarts) {
+  for (const char* policy : {"bayes", "dqn"}) {
+    RemoteSearchOptions o;
+    o.policy = policy;
+    absl::StatusOr<RemoteSearch> plain = RunRemoteSearch(*client_, OneWallArea(), kSpec, o);
+    ASSERT_TRUE(plain.ok()) << plain.status();
+    EXPECT_EQ(plain->resumed, 0);
+    ASSERT_GT(plain->record.steps, 4);
+    absl::StatusOr<RemoteSearch> r = SearchWithRestart(o, 4, 0);
+    ASSERT_TRUE(r.ok()) << policy << ": " << r.status();
+    EXPECT_EQ(r->resumed, 1) << policy;
+    // The new session replayed the measurements and then guided as the lost one would have.
+    EXPECT_EQ(Cells(*r), Cells(*plain)) << policy;
+    EXPECT_EQ(r->record.found, plain->record.found);
+    EXPECT_EQ(r->started.model(), plain->started.model());
+    EXPECT_EQ(r->started.model_version(), plain->started.model_version());
+  }
+}
+
+TEST_F(PlannerRestartTest, ASearchWaitsForAPlannerThatIsDownAWhile) {
+  RemoteSearchOptions o;
+  o.policy = "bayes";
+  absl::StatusOr<RemoteSearch> plain = RunRemoteSearch(*client_, OneWallArea(), kSpec, o);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  absl::StatusOr<RemoteSearch> r = SearchWithRestart(o, 3, 0.5);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->resumed, 1);
+  EXPECT_EQ(Cells(*r), Cells(*plain));
+}
+
+TEST_F(PlannerRestartTest, WithoutResumingALostSessionIsAnError) {
+  RemoteSearchOptions o;
+  o.policy = "bayes";
+  o.resume_seconds = 0;
+  EXPECT_TRUE(absl::IsNotFound(SearchWithRestart(o, 3, 0).status()));
 }
 
 TEST(PlannerClientNoServerTest, AnUnreachableServerIsUnavailable) {

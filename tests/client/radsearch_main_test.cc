@@ -3,9 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "server/planner/planner_server.h"
 #include "server/trainer/trainer_server.h"
@@ -34,10 +36,10 @@ class RadsearchCliTest : public ::testing::Test {
     planner_addr_ = " --server 127.0.0.1:" + std::to_string(planner_->port());
     trainer_addr_ = " --server 127.0.0.1:" + std::to_string(trainer_->port());
   }
-  // A planner and a trainer on 127.0.0.1:0 and the fixture's store.
-  std::unique_ptr<planner::PlannerServer> StartPlanner(const server::ServerTls& tls) {
+  // A planner and a trainer on 127.0.0.1 (port 0 unless given) and the fixture's store.
+  std::unique_ptr<planner::PlannerServer> StartPlanner(const server::ServerTls& tls, int port = 0) {
     planner::PlannerOptions po;
-    po.listen = "127.0.0.1:0";
+    po.listen = "127.0.0.1:" + std::to_string(port);
     po.store_dir = store_;
     po.poll_seconds = 0.05;
     po.tls = tls;
@@ -52,6 +54,14 @@ class RadsearchCliTest : public ::testing::Test {
     to.jobs.eval_searches = 3;
     to.tls = tls;
     return *trainer::TrainerServer::Create(to);
+  }
+  // Restarts the fixture's planner on its port `seconds` from now, losing its sessions.
+  std::thread RestartPlannerIn(double seconds) {
+    return std::thread([this, seconds, port = planner_->port()] {
+      std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+      planner_.reset();
+      planner_ = StartPlanner({}, port);
+    });
   }
   Result Cli(const std::string& args) { return RunCli(args); }
   testing::ScratchDir dir_;
@@ -130,6 +140,28 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   r = Cli("health --tls-cert " + Tls("client.pem") + planner_addr_);
   EXPECT_TRUE(testing::IsUsageError(r, "radsearch")) << r.err;
   EXPECT_NE(r.err.find("--tls-cert requires --tls-key"), std::string::npos) << r.err;
+}
+
+TEST_F(RadsearchCliTest, ASearchGoesOnThroughAPlannerRestart) {
+  // The search takes a move every 0.15 s; the planner restarts 0.5 s in, losing its session.
+  std::thread restart = RestartPlannerIn(0.5);
+  const Result r = Cli("search --layout one-wall --source 8.2,2.3 --delay 0.15" + planner_addr_);
+  restart.join();
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("found the source's node"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the planner lost the session 1 time(s)"), std::string::npos) << r.out;
+  // Told not to resume, the search ends with the error of the call the restart broke:
+  // CANCELLED in flight, UNAVAILABLE while the planner is down, NOT_FOUND after.
+  std::thread again = RestartPlannerIn(0.5);
+  const Result off = Cli(
+      "search --layout one-wall --source 8.2,2.3 --delay 0.15 --resume-seconds 0" + planner_addr_);
+  again.join();
+  EXPECT_EQ(off.code, 1);
+  EXPECT_EQ(off.out.find("found the source's node"), std::string::npos) << off.out;
+  EXPECT_TRUE(off.err.find("CANCELLED") != std::string::npos ||
+              off.err.find("UNAVAILABLE") != std::string::npos ||
+              off.err.find("NOT_FOUND") != std::string::npos)
+      << off.err;
 }
 
 TEST_F(RadsearchCliTest, CallsServersOverTls) {
