@@ -1,7 +1,13 @@
 #include "client/trainer_client.h"
 
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <thread>
+
 #include "absl/strings/ascii.h"
 #include "client/call.h"
+#include "server/common/proto_convert.h"
 
 namespace radsearch::client {
 
@@ -38,23 +44,39 @@ absl::StatusOr<v1::ListJobsResponse> TrainerClient::List() {
 }
 
 absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,
-                                             const std::function<void(const v1::Job&)>& on_update) {
-  grpc::ClientContext ctx;
+                                             const std::function<void(const v1::Job&)>& on_update,
+                                             double reconnect_seconds) {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
-  std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&ctx, request);
-  v1::Job job;
-  v1::Job last;
-  bool any = false;
-  while (reader->Read(&job)) {
-    if (on_update) on_update(job);
-    last = job;
-    any = true;
+  std::optional<v1::Job> last;
+  auto give_up_at = [reconnect_seconds] {
+    return std::chrono::steady_clock::now() + std::chrono::duration<double>(reconnect_seconds);
+  };
+  auto deadline = give_up_at();
+  double wait = 0.1;
+  while (true) {
+    grpc::ClientContext ctx;
+    std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&ctx, request);
+    v1::Job job;
+    while (reader->Read(&job)) {
+      if (on_update) on_update(job);
+      last = job;
+      deadline = give_up_at();
+      wait = 0.1;
+    }
+    const absl::Status status = server::FromGrpcStatus(reader->Finish());
+    if (last && server::JobEnded(last->state())) return *last;
+    // What a trainer that restarts or drops off the network answers; anything else (an
+    // unknown job, say) is the answer.
+    const bool cut_off = status.ok() || absl::IsUnavailable(status) || absl::IsCancelled(status);
+    if (!cut_off) return status;
+    if (reconnect_seconds <= 0 ||
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(wait) > deadline) {
+      return status.ok() ? absl::UnavailableError("the watch ended before the job did") : status;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    wait = std::min(2 * wait, 2.0);
   }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) return server::FromGrpcStatus(status);
-  if (!any) return absl::UnavailableError("the watch ended without news of the job");
-  return last;
 }
 
 std::string JobStateName(v1::JobState state) {

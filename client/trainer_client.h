@@ -23,9 +23,13 @@ class TrainerClient {
   absl::StatusOr<v1::Job> Get(const std::string& job_id);
   absl::StatusOr<v1::Job> Cancel(const std::string& job_id);
   absl::StatusOr<v1::ListJobsResponse> List();
-  // Streams the job to `on_update` until it ends; returns its final form.
+  // Streams the job to `on_update` until it ends; returns its final form. A watch cut off
+  // before the job ends (a trainer restart, which the job survives, or a network drop) starts
+  // again, for up to `reconnect_seconds` after the last news of the job; 0: the cut-off is
+  // an error.
   absl::StatusOr<v1::Job> Watch(const std::string& job_id,
-                                const std::function<void(const v1::Job&)>& on_update);
+                                const std::function<void(const v1::Job&)>& on_update,
+                                double reconnect_seconds = 30.0);
 
  private:
   double deadline_seconds_;

@@ -21,6 +21,11 @@ v1::Cell CellToProto(Cell c);
 
 // nullopt for MOVE_UNSPECIFIED or an unknown value.
 std::optional<Move> MoveFromProto(v1::Move move);
+
+// Succeeded, failed or cancelled: a job in one of these states changes no more.
+inline bool JobEnded(v1::JobState s) {
+  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
+}
 v1::Move MoveToProto(Move move);
 
 Measurement MeasurementFromProto(const v1::Measurement& proto);

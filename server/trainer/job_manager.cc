@@ -189,7 +189,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id) {
   auto it = jobs_.find(job_id);
   if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
   Entry& e = it->second;
-  if (Ended(e.job.state())) {
+  if (server::JobEnded(e.job.state())) {
     return absl::FailedPreconditionError(absl::StrCat("job ", job_id, " has already ended (",
                                                       v1::JobState_Name(e.job.state()), ")"));
   }

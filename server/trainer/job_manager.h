@@ -57,11 +57,6 @@ class JobManager {
                                         std::chrono::milliseconds timeout,
                                         std::int64_t* revision) const;
 
-  static bool Ended(v1::JobState s) {
-    return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED ||
-           s == v1::JOB_STATE_CANCELLED;
-  }
-
   // Thread-safe.
 
  private:

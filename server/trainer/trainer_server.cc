@@ -26,6 +26,7 @@ absl::StatusOr<std::unique_ptr<TrainerServer>> TrainerServer::Create(TrainerOpti
 TrainerServer::~TrainerServer() { Shutdown(); }
 
 void TrainerServer::Shutdown() {
+  if (service_) service_->Stop();
   if (server_) server_->Shutdown();
   jobs_.reset();
 }

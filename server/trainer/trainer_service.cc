@@ -1,5 +1,6 @@
 #include "server/trainer/trainer_service.h"
 
+#include "server/common/proto_convert.h"
 #include "server/common/status_util.h"
 
 namespace radsearch::trainer {
@@ -38,6 +39,10 @@ grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJob
                                       grpc::ServerWriter<v1::Job>* writer) {
   std::int64_t seen = -1;
   while (!ctx->IsCancelled()) {
+    if (stopping_) {
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                          "the trainer is shutting down; the job goes on when it starts again");
+    }
     std::int64_t revision = 0;
     absl::StatusOr<v1::Job> job =
         jobs_->WaitForChange(request->job_id(), seen, std::chrono::milliseconds(500), &revision);
@@ -46,7 +51,7 @@ grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJob
       if (!writer->Write(*job)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
       seen = revision;
     }
-    if (JobManager::Ended(job->state())) return grpc::Status::OK;
+    if (server::JobEnded(job->state())) return grpc::Status::OK;
   }
   return grpc::Status(grpc::StatusCode::CANCELLED, "watch cancelled");
 }

@@ -3,6 +3,8 @@
 #ifndef RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 #define RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 
+#include <atomic>
+
 #include "radsearch/v1/radsearch.grpc.pb.h"
 #include "server/trainer/job_manager.h"
 
@@ -16,7 +18,8 @@ class TrainerService final : public v1::Trainer::Service {
                             v1::Job* response) override;
   grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                       v1::Job* response) override;
-  // Writes the job now and after every change until it ends or the client goes away.
+  // Writes the job now and after every change until it ends or the client goes away; ends
+  // with UNAVAILABLE within 0.5 s of Stop().
   grpc::Status WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                         grpc::ServerWriter<v1::Job>* writer) override;
   grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
@@ -24,8 +27,12 @@ class TrainerService final : public v1::Trainer::Service {
   grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* request,
                         v1::ListJobsResponse* response) override;
 
+  // Ends every watch, so that the server's shutdown need not wait for them. Thread-safe.
+  void Stop() { stopping_ = true; }
+
  private:
   JobManager* jobs_;
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace radsearch::trainer

@@ -41,7 +41,7 @@ class JobManagerTest : public ::testing::Test {
     v1::Job job;
     while (std::chrono::steady_clock::now() < deadline) {
       job = *m.WaitForChange(id, rev, std::chrono::milliseconds(200), &rev);
-      if (JobManager::Ended(job.state())) break;
+      if (server::JobEnded(job.state())) break;
     }
     return job;
   }
