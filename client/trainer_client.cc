@@ -11,7 +11,7 @@
 
 namespace radsearch::client {
 
-TrainerClient::TrainerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds)
+TrainerClient::TrainerClient(const std::shared_ptr<grpc::Channel>& channel, double deadline_seconds)
     : deadline_seconds_(deadline_seconds), stub_(v1::Trainer::NewStub(channel)) {}
 
 absl::StatusOr<v1::Job> TrainerClient::Submit(const v1::FineTuneRequest& request) {

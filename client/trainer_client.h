@@ -17,7 +17,8 @@ namespace radsearch::client {
 // Blocking calls; unary ones with a deadline. Thread-safe.
 class TrainerClient {
  public:
-  explicit TrainerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds = 30.0);
+  explicit TrainerClient(const std::shared_ptr<grpc::Channel>& channel,
+                         double deadline_seconds = 30.0);
 
   absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request);
   absl::StatusOr<v1::Job> Get(const std::string& job_id);
