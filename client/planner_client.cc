@@ -27,6 +27,10 @@ absl::StatusOr<v1::StartSearchResponse> PlannerClient::StartSearch(
       });
 }
 
+void PlannerClient::ResetConnectionBackoff() {
+  grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
+}
+
 absl::StatusOr<v1::Guidance> PlannerClient::Observe(const std::string& session_id,
                                                     const Measurement& m) {
   v1::ObserveRequest request;
@@ -156,6 +160,7 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
       }
       std::this_thread::sleep_for(std::chrono::duration<double>(wait));
       wait = std::min(2 * wait, 2.0);
+      client.ResetConnectionBackoff();  // This loop's own waits pace the tries.
     }
   };
   path.push_back(env.first_measurement());

@@ -37,6 +37,9 @@ class PlannerClient {
   absl::StatusOr<std::string> Health(const std::string& service = "");
 
   v1::SearchPlanner::Stub& planner() { return *planner_; }
+  // Lets the channel try to connect at once: after a failed connection gRPC waits 1 s before
+  // the next try, 1.6 times longer each time after that, up to 2 min.
+  void ResetConnectionBackoff();
 
  private:
   std::shared_ptr<grpc::Channel> channel_;

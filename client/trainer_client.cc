@@ -12,7 +12,9 @@
 namespace radsearch::client {
 
 TrainerClient::TrainerClient(const std::shared_ptr<grpc::Channel>& channel, double deadline_seconds)
-    : deadline_seconds_(deadline_seconds), stub_(v1::Trainer::NewStub(channel)) {}
+    : channel_(channel),
+      deadline_seconds_(deadline_seconds),
+      stub_(v1::Trainer::NewStub(channel)) {}
 
 absl::StatusOr<v1::Job> TrainerClient::Submit(const v1::FineTuneRequest& request) {
   return UnaryCall<v1::Job>(deadline_seconds_, [&](grpc::ClientContext* c, v1::Job* r) {
@@ -76,6 +78,8 @@ absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     wait = std::min(2 * wait, 2.0);
+    // This loop's own waits pace the tries, not gRPC's (1 s growing to 2 min).
+    grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
   }
 }
 

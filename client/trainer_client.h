@@ -33,6 +33,7 @@ class TrainerClient {
                                 double reconnect_seconds = 30.0);
 
  private:
+  std::shared_ptr<grpc::Channel> channel_;
   double deadline_seconds_;
   std::unique_ptr<v1::Trainer::Stub> stub_;
 };

@@ -65,15 +65,7 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string& address,
                                                               const ClientTls& tls) {
-  // After a lost connection (a planner restart, a network drop) gRPC waits 1 s before trying
-  // again, then 1.6 times longer each time, up to 2 min; a detector waiting for guidance
-  // should not, so the waits start at 0.1 s and stop growing at 2 s.
-  grpc::ChannelArguments args;
-  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
-  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
-  if (!tls.enabled()) {
-    return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
-  }
+  if (!tls.enabled()) return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
   grpc::SslCredentialsOptions options;
   RADSEARCH_RETURN_IF_ERROR(
       ReadPair(tls.cert_file, tls.key_file, &options.pem_cert_chain, &options.pem_private_key));
@@ -82,6 +74,7 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string&
     if (!roots.ok()) return roots.status();
     options.pem_root_certs = *std::move(roots);
   }
+  grpc::ChannelArguments args;
   if (!tls.server_name.empty()) args.SetSslTargetNameOverride(tls.server_name);
   return grpc::CreateCustomChannel(address, grpc::SslCredentials(options), args);
 }

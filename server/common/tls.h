@@ -45,8 +45,8 @@ struct ClientTls {
   }
 };
 
-// A channel to host:port: plaintext, or TLS per `tls`, which reconnects within 0.1-2 s of a
-// server coming back. Errors as MakeServerCredentials's; none for plaintext.
+// A channel to host:port: plaintext, or TLS per `tls`. Errors as MakeServerCredentials's;
+// none for plaintext.
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string& address,
                                                               const ClientTls& tls);
 
