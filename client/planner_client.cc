@@ -1,12 +1,10 @@
 #include "client/planner_client.h"
 
-#include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "client/call.h"
+#include "client/retry_pacer.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/common/proto_convert.h"
 #include "server/common/status_util.h"
@@ -25,10 +23,6 @@ absl::StatusOr<v1::StartSearchResponse> PlannerClient::StartSearch(
       deadline_seconds_, [&](grpc::ClientContext* c, v1::StartSearchResponse* r) {
         return planner_->StartSearch(c, request, r);
       });
-}
-
-void PlannerClient::ResetConnectionBackoff() {
-  grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
 }
 
 absl::StatusOr<v1::Guidance> PlannerClient::Observe(const std::string& session_id,
@@ -89,15 +83,6 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
   return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r->status());
 }
 
-namespace {
-// What a planner that restarts or drops off the network answers: the session is unknown
-// (NOT_FOUND), the planner cannot be reached (UNAVAILABLE), or it shut down with the call in
-// flight (CANCELLED).
-bool SessionLost(const absl::Status& s) {
-  return absl::IsNotFound(s) || absl::IsUnavailable(s) || absl::IsCancelled(s);
-}
-}  // namespace
-
 absl::StatusOr<RemoteSearch> RunRemoteSearch(
     PlannerClient& client, const Area& area, const EpisodeSpec& spec,
     const RemoteSearchOptions& options,
@@ -134,10 +119,11 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   // Starts a session in place of the lost one and replays every measurement but the last,
   // which the loop sends next; retries while the planner cannot be reached, until the
   // deadline.
+  RetryPacer::Options pacing;
+  pacing.seconds = options.resume_seconds;
+  RetryPacer pacer(client.channel(), pacing);
   auto resume = [&](const absl::Status& lost) -> absl::Status {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(options.resume_seconds);
-    double wait = 0.1;
+    pacer.Reset();
     while (true) {
       absl::Status s = [&]() -> absl::Status {
         absl::StatusOr<v1::StartSearchResponse> again = client.StartSearch(start);
@@ -153,14 +139,10 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
         ++out.resumed;
         return s;
       }
-      if (!(absl::IsUnavailable(s) || absl::IsCancelled(s)) ||
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(wait) > deadline) {
+      if (!ServerCutOff(s) || !pacer.WaitForNextTry()) {
         return absl::Status(s.code(), absl::StrCat("the planner lost the session (", lost.message(),
                                                    ") and resuming it failed: ", s.message()));
       }
-      std::this_thread::sleep_for(std::chrono::duration<double>(wait));
-      wait = std::min(2 * wait, 2.0);
-      client.ResetConnectionBackoff();  // This loop's own waits pace the tries.
     }
   };
   path.push_back(env.first_measurement());
@@ -168,8 +150,9 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
     absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back());
-    if (!g.ok() && SessionLost(g.status()) && options.resume_seconds > 0 &&
-        lost_at != path.size()) {
+    // A restart shows as an unknown session (NOT_FOUND) or as a call cut off.
+    const bool lost = !g.ok() && (absl::IsNotFound(g.status()) || ServerCutOff(g.status()));
+    if (lost && options.resume_seconds > 0 && lost_at != path.size()) {
       lost_at = path.size();
       client.EndSearch(session).IgnoreError();  // Should the planner still hold it.
       if (absl::Status s = resume(g.status()); !s.ok()) return s;

@@ -37,9 +37,7 @@ class PlannerClient {
   absl::StatusOr<std::string> Health(const std::string& service = "");
 
   v1::SearchPlanner::Stub& planner() { return *planner_; }
-  // Lets the channel try to connect at once: after a failed connection gRPC waits 1 s before
-  // the next try, 1.6 times longer each time after that, up to 2 min.
-  void ResetConnectionBackoff();
+  const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
 
  private:
   std::shared_ptr<grpc::Channel> channel_;

@@ -1,12 +1,10 @@
 #include "client/trainer_client.h"
 
-#include <algorithm>
-#include <chrono>
 #include <optional>
-#include <thread>
 
 #include "absl/strings/ascii.h"
 #include "client/call.h"
+#include "client/retry_pacer.h"
 #include "server/common/proto_convert.h"
 
 namespace radsearch::client {
@@ -51,11 +49,9 @@ absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,
   v1::GetJobRequest request;
   request.set_job_id(job_id);
   std::optional<v1::Job> last;
-  auto give_up_at = [reconnect_seconds] {
-    return std::chrono::steady_clock::now() + std::chrono::duration<double>(reconnect_seconds);
-  };
-  auto deadline = give_up_at();
-  double wait = 0.1;
+  RetryPacer::Options pacing;
+  pacing.seconds = reconnect_seconds;
+  RetryPacer pacer(channel_, pacing);
   while (true) {
     grpc::ClientContext ctx;
     std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&ctx, request);
@@ -63,23 +59,16 @@ absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,
     while (reader->Read(&job)) {
       if (on_update) on_update(job);
       last = job;
-      deadline = give_up_at();
-      wait = 0.1;
+      pacer.Reset();
     }
     const absl::Status status = server::FromGrpcStatus(reader->Finish());
     if (last && server::JobEnded(last->state())) return *last;
-    // What a trainer that restarts or drops off the network answers; anything else (an
-    // unknown job, say) is the answer.
-    const bool cut_off = status.ok() || absl::IsUnavailable(status) || absl::IsCancelled(status);
-    if (!cut_off) return status;
-    if (reconnect_seconds <= 0 ||
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(wait) > deadline) {
+    // A watch that ends before its job did was cut off too; any other error (an unknown
+    // job, say) is the answer.
+    if (!status.ok() && !ServerCutOff(status)) return status;
+    if (!pacer.WaitForNextTry()) {
       return status.ok() ? absl::UnavailableError("the watch ended before the job did") : status;
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(wait));
-    wait = std::min(2 * wait, 2.0);
-    // This loop's own waits pace the tries, not gRPC's (1 s growing to 2 min).
-    grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
   }
 }
 
