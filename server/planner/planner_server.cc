@@ -32,8 +32,13 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(PlannerOpti
   return p;
 }
 
-PlannerServer::~PlannerServer() {
+void PlannerServer::Shutdown() {
+  if (planner_service_) planner_service_->Stop();
   if (server_) server_->Shutdown();
+}
+
+PlannerServer::~PlannerServer() {
+  Shutdown();
   // The registry's poller may call UpdateHealth: stop it before the server goes.
   registry_.reset();
 }

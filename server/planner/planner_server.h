@@ -30,7 +30,9 @@ class PlannerServer {
   ~PlannerServer();
 
   int port() const { return server_->port(); }
-  void Shutdown() { server_->Shutdown(); }
+  // Ends the open Survey streams, then stops the server (waiting up to 5 s for running
+  // calls).
+  void Shutdown();
   ModelRegistry& registry() { return *registry_; }
   SessionManager& sessions() { return *sessions_; }
 

@@ -71,54 +71,92 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, const absl::St
   return reactor;
 }
 
+}  // namespace
+
 // One search on one stream: the first message starts it, each measurement is answered
 // with guidance; the session ends with the stream (or at the first error, which ends
-// the stream with that status).
+// the stream with that status). Stop() may come from another thread at any time: the
+// mutex makes sure the stream is finished once, and never while an answer is being
+// written.
 class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse> {
  public:
-  explicit SurveyReactor(SessionManager* sessions) : sessions_(sessions) { StartRead(&request_); }
+  SurveyReactor(PlannerService* service, bool stopping) : service_(service) {
+    if (stopping) {
+      Close(ShuttingDown());
+    } else {
+      StartRead(&request_);
+    }
+  }
 
   void OnReadDone(bool ok) override {
+    std::unique_lock lock(mu_);
+    if (finished_) return;
     if (!ok) return Close(absl::OkStatus());
     response_.Clear();
     absl::Status status;
     if (request_.has_start()) {
       status = session_id_.empty()
-                   ? Start(sessions_, request_.start(), response_.mutable_started())
+                   ? Start(service_->sessions_, request_.start(), response_.mutable_started())
                    : absl::FailedPreconditionError("this Survey has already started its search");
       if (status.ok()) session_id_ = response_.started().session_id();
     } else if (request_.has_measurement()) {
       status = session_id_.empty() ? absl::FailedPreconditionError(
                                          "a Survey's first message must be a StartSearchRequest")
-                                   : Observe(sessions_, session_id_, request_.measurement(),
-                                             response_.mutable_guidance());
+                                   : Observe(service_->sessions_, session_id_,
+                                             request_.measurement(), response_.mutable_guidance());
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
     if (!status.ok()) return Close(status);
+    writing_ = true;
     StartWrite(&response_);
   }
 
   void OnWriteDone(bool ok) override {
+    std::unique_lock lock(mu_);
+    writing_ = false;
+    if (finished_) return;
     if (!ok) return Close(absl::CancelledError("the client went away"));
+    if (stop_wanted_) return Close(ShuttingDown());
     StartRead(&request_);
   }
 
-  void OnDone() override { delete this; }
+  // Ends the stream now, or after the answer being written.
+  void Stop() {
+    std::unique_lock lock(mu_);
+    if (finished_) return;
+    stop_wanted_ = true;
+    if (!writing_) Close(ShuttingDown());
+  }
+
+  void OnDone() override {
+    service_->Forget(this);
+    delete this;
+  }
 
  private:
+  static absl::Status ShuttingDown() {
+    return absl::UnavailableError(
+        "the planner is shutting down; start the search again, pinned to the same model "
+        "version, and replay the measurements");
+  }
+
+  // With mu_ held (or from the constructor). A read still pending ends with ok = false.
   void Close(const absl::Status& status) {
-    if (!session_id_.empty()) sessions_->EndSearch(session_id_).IgnoreError();
+    finished_ = true;
+    if (!session_id_.empty()) service_->sessions_->EndSearch(session_id_).IgnoreError();
     Finish(ToGrpcStatus(status));
   }
 
-  SessionManager* sessions_;
+  PlannerService* service_;
+  std::mutex mu_;
+  bool finished_ = false;     // Finish has been called.
+  bool writing_ = false;      // An answer is being written.
+  bool stop_wanted_ = false;  // Stop() came while writing.
   std::string session_id_;
   v1::SurveyRequest request_;
   v1::SurveyResponse response_;
 };
-
-}  // namespace
 
 grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContext* ctx,
                                                       const v1::StartSearchRequest* request,
@@ -152,7 +190,24 @@ grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext*
 
 grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(
     grpc::CallbackServerContext*) {
-  return new SurveyReactor(sessions_);
+  std::lock_guard lock(mu_);
+  auto* survey = new SurveyReactor(this, stopping_);
+  surveys_.insert(survey);
+  return survey;
+}
+
+void PlannerService::Stop() {
+  std::lock_guard lock(mu_);
+  if (!stopping_ && !surveys_.empty()) {
+    spdlog::info("ending {} open Survey stream(s): the planner is shutting down", surveys_.size());
+  }
+  stopping_ = true;
+  for (SurveyReactor* survey : surveys_) survey->Stop();
+}
+
+void PlannerService::Forget(SurveyReactor* survey) {
+  std::lock_guard lock(mu_);
+  surveys_.erase(survey);
 }
 
 grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerContext* ctx,

@@ -3,11 +3,16 @@
 #ifndef RADSEARCH_SERVER_PLANNER_PLANNER_SERVICE_H_
 #define RADSEARCH_SERVER_PLANNER_PLANNER_SERVICE_H_
 
+#include <mutex>
+#include <set>
+
 #include "radsearch/v1/radsearch.grpc.pb.h"
 #include "server/planner/model_registry.h"
 #include "server/planner/session_manager.h"
 
 namespace radsearch::planner {
+
+class SurveyReactor;
 
 // Forwards each RPC to the SessionManager; every failure is a precise status. Survey runs
 // a whole search on one stream: its session ends with the stream.
@@ -30,8 +35,21 @@ class PlannerService final : public v1::SearchPlanner::CallbackService {
                                          const v1::ListPoliciesRequest* request,
                                          v1::ListPoliciesResponse* response) override;
 
+  // Ends every open Survey with UNAVAILABLE ("the planner is shutting down"), once the
+  // answer it is writing has gone out, and refuses new ones the same way; call before the
+  // server's shutdown, which would otherwise wait out its grace for streams the clients
+  // keep open. A client starts its search again, against this planner once it is back
+  // or another one.
+  void Stop();
+
  private:
+  friend class SurveyReactor;
+  void Forget(SurveyReactor* survey);
+
   SessionManager* sessions_;
+  std::mutex mu_;
+  bool stopping_ = false;             // Guarded by mu_.
+  std::set<SurveyReactor*> surveys_;  // The open ones; guarded by mu_.
 };
 
 class RegistryService final : public v1::ModelRegistry::CallbackService {

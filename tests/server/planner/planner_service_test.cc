@@ -209,6 +209,62 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 
+TEST_F(PlannerServiceTest, AStoppingPlannerEndsItsSurveysWithUnavailable) {
+  grpc::ClientContext ctx;
+  auto stream = client_->planner().Survey(&ctx);
+  v1::SurveyRequest req;
+  *req.mutable_start() = Start();
+  ASSERT_TRUE(stream->Write(req));
+  v1::SurveyResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  ASSERT_EQ(server_->sessions().live_sessions(), 1);
+  // The stream is open and the server waits for its next measurement: stopping ends it
+  // with a status that asks for the search again, instead of leaving it to the server's
+  // shutdown grace, at whose end gRPC cancels it.
+  std::thread stop([this] { server_->Shutdown(); });
+  EXPECT_FALSE(stream->Read(&resp));
+  const grpc::Status end = stream->Finish();
+  stop.join();
+  EXPECT_EQ(end.error_code(), grpc::StatusCode::UNAVAILABLE) << end.error_message();
+  EXPECT_NE(end.error_message().find("shutting down"), std::string::npos) << end.error_message();
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+TEST_F(PlannerServiceTest, StoppingEndsSurveysThatAreInTheMiddleOfAnAnswer) {
+  // Sixteen streams measure as fast as they can while the planner stops: each one ends
+  // once, with the shutdown status, whether its stream waited for a measurement, was
+  // computing an answer or writing it.
+  constexpr int kStreams = 16;
+  std::vector<grpc::Status> ends(kStreams);
+  std::atomic<int> started{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kStreams; ++i) {
+    threads.emplace_back([&, i] {
+      grpc::ClientContext ctx;
+      auto stream = client_->planner().Survey(&ctx);
+      v1::SurveyRequest req;
+      *req.mutable_start() = Start();
+      v1::SurveyResponse resp;
+      if (stream->Write(req) && stream->Read(&resp)) {
+        ++started;
+        req.Clear();
+        *req.mutable_measurement() = server::MeasurementToProto({{0, 0}, 30, 1});
+        while (stream->Write(req) && stream->Read(&resp)) {
+        }
+      }
+      ends[i] = stream->Finish();
+    });
+  }
+  while (started < kStreams) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  server_->Shutdown();
+  for (std::thread& t : threads) t.join();
+  for (const grpc::Status& end : ends) {
+    EXPECT_EQ(end.error_code(), grpc::StatusCode::UNAVAILABLE) << end.error_message();
+    EXPECT_NE(end.error_message().find("shutting down"), std::string::npos) << end.error_message();
+  }
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
 TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
   std::vector<std::thread> threads;
   std::atomic<int> reached{0}, failed{0};  // reached: declared, and truly within reach.
