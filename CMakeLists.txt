@@ -41,6 +41,19 @@ add_subdirectory(models)
 add_subdirectory(server)
 add_subdirectory(client)
 
+# `cmake --install <build> [--prefix P]` (P = /usr/local by default): the binaries in P/bin,
+# and in P/share/radsearch the shipped model store and layouts, which the installed binaries
+# read (models/store/shipped_data.h), the API's .proto files for clients in other languages,
+# and the systemd units. The folder names are fixed: the binaries find P/share from P/bin.
+install(TARGETS radsearch radsearch-planner radsearch-trainer radsearch-lab radsearch-train
+        RUNTIME DESTINATION bin)
+install(DIRECTORY models/pretrained/ DESTINATION share/radsearch/pretrained)
+install(DIRECTORY models/layouts/ DESTINATION share/radsearch/layouts FILES_MATCHING PATTERN "*.txt")
+install(DIRECTORY proto/radsearch DESTINATION share/radsearch/proto FILES_MATCHING PATTERN "*.proto")
+install(FILES deploy/systemd/radsearch-planner.service deploy/systemd/radsearch-trainer.service
+        DESTINATION share/radsearch/systemd)
+install(PROGRAMS deploy/seed-store.sh DESTINATION bin RENAME radsearch-seed-store)
+
 if(RADSEARCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -6,6 +6,5 @@ target_link_libraries(radsearch_client PUBLIC radsearch_server_common radsearch_
   gRPC::grpc++ absl::strings)
 
 add_executable(radsearch radsearch_main.cc)
-target_compile_definitions(radsearch PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
 target_link_libraries(radsearch PRIVATE radsearch_client radsearch_tools_args CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -19,10 +19,6 @@
 #include "server/common/proto_convert.h"
 #include "server/common/tls.h"
 
-#ifndef RADSEARCH_LAYOUT_DIR
-#define RADSEARCH_LAYOUT_DIR "models/layouts"
-#endif
-
 namespace radsearch::client {
 namespace {
 
@@ -123,7 +119,7 @@ struct SearchFlags {
 
 int Search(const ChannelPtr& channel, const SearchFlags& f) {
   const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
-  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
   if (!area.ok()) return Fail(area.status());
   absl::StatusOr<Cell> start = ParseCell(f.start);
   if (!start.ok()) return Fail(start.status());
@@ -311,7 +307,7 @@ int WatchJob(TrainerClient& client, const std::string& id, bool json) {
 int FineTune(const ChannelPtr& channel, const FineTuneFlags& f) {
   v1::FineTuneRequest request;
   for (const std::string& l : f.layouts) {
-    absl::StatusOr<Area> area = LoadLayout(l, RADSEARCH_LAYOUT_DIR);
+    absl::StatusOr<Area> area = LoadLayout(l, ShippedLayoutDir());
     if (!area.ok()) return Fail(area.status());
     *request.add_layouts() = server::AreaToProto(*area);
   }
@@ -374,7 +370,7 @@ struct BenchFlags {
 };
 
 int Bench(const ChannelPtr& channel, const BenchFlags& f) {
-  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
   if (!area.ok()) return Fail(area.status());
   LoadOptions o;
   o.sessions = f.sessions;
@@ -420,6 +416,7 @@ int Main(int argc, char** argv) {
       "set them for every command. Calls are plaintext unless a --tls option is given (before "
       "or after the command, or in its RADSEARCH_TLS* variable)."};
   app.require_subcommand(1);
+  AddVersionFlag(app, kTool);
   // The TLS options belong to the whole tool; the commands pass them up.
   app.fallthrough();
   server::ClientTls tls;

@@ -30,20 +30,7 @@ TRAINER_ADDR="127.0.0.1:${RADSEARCH_TRAINER_PORT:-50052}"
 # A working copy of the shipped store: fine-tunes publish into it, the shipped one stays.
 RUN_DIR=run/quickstart
 mkdir -p "$RUN_DIR"
-if [ ! -d "$RUN_DIR/store" ]; then cp -r models/pretrained "$RUN_DIR/store"; fi
-# Shipped versions newer than the working copy are added to it; a version number the copy
-# already uses for a version of its own (a fine-tune) is left alone, with a warning.
-for shipped in models/pretrained/*/[0-9]*; do
-  copy="$RUN_DIR/store/${shipped#models/pretrained/}"
-  if [ ! -e "$copy" ]; then
-    mkdir -p "$(dirname "$copy")"
-    cp -r "$shipped" "$copy.tmp" && mv "$copy.tmp" "$copy"
-    echo "== added the shipped ${shipped#models/pretrained/} to $RUN_DIR/store"
-  elif ! cmp -s "$shipped/model.rsqn" "$copy/model.rsqn"; then
-    echo "== note: $copy is not the shipped ${shipped#models/pretrained/} (a fine-tune?); remove" \
-      "$RUN_DIR/store to start from the shipped store"
-  fi
-done
+deploy/seed-store.sh models/pretrained "$RUN_DIR/store"
 
 PIDS=()
 stop() {

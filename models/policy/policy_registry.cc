@@ -13,6 +13,7 @@
 #include "models/policy/oracle_policy.h"
 #include "models/policy/uniform_policy.h"
 #include "models/store/model_store.h"
+#include "models/store/shipped_data.h"
 
 namespace radsearch {
 namespace {
@@ -110,7 +111,7 @@ PolicyRegistry MakeBuiltins() {
 
 }  // namespace
 
-std::string PretrainedStoreDir() { return RADSEARCH_PRETRAINED_DIR; }
+std::string PretrainedStoreDir() { return ShippedDataDir("pretrained", RADSEARCH_PRETRAINED_DIR); }
 
 absl::StatusOr<nn::QNetwork> LoadDefaultModel() {
   const ModelStore store(PretrainedStoreDir());

@@ -12,6 +12,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "models/store/shipped_data.h"
 
 namespace radsearch {
 namespace {
@@ -60,6 +61,8 @@ absl::StatusOr<Cell> ParseCell(const std::string& text) {
   return c;
 }
 
+std::string ShippedLayoutDir() { return ShippedDataDir("layouts", RADSEARCH_LAYOUT_DIR); }
+
 std::vector<std::string> ShippedLayouts(const std::string& layout_dir) {
   std::vector<std::string> names;
   std::error_code ec;
@@ -77,8 +80,15 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
   if (spec.find('/') == std::string::npos && std::filesystem::is_regular_file(shipped, ec)) {
     return Area::FromLayoutFile(shipped);
   }
-  return absl::NotFoundError(absl::StrCat("no layout file '", spec, "' (shipped layouts: ",
+  return absl::NotFoundError(absl::StrCat("no layout file '", spec, "' (shipped layouts, in ",
+                                          layout_dir, ": ",
                                           absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
+}
+
+const char* RadsearchVersion() { return RADSEARCH_VERSION; }
+
+void AddVersionFlag(CLI::App& app, const std::string& tool) {
+  app.set_version_flag("--version", tool + " " + RadsearchVersion());
 }
 
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const char* tool) {

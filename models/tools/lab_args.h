@@ -22,6 +22,10 @@ absl::StatusOr<Cell> ParseCell(const std::string& text);
 // The names of the layouts shipped in `layout_dir` (file stems of *.txt), sorted.
 std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 
+// The shipped layouts' folder: an installed copy (see ShippedDataDir), else the source
+// tree's models/layouts.
+std::string ShippedLayoutDir();
+
 // Loads `spec` as a layout file path, or else as the name of a shipped layout in
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
@@ -31,6 +35,11 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
 // They show as POSITIVE and NONNEGATIVE in --help.
 CLI::Validator Positive();
 CLI::Validator NonNegative();
+
+// radsearch's version ("0.1.0"), the CMake project's.
+const char* RadsearchVersion();
+// Adds --version to `app`, printing "<tool> <version>".
+void AddVersionFlag(CLI::App& app, const std::string& tool);
 
 // Parses the command line. Returns nullopt when the tool should go on, otherwise its exit
 // code: 0 after --help or --version, 2 after a one-line error naming `tool`.

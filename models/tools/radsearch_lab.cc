@@ -23,10 +23,6 @@
 #include "models/sim/scenarios.h"
 #include "models/tools/lab_args.h"
 
-#ifndef RADSEARCH_LAYOUT_DIR
-#define RADSEARCH_LAYOUT_DIR "models/layouts"
-#endif
-
 namespace radsearch {
 namespace {
 
@@ -229,7 +225,7 @@ struct Loaded {
 };
 
 absl::StatusOr<Loaded> LoadAreaAndStart(const CommonFlags& f) {
-  absl::StatusOr<Area> area = LoadLayout(f.layout, RADSEARCH_LAYOUT_DIR);
+  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
   if (!area.ok()) return area.status();
   absl::StatusOr<Cell> start = ParseCell(f.start);
   if (!start.ok())
@@ -436,7 +432,7 @@ int Main(int argc, char** argv) {
       "Physics: Poisson counts with mean dwell * (b + I/d^2), b alone when a wall blocks the\n"
       "line of sight; 1 m moves on the area's grid; a search ends on the source's node."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "radsearch-lab 0.1.0");
+  AddVersionFlag(app, "radsearch-lab");
 
   CommonFlags sim_flags;
   std::string source;
@@ -483,7 +479,7 @@ int Main(int argc, char** argv) {
   pol->add_flag("--json", policies_json, "Print JSON");
 
   experiments::ReproduceOptions repro;
-  repro.layout_dir = RADSEARCH_LAYOUT_DIR;
+  repro.layout_dir = ShippedLayoutDir();
   CLI::App* rep = app.add_subcommand(
       "reproduce",
       "Run the paper's experiments for every navigator (search: Figures 8-9, gs-tuning: A1, "

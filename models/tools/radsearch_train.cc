@@ -281,6 +281,7 @@ int Main(int argc, char** argv) {
       "radsearch-train: train the search Q-network with double DQN (paper appendix B).\n"
       "Writes command.txt, config.json, curve.csv, checkpoint.bin, best.rsqn, last.rsqn and\n"
       "summary.json into --out; --resume continues a stopped run from its checkpoint."};
+  AddVersionFlag(app, "radsearch-train");
   std::string config_path;
   std::string out;
   std::string base;

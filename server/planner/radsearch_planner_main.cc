@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       "store and steers live searches (gRPC radsearch.v1.SearchPlanner and ModelRegistry, "
       "plus grpc.health.v1 and server reflection). New model versions published into the "
       "store are picked up without a restart. Stops cleanly on SIGINT / SIGTERM."};
+  radsearch::AddVersionFlag(app, "radsearch-planner");
   radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &server_flags);
   app.add_option("--store", options.store_dir,
                  "model store folder (<store>/<model>/<version>/); default: the shipped one");

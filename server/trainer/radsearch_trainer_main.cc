@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       "then a base-vs-tuned evaluation, then an atomic publish of the next version into the "
       "store, tagged with the layouts. Jobs are journaled in <store>/.jobs: a trainer stopped "
       "or killed at any moment resumes its jobs when started again on the same store."};
+  radsearch::AddVersionFlag(app, "radsearch-trainer");
   radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &server_flags);
   app.add_option("--store", options.jobs.store_dir,
                  "model store folder shared with the planner (required)")

@@ -82,6 +82,8 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsUsageError(none, "radsearch")) << none.err;
   const Result bad = Cli("fly");
   EXPECT_TRUE(testing::IsUsageError(bad, "radsearch")) << bad.err;
+  const Result version = Cli("--version");
+  EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
 }
 
 TEST_F(RadsearchCliTest, SearchJsonMatchesTheLabContract) {

@@ -48,6 +48,7 @@ target_compile_definitions(rl_fine_tune_test PRIVATE RADSEARCH_SOURCE_DIR="${PRO
 radsearch_test(policy_dqn_policy_test SOURCES policy/dqn_policy_test.cc LIBS radsearch_policy radsearch_eval)
 
 radsearch_test(store_model_store_test SOURCES store/model_store_test.cc LIBS radsearch_store)
+radsearch_test(store_shipped_data_test SOURCES store/shipped_data_test.cc LIBS radsearch_store)
 
 radsearch_test(policy_bayes_policy_test SOURCES policy/bayes_policy_test.cc LIBS radsearch_policy radsearch_eval)
 target_compile_definitions(policy_bayes_policy_test PRIVATE ${RADSEARCH_TEST_DEFS})

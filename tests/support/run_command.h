@@ -44,6 +44,16 @@ inline CommandResult RunCommand(const std::string& command) {
   return r;
 }
 
+// Whether `r` is what a radsearch tool's --version prints: exit code 0 and the one line
+// "<tool> X.Y.Z".
+inline bool IsVersionLine(const CommandResult& r, const std::string& tool) {
+  const std::string prefix = tool + " ";
+  if (r.code != 0 || r.out.rfind(prefix, 0) != 0 || r.out.back() != '\n') return false;
+  const std::string version = r.out.substr(prefix.size(), r.out.size() - prefix.size() - 1);
+  return std::count(version.begin(), version.end(), '.') == 2 &&
+         version.find_first_not_of("0123456789.") == std::string::npos;
+}
+
 // Whether `r` is a command-line error as the radsearch tools report one: exit code 2 and a
 // single line on stderr that starts with "<tool>: ".
 inline bool IsUsageError(const CommandResult& r, const std::string& tool) {

@@ -30,8 +30,23 @@ TEST(LabArgsTest, LoadsShippedLayoutsByNameOrPath) {
   absl::StatusOr<Area> missing = LoadLayout("nowhere", RADSEARCH_LAYOUT_DIR);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("one-wall"), std::string::npos);
+  EXPECT_NE(missing.status().message().find(RADSEARCH_LAYOUT_DIR), std::string::npos);
   const std::vector<std::string> names = ShippedLayouts(RADSEARCH_LAYOUT_DIR);
   EXPECT_EQ(names.size(), 8u);
+  // A build tree's tools read the source tree's layouts.
+  EXPECT_EQ(ShippedLayoutDir(), RADSEARCH_LAYOUT_DIR);
+}
+
+TEST(LabArgsTest, VersionFlagPrintsTheToolAndTheProjectVersion) {
+  CLI::App app;
+  AddVersionFlag(app, "radsearch-x");
+  const char* argv[] = {"radsearch-x", "--version"};
+  ::testing::internal::CaptureStdout();
+  const std::optional<int> done = ParseCommandLine(app, 2, const_cast<char**>(argv), "radsearch-x");
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(done, 0);
+  EXPECT_EQ(out, std::string("radsearch-x ") + RadsearchVersion() + "\n");
+  EXPECT_STRNE(RadsearchVersion(), "");
 }
 
 // What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).

@@ -222,6 +222,9 @@ TEST(RadsearchLabTest, HelpExplainsEveryCommand) {
   for (const char* cmd : {"simulate", "evaluate", "tune-gradient", "policies"}) {
     EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
   }
+  const radsearch::testing::CommandResult v =
+      radsearch::testing::RunCommand(std::string(RADSEARCH_LAB_BIN) + " --version");
+  EXPECT_TRUE(radsearch::testing::IsVersionLine(v, "radsearch-lab")) << v.out << v.err;
   const RunResult s = RunLab("simulate --help");
   EXPECT_NE(s.out.find("--source"), std::string::npos);
   EXPECT_NE(s.out.find("--spread-weight"), std::string::npos);

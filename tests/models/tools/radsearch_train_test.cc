@@ -37,6 +37,8 @@ TEST(RadsearchTrainTest, HelpExplainsTheOptions) {
   for (const char* flag : {"--config", "--out", "--resume", "--base", "--benchmark", "--publish"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   }
+  const testing::CommandResult v = Train("--version");
+  EXPECT_TRUE(testing::IsVersionLine(v, "radsearch-train")) << v.out << v.err;
 }
 
 TEST(RadsearchTrainTest, ATinyRunWritesItsFilesAndAFourPlaneBaseFineTunes) {

@@ -16,6 +16,8 @@ TEST(RadsearchPlannerMainTest, HelpDescribesTheServerAndItsChecks) {
   EXPECT_NE(r.out.find("--max-sessions"), std::string::npos);
   EXPECT_NE(r.out.find("POSITIVE"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--tls-cert"), std::string::npos) << r.out;
+  const testing::CommandResult v = testing::RunCommand(RADSEARCH_PLANNER_BIN " --version");
+  EXPECT_TRUE(testing::IsVersionLine(v, "radsearch-planner")) << v.out << v.err;
 }
 
 TEST(RadsearchPlannerMainTest, TlsFilesThatCannotBeReadStopTheStart) {

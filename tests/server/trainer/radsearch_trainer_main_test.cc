@@ -16,6 +16,8 @@ TEST(RadsearchTrainerMainTest, HelpDescribesTheServer) {
   EXPECT_NE(r.out.find("radsearch-trainer: the fine-tuning server"), std::string::npos);
   EXPECT_NE(r.out.find("--max-queued"), std::string::npos);
   EXPECT_NE(r.out.find("--tls-client-ca"), std::string::npos);
+  const testing::CommandResult v = testing::RunCommand(RADSEARCH_TRAINER_BIN " --version");
+  EXPECT_TRUE(testing::IsVersionLine(v, "radsearch-trainer")) << v.out << v.err;
 }
 
 TEST(RadsearchTrainerMainTest, BadFlagsAreOneLineErrorsWithCodeTwo) {

@@ -1,0 +1,7 @@
+# The deploy scripts and the install rules, run as shell scripts.
+add_test(NAME deploy_seed_store
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/seed_store_test.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME deploy_install
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy_seed_store deploy_install PROPERTIES TIMEOUT 120)
