@@ -37,6 +37,21 @@ class PlannerServiceTest : public ::testing::Test {
     *r.mutable_start() = CellToProto({0, 0});
     return r;
   }
+  // A Survey stream with its search started: the StartSearchRequest written and answered.
+  struct StartedSurvey {
+    grpc::ClientContext ctx;
+    std::unique_ptr<grpc::ClientReaderWriter<v1::SurveyRequest, v1::SurveyResponse>> stream;
+    v1::SurveyResponse started;  // The answer to the start.
+    bool ok = false;             // Whether the start was written and answered.
+  };
+  std::unique_ptr<StartedSurvey> StartSurvey() {
+    auto s = std::make_unique<StartedSurvey>();
+    s->stream = client_->planner().Survey(&s->ctx);
+    v1::SurveyRequest req;
+    *req.mutable_start() = Start();
+    s->ok = s->stream->Write(req) && s->stream->Read(&s->started);
+    return s;
+  }
   // Waits until the registry has `n` versions loaded.
   void WaitForVersions(size_t n) {
     for (int i = 0; i < 250 && server_->registry().List().size() < n; ++i) {
@@ -155,16 +170,14 @@ TEST_F(PlannerServiceTest, ListPoliciesServesNoEvaluationOnlyPolicy) {
 }
 
 TEST_F(PlannerServiceTest, SurveyRunsASearchOnOneStream) {
-  grpc::ClientContext ctx;
-  auto stream = client_->planner().Survey(&ctx);
-  v1::SurveyRequest req;
-  *req.mutable_start() = Start();
-  ASSERT_TRUE(stream->Write(req));
-  v1::SurveyResponse resp;
-  ASSERT_TRUE(stream->Read(&resp));
-  ASSERT_TRUE(resp.has_started());
-  EXPECT_EQ(resp.started().model_version(), 1);
+  const std::unique_ptr<StartedSurvey> survey = StartSurvey();
+  ASSERT_TRUE(survey->ok);
+  ASSERT_TRUE(survey->started.has_started());
+  EXPECT_EQ(survey->started.started().model_version(), 1);
   EXPECT_EQ(server_->sessions().live_sessions(), 1);
+  auto& stream = survey->stream;
+  v1::SurveyRequest req;
+  v1::SurveyResponse resp;
   Cell at{0, 0};
   for (int i = 0; i < 3; ++i) {
     req.Clear();
@@ -193,31 +206,24 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
     EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   }
   {
-    grpc::ClientContext ctx;
-    auto stream = client_->planner().Survey(&ctx);
+    const std::unique_ptr<StartedSurvey> survey = StartSurvey();
+    ASSERT_TRUE(survey->ok);
     v1::SurveyRequest req;
-    *req.mutable_start() = Start();
-    stream->Write(req);
-    v1::SurveyResponse resp;
-    ASSERT_TRUE(stream->Read(&resp));
-    req.Clear();
     *req.mutable_measurement() = server::MeasurementToProto({{4, 4}, 30, 1});
-    stream->Write(req);
-    EXPECT_FALSE(stream->Read(&resp));
-    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    survey->stream->Write(req);
+    v1::SurveyResponse resp;
+    EXPECT_FALSE(survey->stream->Read(&resp));
+    EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   }
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 
 TEST_F(PlannerServiceTest, AStoppingPlannerEndsItsSurveysWithUnavailable) {
-  grpc::ClientContext ctx;
-  auto stream = client_->planner().Survey(&ctx);
-  v1::SurveyRequest req;
-  *req.mutable_start() = Start();
-  ASSERT_TRUE(stream->Write(req));
-  v1::SurveyResponse resp;
-  ASSERT_TRUE(stream->Read(&resp));
+  const std::unique_ptr<StartedSurvey> survey = StartSurvey();
+  ASSERT_TRUE(survey->ok);
   ASSERT_EQ(server_->sessions().live_sessions(), 1);
+  auto& stream = survey->stream;
+  v1::SurveyResponse resp;
   // The stream is open and the server waits for its next measurement: stopping ends it
   // with a status that asks for the search again, instead of leaving it to the server's
   // shutdown grace, at whose end gRPC cancels it.
@@ -236,26 +242,25 @@ TEST_F(PlannerServiceTest, StoppingEndsSurveysThatAreInTheMiddleOfAnAnswer) {
   // computing an answer or writing it.
   constexpr int kStreams = 16;
   std::vector<grpc::Status> ends(kStreams);
-  std::atomic<int> started{0};
+  std::atomic<int> tried{0}, started{0};
   std::vector<std::thread> threads;
   for (int i = 0; i < kStreams; ++i) {
     threads.emplace_back([&, i] {
-      grpc::ClientContext ctx;
-      auto stream = client_->planner().Survey(&ctx);
-      v1::SurveyRequest req;
-      *req.mutable_start() = Start();
-      v1::SurveyResponse resp;
-      if (stream->Write(req) && stream->Read(&resp)) {
+      const std::unique_ptr<StartedSurvey> survey = StartSurvey();
+      ++tried;
+      if (survey->ok) {
         ++started;
-        req.Clear();
+        v1::SurveyRequest req;
         *req.mutable_measurement() = server::MeasurementToProto({{0, 0}, 30, 1});
-        while (stream->Write(req) && stream->Read(&resp)) {
+        v1::SurveyResponse resp;
+        while (survey->stream->Write(req) && survey->stream->Read(&resp)) {
         }
       }
-      ends[i] = stream->Finish();
+      ends[i] = survey->stream->Finish();
     });
   }
-  while (started < kStreams) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (tried < kStreams) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(started, kStreams);
   server_->Shutdown();
   for (std::thread& t : threads) t.join();
   for (const grpc::Status& end : ends) {
