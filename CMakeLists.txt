@@ -14,6 +14,8 @@ option(RADSEARCH_NATIVE "Optimise for the building machine's CPU (-march=native)
 option(RADSEARCH_BUILD_TESTS "Build the unit tests and benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
+# What --version and the servers' start-up lines print.
+add_compile_definitions(RADSEARCH_VERSION="${PROJECT_VERSION}")
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics headers when
   # Eigen is inlined with -march=native (a known false positive in avx512fintrin.h).

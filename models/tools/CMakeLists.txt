@@ -1,6 +1,5 @@
 add_library(radsearch_tools_args lab_args.cc)
-target_compile_definitions(radsearch_tools_args PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}"
-                           RADSEARCH_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(radsearch_tools_args PRIVATE RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
 target_link_libraries(radsearch_tools_args PUBLIC radsearch_sim CLI11::CLI11 absl::strings absl::status absl::statusor PRIVATE radsearch_store)
 
 add_executable(radsearch-lab radsearch_lab.cc)

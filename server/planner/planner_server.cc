@@ -27,8 +27,9 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(PlannerOpti
   if (!server.ok()) return server.status();
   p->server_ = *std::move(server);
   p->UpdateHealth();
-  spdlog::info("planner listening on port {}, {} (model store {}, {} model versions)", p->port(),
-               options.tls.Describe(), ro.store_dir, p->registry_->List().size());
+  spdlog::info("planner listening on port {}, {} (radsearch {}, model store {}, {} model versions)",
+               p->port(), options.tls.Describe(), RADSEARCH_VERSION, ro.store_dir,
+               p->registry_->List().size());
   return p;
 }
 

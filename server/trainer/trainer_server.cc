@@ -18,8 +18,8 @@ absl::StatusOr<std::unique_ptr<TrainerServer>> TrainerServer::Create(TrainerOpti
   if (!server.ok()) return server.status();
   t->server_ = *std::move(server);
   t->server_->SetServing(true, {v1::Trainer::service_full_name()});
-  spdlog::info("trainer listening on port {}, {} (model store {})", t->port(),
-               options.tls.Describe(), options.jobs.store_dir);
+  spdlog::info("trainer listening on port {}, {} (radsearch {}, model store {})", t->port(),
+               options.tls.Describe(), RADSEARCH_VERSION, options.jobs.store_dir);
   return t;
 }
 
