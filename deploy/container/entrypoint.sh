@@ -4,10 +4,17 @@
 # default) lacks. Then it runs the command as process 1, so that the command gets the
 # container's SIGTERM and stops cleanly. Other commands (radsearch, radsearch-lab) run as given.
 set -e
+seed=0
 case "${1:-}" in
-  radsearch-planner | radsearch-trainer)
-    radsearch-seed-store /usr/local/share/radsearch/pretrained \
-      "${RADSEARCH_STORE:-/var/lib/radsearch/store}"
-    ;;
+  radsearch-planner | radsearch-trainer) seed=1 ;;
 esac
+for arg in "$@"; do
+  case "$arg" in
+    -h | --help | --version) seed=0 ;;  # The server will not start.
+  esac
+done
+if [ $seed = 1 ]; then
+  radsearch-seed-store /usr/local/share/radsearch/pretrained \
+    "${RADSEARCH_STORE:-/var/lib/radsearch/store}"
+fi
 exec "$@"
