@@ -85,10 +85,8 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
                                           absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
 }
 
-const char* RadsearchVersion() { return RADSEARCH_VERSION; }
-
 void AddVersionFlag(CLI::App& app, const std::string& tool) {
-  app.set_version_flag("--version", tool + " " + RadsearchVersion());
+  app.set_version_flag("--version", tool + " " + RADSEARCH_VERSION);
 }
 
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const char* tool) {

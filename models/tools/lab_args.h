@@ -36,9 +36,8 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
 CLI::Validator Positive();
 CLI::Validator NonNegative();
 
-// radsearch's version ("0.1.0"), the CMake project's.
-const char* RadsearchVersion();
-// Adds --version to `app`, printing "<tool> <version>".
+// Adds --version to `app`, printing "<tool> RADSEARCH_VERSION" (the CMake project's version,
+// a compile definition of every target).
 void AddVersionFlag(CLI::App& app, const std::string& tool);
 
 // Parses the command line. Returns nullopt when the tool should go on, otherwise its exit

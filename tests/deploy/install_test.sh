@@ -37,7 +37,7 @@ for tool in radsearch radsearch-lab; do
   grep -q "shipped layouts, in $share/layouts: .*one-wall" "$tmp/out" ||
     fail "$tool does not read the installed layouts: $(cat "$tmp/out")"
 done
-# A layout by name loads from there.
+# The installed lab runs a search on a shipped layout by name.
 "$prefix/bin/radsearch-lab" simulate --layout one-wall --source 8.2,2.4 --intensity 1000 \
   >"$tmp/out" 2>&1 || fail "radsearch-lab simulate --layout one-wall: $(cat "$tmp/out")"
 

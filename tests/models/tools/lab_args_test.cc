@@ -45,8 +45,8 @@ TEST(LabArgsTest, VersionFlagPrintsTheToolAndTheProjectVersion) {
   const std::optional<int> done = ParseCommandLine(app, 2, const_cast<char**>(argv), "radsearch-x");
   const std::string out = ::testing::internal::GetCapturedStdout();
   EXPECT_EQ(done, 0);
-  EXPECT_EQ(out, std::string("radsearch-x ") + RadsearchVersion() + "\n");
-  EXPECT_STRNE(RadsearchVersion(), "");
+  EXPECT_EQ(out, std::string("radsearch-x ") + RADSEARCH_VERSION + "\n");
+  EXPECT_STRNE(RADSEARCH_VERSION, "");
 }
 
 // What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).
