@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/load_generator.h"
 #include "client/planner_client.h"
@@ -492,22 +493,30 @@ int Main(int argc, char** argv) {
       ->envname("RADSEARCH_PLANNER");
   policies->add_flag("--json", json, "JSON output");
 
+  // `models` and `jobs` own --server and --json: their actions pass them up (the tool's
+  // fallthrough), so they go before or after the action.
+  auto group_options = [&json](CLI::App* group, std::string& server, const char* what,
+                               const char* env, const char* json_what) {
+    group->add_option("--server", server, what)->capture_default_str()->envname(env);
+    group->add_flag("--json", json, json_what);
+    const std::string name = absl::StrCat("radsearch ", group->get_name());
+    for (CLI::App* action : group->get_subcommands({})) {
+      action->footer(absl::StrCat("--server HOST:PORT (or ", env, ") and --json: options of ", name,
+                                  " (", name, " --help), before or after the action.\n",
+                                  kTlsFooter));
+    }
+  };
   CLI::App* models = app.add_subcommand("models", "the planner's models: list | show NAME");
   models->require_subcommand(1);
   CLI::App* models_list = models->add_subcommand("list", "every loaded model version");
-  models_list->add_option("--server", server_planner, "planner address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
-  models_list->add_flag("--json", json, "JSON output");
   std::string model_name;
   int model_version = 0;
   CLI::App* models_show =
       models->add_subcommand("show", "one model version with its metadata (JSON)");
   models_show->add_option("name", model_name, "model name (default: the default model)");
   models_show->add_option("--version", model_version, "version; 0 = newest")->capture_default_str();
-  models_show->add_option("--server", server_planner, "planner address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
+  group_options(models, server_planner, "planner address", "RADSEARCH_PLANNER",
+                "JSON output of list (show always prints JSON)");
 
   std::string health_service;
   CLI::App* health =
@@ -546,13 +555,10 @@ int Main(int argc, char** argv) {
   for (const char* action : {"list", "show", "watch", "cancel"}) {
     CLI::App* sub = jobs->add_subcommand(
         action, std::string(action) + (std::string(action) == "list" ? " every job" : " one job"));
-    sub->add_option("--server", server_trainer, "trainer address")
-        ->capture_default_str()
-        ->envname("RADSEARCH_TRAINER");
-    sub->add_flag("--json", json, "JSON output");
     if (std::string(action) != "list") sub->add_option("job_id", job_id, "job id")->required();
     sub->callback([&jobs_action, action] { jobs_action = action; });
   }
+  group_options(jobs, server_trainer, "trainer address", "RADSEARCH_TRAINER", "JSON output");
 
   BenchFlags bf;
   CLI::App* bench = app.add_subcommand("bench",
@@ -573,9 +579,7 @@ int Main(int argc, char** argv) {
   bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();
   bench->add_flag("--json", bf.json, "JSON output");
 
-  for (CLI::App* command : {search, policies, models_list, models_show, health, finetune, bench})
-    command->footer(kTlsFooter);
-  for (CLI::App* command : jobs->get_subcommands({})) command->footer(kTlsFooter);
+  for (CLI::App* command : {search, policies, health, finetune, bench}) command->footer(kTlsFooter);
   if (std::optional<int> code = ParseCommandLine(app, argc, argv, kTool)) return *code;
   ff.tls_args = absl::StrCat(tls.tls ? " --tls" : "", tls.ca_file.empty() ? "" : " --tls-ca ",
                              tls.ca_file, tls.cert_file.empty() ? "" : " --tls-cert ",

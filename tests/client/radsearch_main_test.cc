@@ -242,6 +242,32 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
 }
 
+// `models` and `jobs` take --server and --json before their action as well as after it.
+TEST_F(RadsearchCliTest, GroupOptionsGoBeforeOrAfterTheAction) {
+  for (const std::string& args :
+       {"models" + planner_addr_ + " --json list", "models list --json" + planner_addr_,
+        "models --json list" + planner_addr_}) {
+    const Result r = Cli(args);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out).size(), 1u) << args;
+  }
+  Result r = Cli("models" + planner_addr_ + " show");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out).contains("metadata"));
+  for (const std::string& args :
+       {"jobs" + trainer_addr_ + " --json list", "jobs list --json" + trainer_addr_}) {
+    r = Cli(args);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array()) << args;
+  }
+  r = Cli("jobs" + trainer_addr_ + " show job-000009");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("NOT_FOUND"), std::string::npos) << r.err;
+  // The leaf's help says where its options are.
+  r = Cli("jobs list --help");
+  EXPECT_NE(r.out.find("--server"), std::string::npos) << r.out;
+}
+
 TEST_F(RadsearchCliTest, FinetuneWaitThenThePlannerServesTheLayout) {
   Result r = Cli("finetune --layout one-wall --episodes 20 --wait --json" + trainer_addr_);
   ASSERT_EQ(r.code, 0) << r.err;
