@@ -181,13 +181,18 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
     PrintJson(j);
     return 0;
   }
+  // The planner, not the simulated detector, ends the search: it may walk over the source's
+  // node and on, and what counts is where it stopped.
+  const bool on_node = r->record.path.back().position == NearestNode(*source);
+  const std::string outcome =
+      on_node                      ? "found the source's node"
+      : r->final_distance <= reach ? "came within reach of the source (not on its node)"
+      : r->record.found            ? "did NOT reach the source (it passed over the source's node)"
+                                   : "did NOT reach the source";
   std::printf(
       "%s after %d moves (shortest path %d) with policy %s%s, ending %.2f m from the source; the "
       "planner %s.\n",
-      r->record.found              ? "found the source's node"
-      : r->final_distance <= reach ? "came within reach of the source (not on its node)"
-                                   : "did NOT reach the source",
-      r->record.steps, r->record.oracle_steps, r->record.policy.c_str(),
+      outcome.c_str(), r->record.steps, r->record.oracle_steps, r->record.policy.c_str(),
       r->started.model().empty()
           ? ""
           : absl::StrFormat(" (model %s/%d)", r->started.model(), r->started.model_version())

@@ -116,6 +116,23 @@ TEST_F(RadsearchCliTest, SearchDrawsTheMapWithoutATerminal) {
   EXPECT_NE(told.out.find("found the source's node"), std::string::npos) << told.out;
 }
 
+// The planner ends a search, not the simulated detector: one that walks over the source's node
+// and on says so, and where it stopped.
+TEST_F(RadsearchCliTest, ASearchThatPassesTheSourceSaysWhereItStopped) {
+  // No source signal: the first move (right) walks over the source's node, the planner never
+  // declares the source, and the search ends at the step limit.
+  const Result r =
+      Cli("search --layout empty --source 1,0.2 --intensity 0 --policy bayes "
+          "--max-steps 30" +
+          planner_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(
+      r.out.find("did NOT reach the source (it passed over the source's node) after 30 moves"),
+      std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("ended without declaring the source"), std::string::npos) << r.out;
+}
+
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   Result r = Cli("search --layout no-such-layout --source 1,1" + planner_addr_);
   EXPECT_EQ(r.code, 1);
