@@ -1,5 +1,7 @@
 #include "client/load_generator.h"
 
+#include <grpcpp/alarm.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -57,10 +59,15 @@ class Detector {
     shared_->errors.fetch_add(1);
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
-      if (shared_->first_error.empty()) shared_->first_error = status.error_message();
+      if (shared_->first_error.empty()) {
+        shared_->first_error = server::FromGrpcStatus(status).ToString();
+      }
     }
-    // Carry on with a fresh search (a planner restart or a freed session, say).
-    StartSearch();
+    if (shared_->stopping.load()) return Stop();
+    // Carry on with a fresh search (a planner restart or a freed session, say), after a pause.
+    retry_.Set(std::chrono::system_clock::now() +
+                   std::chrono::microseconds(static_cast<std::int64_t>(kRetryPauseSeconds * 1e6)),
+               [this](bool) { StartSearch(); });
   }
 
   void Stop() {
@@ -121,6 +128,7 @@ class Detector {
   Shared* shared_;
   SearchEnv env_;
   std::unique_ptr<grpc::ClientContext> ctx_;
+  grpc::Alarm retry_;  // Paces the next search after a failed call.
   v1::StartSearchRequest start_request_;
   v1::StartSearchResponse start_response_;
   v1::ObserveRequest observe_request_;

@@ -14,6 +14,10 @@
 
 namespace radsearch::client {
 
+// After a failed call a session waits this long before it starts its next search, so that a
+// planner that is down or restarting is not called in a tight loop.
+inline constexpr double kRetryPauseSeconds = 0.1;
+
 struct LoadOptions {
   int sessions = 64;      // Concurrent searches, each with one call in flight at a time.
   double seconds = 10.0;  // Measuring time (after a warm-up).
@@ -35,12 +39,13 @@ struct LoadReport {
   double p90_us = 0.0;
   double p99_us = 0.0;
   double max_us = 0.0;
-  std::string first_error;
+  std::string first_error;  // "CODE: message" of the first failed call.
 };
 
 // Runs `options.sessions` independent search loops (StartSearch, Observe until the
 // planner ends the search, EndSearch, next search) on the callback API, so that a few
-// threads keep every session busy. Fails when the first StartSearch fails.
+// threads keep every session busy; a failed call counts as an error, and the session starts
+// a new search kRetryPauseSeconds later. Fails when the first StartSearch fails.
 absl::StatusOr<LoadReport> RunLoad(std::shared_ptr<grpc::Channel> channel,
                                    const LoadOptions& options);
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "client/planner_client.h"
 #include "server/planner/planner_server.h"
 #include "tests/support/loopback.h"
@@ -35,6 +38,31 @@ TEST_F(LoadGeneratorTest, ManySessionsSearchAndAreMeasured) {
   EXPECT_NEAR(r->observations_per_second * r->seconds, static_cast<double>(r->observations), 1.0);
   // Every search was ended: nothing is left on the server.
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+// A planner that goes away mid-run: each session waits a little after a failed call instead
+// of calling again at once, and the report names the error's code.
+TEST_F(LoadGeneratorTest, APlannerThatStopsIsNotHammered) {
+  LoadOptions o;
+  o.sessions = 4;
+  o.seconds = 1.0;
+  o.warmup_seconds = 0.1;
+  std::thread stop([this] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    server_.reset();
+  });
+  absl::StatusOr<LoadReport> r = RunLoad(channel_, o);
+  stop.join();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->observations, 0);
+  EXPECT_GT(r->errors, 0);
+  // At most one failure per session every kRetryPause, and a call cut off by the stop each.
+  const double runtime = o.warmup_seconds + o.seconds + 0.5;  // With the wind-down.
+  EXPECT_LE(r->errors, o.sessions * (2 + static_cast<int>(runtime / kRetryPauseSeconds)))
+      << r->first_error;
+  const bool named =
+      r->first_error.rfind("UNAVAILABLE: ", 0) == 0 || r->first_error.rfind("CANCELLED: ", 0) == 0;
+  EXPECT_TRUE(named) << r->first_error;
 }
 
 TEST_F(LoadGeneratorTest, BadOptionsAndAnUnknownPolicyAreErrors) {
