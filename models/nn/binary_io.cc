@@ -25,6 +25,7 @@ std::uint64_t Checksum64(std::string_view bytes) {
 
 bool ByteReader::Raw(void* p, size_t n) {
   if (remaining() < n) return false;
+  if (n == 0) return true;  // `p` may be the null data() of an empty vector.
   std::memcpy(p, in_.data() + pos_, n);
   pos_ += n;
   return true;

@@ -57,6 +57,26 @@ TEST(ByteIoTest, ReadsBackWhatWasWritten) {
   EXPECT_EQ(r.position(), w.data().size());
 }
 
+// Empty vectors and strings read back empty: nothing is copied into a vector that has no
+// storage yet (memcpy into a null pointer is undefined even for 0 bytes; UBSan checks it).
+TEST(ByteIoTest, EmptyVectorsAndStringsReadBack) {
+  ByteWriter w;
+  w.Floats({});
+  w.Bytes("");
+  w.U32(7);
+  ByteReader r(w.data());
+  FloatVector floats;
+  std::string bytes = "old";
+  std::uint32_t after = 0;
+  ASSERT_TRUE(r.Floats(&floats, 10));
+  ASSERT_TRUE(r.Bytes(&bytes, 10));
+  ASSERT_TRUE(r.U32(&after));
+  EXPECT_TRUE(floats.empty());
+  EXPECT_TRUE(bytes.empty());
+  EXPECT_EQ(after, 7u);
+  EXPECT_EQ(r.remaining(), 0u);
+}
+
 TEST(ByteIoTest, AReadPastTheEndFailsAndConsumesNothing) {
   ByteWriter w;
   w.U32(7);
