@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RADSEARCH_NATIVE "Optimise for the building machine's CPU (-march=native). Turn off for binaries that must run on other x86-64 machines." ON)
 option(RADSEARCH_BUILD_TESTS "Build the unit tests and benchmarks" ON)
+option(RADSEARCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any undefined behaviour aborts), for running the tests" OFF)
 
 add_compile_options(-Wall -Wextra)
 # What --version and the servers' start-up lines print.
@@ -23,6 +24,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 if(RADSEARCH_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(RADSEARCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
