@@ -65,9 +65,12 @@ class Detector {
     }
     if (shared_->stopping.load()) return Stop();
     // Carry on with a fresh search (a planner restart or a freed session, say), after a pause.
-    retry_.Set(std::chrono::system_clock::now() +
-                   std::chrono::microseconds(static_cast<std::int64_t>(kRetryPauseSeconds * 1e6)),
-               [this](bool) { StartSearch(); });
+    // A new alarm each time: the last one's callback may still be returning on another thread
+    // (it started the call that failed), and its alarm keeps itself alive until it has.
+    retry_ = std::make_unique<grpc::Alarm>();
+    retry_->Set(std::chrono::system_clock::now() +
+                    std::chrono::microseconds(static_cast<std::int64_t>(kRetryPauseSeconds * 1e6)),
+                [this](bool) { StartSearch(); });
   }
 
   void Stop() {
@@ -128,7 +131,7 @@ class Detector {
   Shared* shared_;
   SearchEnv env_;
   std::unique_ptr<grpc::ClientContext> ctx_;
-  grpc::Alarm retry_;  // Paces the next search after a failed call.
+  std::unique_ptr<grpc::Alarm> retry_;  // Paces the next search after a failed call.
   v1::StartSearchRequest start_request_;
   v1::StartSearchResponse start_response_;
   v1::ObserveRequest observe_request_;
