@@ -568,6 +568,10 @@ absl::Status Reproduce(const ReproduceOptions& options) {
   const std::string header = absl::StrFormat(
       "# radsearch: the paper's experiments reproduced\n\n"
       "Command: `%s`  \nSeed: %llu%s  \nModel: %s  \nMachine: %s  \nTotal run time: %.0f s\n\n"
+      "The figures are exact for this machine's CPU. A build for its CPU (`-march=native`, the "
+      "default) vectorises its sums for it, so on another CPU they may round differently; a "
+      "near-tie between two moves can then break the other way, and a row can move within its "
+      "interval.\n\n"
       "Navigators: %s. `oracle` walks the shortest path to the true source (the lower bound); "
       "`dqn` is the shipped model, the paper's QL; `gradient` the paper's GS; `bayes` the "
       "Bayesian planner. Every navigator meets the same sources (paired by seed).\n\n",

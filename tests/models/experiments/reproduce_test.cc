@@ -31,6 +31,7 @@ TEST(ReproduceTest, EstimateWritesItsTableAndReport) {
   EXPECT_NE(report.find("paper Table 1"), std::string::npos);
   EXPECT_NE(report.find("| uniform3 |"), std::string::npos);
   EXPECT_NE(report.find("Seed: 1 (--quick"), std::string::npos);
+  EXPECT_NE(report.find("The figures are exact for this machine's CPU."), std::string::npos);
   EXPECT_EQ(report.find("trap1"), std::string::npos);
 }
 
