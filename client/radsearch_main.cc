@@ -411,6 +411,12 @@ int Bench(const ChannelPtr& channel, const BenchFlags& f) {
   return r->errors == 0 ? 0 : 1;
 }
 
+// --server of a command: the address (its default shown in --help), from `env` where the
+// command line does not give it.
+void AddServerOption(CLI::App* command, std::string& address, const char* what, const char* env) {
+  command->add_option("--server", address, what)->capture_default_str()->envname(env);
+}
+
 int Main(int argc, char** argv) {
   // A failed call's message already holds what gRPC says (a refused TLS handshake, say).
   server::SilenceGrpcLogs();
@@ -450,9 +456,7 @@ int Main(int argc, char** argv) {
       "search",
       "play a simulated detector against the planner and draw the search live: the planner "
       "chooses every move and says when its estimate puts the source at the detector");
-  search->add_option("--server", sf.server, "planner address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
+  AddServerOption(search, sf.server, "planner address", "RADSEARCH_PLANNER");
   search->add_option("--layout", sf.layout, "layout file, or a shipped layout name")
       ->capture_default_str();
   search->add_option("--start", sf.start, "start node X,Y")->capture_default_str();
@@ -493,16 +497,14 @@ int Main(int argc, char** argv) {
   std::string server_trainer = "127.0.0.1:50052";
   bool json = false;
   CLI::App* policies = app.add_subcommand("policies", "list the navigators the planner serves");
-  policies->add_option("--server", server_planner, "planner address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
+  AddServerOption(policies, server_planner, "planner address", "RADSEARCH_PLANNER");
   policies->add_flag("--json", json, "JSON output");
 
   // `models` and `jobs` own --server and --json: their actions pass them up (the tool's
   // fallthrough), so they go before or after the action.
   auto group_options = [&json](CLI::App* group, std::string& server, const char* what,
                                const char* env, const char* json_what) {
-    group->add_option("--server", server, what)->capture_default_str()->envname(env);
+    AddServerOption(group, server, what, env);
     group->add_flag("--json", json, json_what);
     const std::string name = absl::StrCat("radsearch ", group->get_name());
     for (CLI::App* action : group->get_subcommands({})) {
@@ -526,9 +528,7 @@ int Main(int argc, char** argv) {
   std::string health_service;
   CLI::App* health =
       app.add_subcommand("health", "grpc.health.v1 status of a server (exit 0 when SERVING)");
-  health->add_option("--server", server_planner, "server address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
+  AddServerOption(health, server_planner, "server address", "RADSEARCH_PLANNER");
   health->add_option("--service", health_service, "service name; default: the whole server");
 
   FineTuneFlags ff;
@@ -536,9 +536,7 @@ int Main(int argc, char** argv) {
       app.add_subcommand("finetune",
                          "submit wall layouts to the trainer: it fine-tunes a model on them and "
                          "publishes a new version the planner then uses for those layouts");
-  finetune->add_option("--server", ff.server, "trainer address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_TRAINER");
+  AddServerOption(finetune, ff.server, "trainer address", "RADSEARCH_TRAINER");
   finetune->add_option("--layout", ff.layouts, "layout file or shipped name (repeat for several)")
       ->required();
   finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
@@ -569,9 +567,7 @@ int Main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench",
                                        "load generator: concurrent simulated searches; prints "
                                        "Observe latency percentiles and observations per second");
-  bench->add_option("--server", bf.server, "planner address")
-      ->capture_default_str()
-      ->envname("RADSEARCH_PLANNER");
+  AddServerOption(bench, bf.server, "planner address", "RADSEARCH_PLANNER");
   bench->add_option("--sessions", bf.sessions, "concurrent searches")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
