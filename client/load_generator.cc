@@ -90,7 +90,7 @@ class Detector {
     start_request_.set_seed(i);
     ctx_ = std::make_unique<grpc::ClientContext>();
     shared_->stub->async()->StartSearch(
-        ctx_.get(), &start_request_, &start_response_, [this](grpc::Status s) {
+        ctx_.get(), &start_request_, &start_response_, [this](const grpc::Status& s) {
           if (!s.ok()) return Fail(s);
           observe_request_.set_session_id(start_response_.session_id());
           Observe(env_.first_measurement());
@@ -102,7 +102,7 @@ class Detector {
     ctx_ = std::make_unique<grpc::ClientContext>();
     const Clock::time_point sent = Clock::now();
     shared_->stub->async()->Observe(
-        ctx_.get(), &observe_request_, &guidance_, [this, sent](grpc::Status s) {
+        ctx_.get(), &observe_request_, &guidance_, [this, sent](const grpc::Status& s) {
           if (!s.ok()) return Fail(s);
           if (shared_->measuring.load()) {
             latencies_us_.push_back(
@@ -121,7 +121,7 @@ class Detector {
     end_request_.set_session_id(start_response_.session_id());
     ctx_ = std::make_unique<grpc::ClientContext>();
     shared_->stub->async()->EndSearch(ctx_.get(), &end_request_, &end_response_,
-                                      [this](grpc::Status s) {
+                                      [this](const grpc::Status& s) {
                                         if (!s.ok()) return Fail(s);
                                         if (shared_->measuring.load()) shared_->searches++;
                                         StartSearch();
@@ -151,7 +151,7 @@ double Percentile(std::vector<double>& v, double q) {
 
 }  // namespace
 
-absl::StatusOr<LoadReport> RunLoad(std::shared_ptr<grpc::Channel> channel,
+absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel,
                                    const LoadOptions& options) {
   if (options.sessions < 1) return absl::InvalidArgumentError("sessions must be >= 1");
   if (!(options.seconds > 0.0)) return absl::InvalidArgumentError("seconds must be > 0");
@@ -175,6 +175,7 @@ absl::StatusOr<LoadReport> RunLoad(std::shared_ptr<grpc::Channel> channel,
   }
   Shared shared(stub.get(), &options);
   std::vector<std::unique_ptr<Detector>> detectors;
+  detectors.reserve(static_cast<size_t>(options.sessions));
   for (int i = 0; i < options.sessions; ++i)
     detectors.push_back(std::make_unique<Detector>(&shared));
   shared.running = options.sessions;

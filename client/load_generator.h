@@ -46,7 +46,7 @@ struct LoadReport {
 // planner ends the search, EndSearch, next search) on the callback API, so that a few
 // threads keep every session busy; a failed call counts as an error, and the session starts
 // a new search kRetryPauseSeconds later. Fails when the first StartSearch fails.
-absl::StatusOr<LoadReport> RunLoad(std::shared_ptr<grpc::Channel> channel,
+absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel,
                                    const LoadOptions& options);
 
 }  // namespace radsearch::client

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -81,7 +82,7 @@ nlohmann::json ModelJson(const v1::ModelInfo& m, bool full) {
 }
 
 std::string Bar(double fraction, int width) {
-  const int n = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width + 0.5);
+  const int n = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
   return "[" + std::string(static_cast<size_t>(n), '#') +
          std::string(static_cast<size_t>(width - n), '.') + "]";
 }

@@ -68,9 +68,9 @@ absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> DoubleDqnTrainer::Create(Optio
 DoubleDqnTrainer::DoubleDqnTrainer(Options options, nn::QNetwork online)
     : options_(std::move(options)),
       config_(options_.config),
-      online_(online),
-      target_(online),
-      adam_(online.param_count(),
+      online_(std::move(online)),
+      target_(online_),
+      adam_(online_.param_count(),
             {config_.learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon}),
       epsilon_(config_.epsilon_start, config_.epsilon_end, config_.epsilon_decay_steps),
       replay_(config_.replay_capacity, WithSourcePlane() ? (config_.network.input_width - 2) *
@@ -78,7 +78,7 @@ DoubleDqnTrainer::DoubleDqnTrainer(Options options, nn::QNetwork online)
                                                          : 0),
       pool_(config_.threads),
       workers_(config_.threads),
-      act_input_(online.input_size()) {
+      act_input_(online_.input_size()) {
   scenarios_ = options_.scenarios;
   if (!scenarios_) {
     scenarios_ =

@@ -21,6 +21,7 @@ double DrawIntensity(const TrainingScenarioOptions& options, Rng& rng) {
 
 Area OneWallArea() {
   std::vector<Cell> walls;
+  walls.reserve(6);
   for (int y = 0; y < 6; ++y) walls.push_back({5, y});
   return *Area::FromWalls(10, 10, walls);
 }

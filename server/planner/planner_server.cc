@@ -6,7 +6,8 @@
 
 namespace radsearch::planner {
 
-absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(PlannerOptions options) {
+absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
+    const PlannerOptions& options) {
   std::unique_ptr<PlannerServer> p(new PlannerServer());
   ModelRegistry::Options ro;
   ro.store_dir = options.store_dir.empty() ? PretrainedStoreDir() : options.store_dir;

@@ -26,7 +26,7 @@ struct PlannerOptions {
 // every rescan). Thread-safe.
 class PlannerServer {
  public:
-  static absl::StatusOr<std::unique_ptr<PlannerServer>> Create(PlannerOptions options);
+  static absl::StatusOr<std::unique_ptr<PlannerServer>> Create(const PlannerOptions& options);
   ~PlannerServer();
 
   int port() const { return server_->port(); }

@@ -9,7 +9,9 @@
 #include "server/common/grpc_server.h"
 #include "server/planner/planner_server.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   radsearch::server::BlockTerminationSignals();
   radsearch::planner::PlannerOptions options;
   radsearch::server::ServerFlags server_flags;
@@ -58,4 +60,12 @@ int main(int argc, char** argv) {
         return absl::StrCat("finishing running calls and shutting down (",
                             s.sessions().live_sessions(), " live sessions)");
       });
+}
+
+}  // namespace
+
+// An exception that reaches here unwinds the server (a running job checkpoints) and exits 1
+// with its message.
+int main(int argc, char** argv) {
+  return radsearch::RunToolMain("radsearch-planner", Main, argc, argv);
 }

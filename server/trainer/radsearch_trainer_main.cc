@@ -8,7 +8,9 @@
 #include "server/common/grpc_server.h"
 #include "server/trainer/trainer_server.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   radsearch::server::BlockTerminationSignals();
   radsearch::trainer::TrainerOptions options;
   radsearch::server::ServerFlags server_flags;
@@ -62,4 +64,12 @@ int main(int argc, char** argv) {
       [](TrainerServer&) {
         return std::string("stopping (a running job checkpoints and resumes on restart)");
       });
+}
+
+}  // namespace
+
+// An exception that reaches here unwinds the server (a running job checkpoints) and exits 1
+// with its message.
+int main(int argc, char** argv) {
+  return radsearch::RunToolMain("radsearch-trainer", Main, argc, argv);
 }
