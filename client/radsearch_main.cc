@@ -458,7 +458,7 @@ int Main(int argc, char** argv) {
       "play a simulated detector against the planner and draw the search live: the planner "
       "chooses every move and says when its estimate puts the source at the detector");
   AddServerOption(search, sf.server, "planner address", "RADSEARCH_PLANNER");
-  search->add_option("--layout", sf.layout, "layout file, or a shipped layout name")
+  search->add_option("--layout", sf.layout, LayoutHelp("the area to search"))
       ->capture_default_str();
   search->add_option("--start", sf.start, "start node X,Y")->capture_default_str();
   search->add_option("--source", sf.source, "true source position X,Y in metres (the simulator's)")
@@ -538,7 +538,9 @@ int Main(int argc, char** argv) {
                          "submit wall layouts to the trainer: it fine-tunes a model on them and "
                          "publishes a new version the planner then uses for those layouts");
   AddServerOption(finetune, ff.server, "trainer address", "RADSEARCH_TRAINER");
-  finetune->add_option("--layout", ff.layouts, "layout file or shipped name (repeat for several)")
+  finetune
+      ->add_option("--layout", ff.layouts,
+                   LayoutHelp("a wall layout to fine-tune on (repeat for several)"))
       ->required();
   finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
       ->capture_default_str();
@@ -575,7 +577,8 @@ int Main(int argc, char** argv) {
   bench->add_option("--seconds", bf.seconds, "measuring time")
       ->capture_default_str()
       ->check(Positive());
-  bench->add_option("--layout", bf.layout, "layout file or shipped name")->capture_default_str();
+  bench->add_option("--layout", bf.layout, LayoutHelp("the area of every search"))
+      ->capture_default_str();
   bench->add_option("--intensity", bf.intensity, "source intensity, cps")->capture_default_str();
   bench->add_option("--policy", bf.policy, "navigator; default: the planner's");
   bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();

@@ -73,6 +73,11 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir) {
   return names;
 }
 
+std::string LayoutHelp(const std::string& what) {
+  return absl::StrCat(what, ": a layout file, or a shipped layout's name (",
+                      absl::StrJoin(ShippedLayouts(ShippedLayoutDir()), ", "), ")");
+}
+
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir) {
   std::error_code ec;
   if (std::filesystem::is_regular_file(spec, ec)) return Area::FromLayoutFile(spec);

@@ -26,6 +26,10 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 // tree's models/layouts.
 std::string ShippedLayoutDir();
 
+// The --help text of a layout option: "<what>: a layout file, or a shipped layout's name
+// (empty, one-wall, ...)", the names read from ShippedLayoutDir().
+std::string LayoutHelp(const std::string& what);
+
 // Loads `spec` as a layout file path, or else as the name of a shipped layout in
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);

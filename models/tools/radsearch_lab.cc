@@ -121,10 +121,7 @@ void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
 }
 
 void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
-  cmd->add_option("--layout", f->layout,
-                  "Area layout file, or the name of a shipped layout (empty, one-wall, "
-                  "trap1-{0,2,4,6,8}m, trap2)")
-      ->required();
+  cmd->add_option("--layout", f->layout, LayoutHelp("The area"))->required();
   cmd->add_option("--start", f->start, "Detector start node X,Y")->capture_default_str();
   cmd->add_option("--intensity", f->intensity, "Source intensity I in cps (lambda = b + I/d^2)")
       ->check(NonNegative())

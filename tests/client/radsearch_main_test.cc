@@ -86,6 +86,16 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
 }
 
+TEST_F(RadsearchCliTest, LayoutHelpNamesTheShippedLayouts) {
+  for (const char* cmd : {"search", "finetune", "bench"}) {
+    const Result r = Cli(std::string(cmd) + " --help");
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+    for (const char* name : {"empty", "one-wall", "trap1-4m", "trap2"}) {
+      EXPECT_NE(r.out.find(name), std::string::npos) << cmd << " --help lacks " << name;
+    }
+  }
+}
+
 TEST_F(RadsearchCliTest, SearchJsonMatchesTheLabContract) {
   const Result r =
       Cli("search --layout one-wall --source 8.2,2.3 --intensity 1000 --json" + planner_addr_);

@@ -37,6 +37,14 @@ TEST(LabArgsTest, LoadsShippedLayoutsByNameOrPath) {
   EXPECT_EQ(ShippedLayoutDir(), RADSEARCH_LAYOUT_DIR);
 }
 
+TEST(LabArgsTest, LayoutHelpNamesEveryShippedLayout) {
+  const std::string help = LayoutHelp("the area");
+  EXPECT_EQ(help.rfind("the area: a layout file, or a shipped layout's name (", 0), 0u) << help;
+  for (const std::string& name : ShippedLayouts(ShippedLayoutDir())) {
+    EXPECT_NE(help.find(name), std::string::npos) << name << " missing from: " << help;
+  }
+}
+
 TEST(LabArgsTest, VersionFlagPrintsTheToolAndTheProjectVersion) {
   CLI::App app;
   AddVersionFlag(app, "radsearch-x");
