@@ -39,22 +39,23 @@ struct Shared {
   std::string first_error;
 };
 
+// The simulated detectors' environment: the planner, not the simulator, ends a search.
+SearchEnvOptions BenchEnvOptions() {
+  SearchEnvOptions o;
+  o.end_at_source = false;
+  return o;
+}
+
 // One detector: a loop of searches, each call issued from the previous one's callback.
 class Detector {
  public:
-  explicit Detector(Shared* shared) : shared_(shared), env_(EnvOptions(*shared->options)) {}
+  explicit Detector(Shared* shared) : shared_(shared), env_(BenchEnvOptions()) {}
 
   void Begin() { StartSearch(); }
   const std::vector<double>& latencies_us() const { return latencies_us_; }
   std::int64_t observations() const { return observations_; }
 
  private:
-  static SearchEnvOptions EnvOptions(const LoadOptions&) {
-    SearchEnvOptions o;
-    o.end_at_source = false;
-    return o;
-  }
-
   void Fail(const grpc::Status& status) {
     shared_->errors.fetch_add(1);
     {
@@ -155,6 +156,14 @@ absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel
                                    const LoadOptions& options) {
   if (options.sessions < 1) return absl::InvalidArgumentError("sessions must be >= 1");
   if (!(options.seconds > 0.0)) return absl::InvalidArgumentError("seconds must be > 0");
+  {
+    // A scenario the simulated detectors cannot run (a negative intensity, say) is an error
+    // before any call, not sessions that stop without a word.
+    SearchEnv env(BenchEnvOptions());
+    const Scenario sc = TestScenarios(options.area, options.start, options.intensity_cps)
+                            .Generate(DeriveSeed(options.seed, 0));
+    if (absl::Status s = env.Reset(sc.area, sc.spec); !s.ok()) return s;
+  }
   auto stub = v1::SearchPlanner::NewStub(channel);
   {
     // One synchronous search start first, so that a wrong address or policy is an error.

@@ -464,14 +464,19 @@ int Main(int argc, char** argv) {
   search->add_option("--source", sf.source, "true source position X,Y in metres (the simulator's)")
       ->required();
   search->add_option("--intensity", sf.intensity, "source intensity, cps at 1 m")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(NonNegative());
   search->add_option("--policy", sf.policy,
                      "navigator (radsearch policies); default: the planner's");
   search->add_option("--model", sf.model, "model for dqn; default: chosen by the planner");
   search->add_option("--model-version", sf.model_version, "model version; 0 = newest")
       ->capture_default_str();
-  search->add_option("--background", sf.background, "background rate, cps")->capture_default_str();
-  search->add_option("--max-steps", sf.max_steps, "moves at most")->capture_default_str();
+  search->add_option("--background", sf.background, "background rate, cps")
+      ->capture_default_str()
+      ->check(Positive());
+  search->add_option("--max-steps", sf.max_steps, "moves at most")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   search->add_option("--seed", sf.seed, "seeds the simulated counts and the policy")
       ->capture_default_str();
   search
@@ -579,7 +584,9 @@ int Main(int argc, char** argv) {
       ->check(Positive());
   bench->add_option("--layout", bf.layout, LayoutHelp("the area of every search"))
       ->capture_default_str();
-  bench->add_option("--intensity", bf.intensity, "source intensity, cps")->capture_default_str();
+  bench->add_option("--intensity", bf.intensity, "source intensity, cps")
+      ->capture_default_str()
+      ->check(NonNegative());
   bench->add_option("--policy", bf.policy, "navigator; default: the planner's");
   bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();
   bench->add_flag("--json", bf.json, "JSON output");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <limits>
 #include <thread>
 
 #include "client/planner_client.h"
@@ -75,6 +76,22 @@ TEST_F(LoadGeneratorTest, BadOptionsAndAnUnknownPolicyAreErrors) {
   o.seconds = 0.2;
   o.policy = "teleport";
   EXPECT_TRUE(absl::IsNotFound(RunLoad(channel_, o).status()));
+}
+
+// A source the simulated detectors cannot measure is an error before any search, not a run
+// that reports no observations and no errors.
+TEST_F(LoadGeneratorTest, AnUnusableSourceIsAnError) {
+  LoadOptions o;
+  o.sessions = 2;
+  o.seconds = 0.2;
+  o.warmup_seconds = 0.0;
+  for (double intensity : {-5.0, std::numeric_limits<double>::infinity()}) {
+    o.intensity_cps = intensity;
+    const absl::Status s = RunLoad(channel_, o).status();
+    EXPECT_TRUE(absl::IsInvalidArgument(s)) << intensity << ": " << s;
+    EXPECT_NE(s.message().find("intensity"), std::string::npos) << s;
+  }
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 
 }  // namespace

@@ -86,6 +86,20 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
 }
 
+// Values no search can use are usage errors before any call, naming the option.
+TEST_F(RadsearchCliTest, UnusableSearchValuesAreUsageErrors) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"search --source 3,3 --max-steps 0", "--max-steps"},
+      {"search --source 3,3 --intensity -5", "--intensity"},
+      {"search --source 3,3 --background 0", "--background"},
+      {"bench --intensity -5 --seconds 1", "--intensity"}};
+  for (const auto& [args, option] : cases) {
+    const Result r = Cli(std::string(args) + " --server " + planner_addr_);
+    EXPECT_TRUE(testing::IsUsageError(r, "radsearch")) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
+  }
+}
+
 TEST_F(RadsearchCliTest, LayoutHelpNamesTheShippedLayouts) {
   for (const char* cmd : {"search", "finetune", "bench"}) {
     const Result r = Cli(std::string(cmd) + " --help");
