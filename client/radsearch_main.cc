@@ -48,7 +48,7 @@ void PrintJson(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str())
 
 nlohmann::json JobJson(const v1::Job& j) {
   nlohmann::json out = {{"job_id", j.job_id()},
-                        {"state", JobStateName(j.state())},
+                        {"state", server::JobStateName(j.state())},
                         {"base_model", j.request().base_model()},
                         {"base_version", j.request().base_version()},
                         {"layouts", j.request().layouts_size()},
@@ -92,7 +92,7 @@ void PrintJobLine(const v1::Job& j, bool tty) {
                                                 static_cast<double>(j.episodes_total())
                                           : 0.0;
   std::fprintf(stderr, "%s%s %-9s %s %lld/%lld episodes, reward %.2f, %.0f s, ETA %.0f s%s",
-               tty ? "\r\033[K" : "", j.job_id().c_str(), JobStateName(j.state()).c_str(),
+               tty ? "\r\033[K" : "", j.job_id().c_str(), server::JobStateName(j.state()).c_str(),
                Bar(f, 30).c_str(), static_cast<long long>(j.episodes_done()),
                static_cast<long long>(j.episodes_total()), j.mean_reward(), j.elapsed_seconds(),
                j.eta_seconds(), tty ? "" : "\n");
@@ -301,7 +301,7 @@ int WatchJob(TrainerClient& client, const std::string& id, bool json) {
   if (json) {
     PrintJson(JobJson(*last));
   } else {
-    std::printf("%s %s: %s\n", last->job_id().c_str(), JobStateName(last->state()).c_str(),
+    std::printf("%s %s: %s\n", last->job_id().c_str(), server::JobStateName(last->state()).c_str(),
                 last->message().c_str());
     if (!last->evaluation_json().empty()) {
       std::printf("evaluation (base vs tuned):\n%s\n",
@@ -351,7 +351,8 @@ int Jobs(const ChannelPtr& channel, const std::string& action, const std::string
         j.push_back(JobJson(job));
       } else {
         std::printf("%s %-9s %lld/%lld episodes  %s\n", job.job_id().c_str(),
-                    JobStateName(job.state()).c_str(), static_cast<long long>(job.episodes_done()),
+                    server::JobStateName(job.state()).c_str(),
+                    static_cast<long long>(job.episodes_done()),
                     static_cast<long long>(job.episodes_total()), job.message().c_str());
       }
     }

@@ -2,7 +2,6 @@
 
 #include <optional>
 
-#include "absl/strings/ascii.h"
 #include "client/call.h"
 #include "client/retry_pacer.h"
 #include "server/common/proto_convert.h"
@@ -70,13 +69,6 @@ absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,
       return status.ok() ? absl::UnavailableError("the watch ended before the job did") : status;
     }
   }
-}
-
-std::string JobStateName(v1::JobState state) {
-  std::string name = v1::JobState_Name(state);
-  const std::string prefix = "JOB_STATE_";
-  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
-  return absl::AsciiStrToLower(name);
 }
 
 }  // namespace radsearch::client

@@ -38,9 +38,6 @@ class TrainerClient {
   std::unique_ptr<v1::Trainer::Stub> stub_;
 };
 
-// "queued", "running", "succeeded", "failed", "cancelled".
-std::string JobStateName(v1::JobState state);
-
 }  // namespace radsearch::client
 
 #endif  // RADSEARCH_CLIENT_TRAINER_CLIENT_H_

@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
 namespace radsearch::server {
@@ -108,6 +109,13 @@ SourceEstimate EstimateFromProto(const v1::SourceEstimate& proto) {
   e.sigma_intensity = Infinite(proto.sigma_intensity());
   e.has_signal = proto.has_signal();
   return e;
+}
+
+std::string JobStateName(v1::JobState state) {
+  std::string name = v1::JobState_Name(state);
+  const std::string prefix = "JOB_STATE_";
+  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
+  return absl::AsciiStrToLower(name);
 }
 
 }  // namespace radsearch::server

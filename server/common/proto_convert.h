@@ -3,6 +3,7 @@
 #define RADSEARCH_SERVER_COMMON_PROTO_CONVERT_H_
 
 #include <optional>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "models/estimate/ml_estimator.h"
@@ -27,6 +28,9 @@ inline bool JobEnded(v1::JobState s) {
   return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
 }
 v1::Move MoveToProto(Move move);
+
+// "queued", "running", "succeeded", "failed", "cancelled": as users read a job's state.
+std::string JobStateName(v1::JobState state);
 
 Measurement MeasurementFromProto(const v1::Measurement& proto);
 v1::Measurement MeasurementToProto(const Measurement& m);

@@ -191,7 +191,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id) {
   Entry& e = it->second;
   if (server::JobEnded(e.job.state())) {
     return absl::FailedPreconditionError(absl::StrCat("job ", job_id, " has already ended (",
-                                                      v1::JobState_Name(e.job.state()), ")"));
+                                                      server::JobStateName(e.job.state()), ")"));
   }
   e.cancel = true;
   if (e.job.state() == v1::JOB_STATE_QUEUED) {

@@ -13,12 +13,6 @@
 namespace radsearch::client {
 namespace {
 
-TEST(TrainerClientTest, StateNames) {
-  EXPECT_EQ(JobStateName(v1::JOB_STATE_QUEUED), "queued");
-  EXPECT_EQ(JobStateName(v1::JOB_STATE_SUCCEEDED), "succeeded");
-  EXPECT_EQ(JobStateName(v1::JOB_STATE_CANCELLED), "cancelled");
-}
-
 // A trainer on 127.0.0.1 (port 0 unless given) with a fine-tune of a few seconds.
 std::unique_ptr<trainer::TrainerServer> StartTrainer(const std::string& store, int port = 0) {
   spdlog::set_level(spdlog::level::warn);

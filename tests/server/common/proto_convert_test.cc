@@ -37,6 +37,12 @@ TEST(ProtoConvertTest, BadAreasAreInvalidArguments) {
   EXPECT_TRUE(absl::IsInvalidArgument(AreaFromProto(full).status()));
 }
 
+TEST(ProtoConvertTest, JobStatesReadAsWords) {
+  EXPECT_EQ(JobStateName(v1::JOB_STATE_QUEUED), "queued");
+  EXPECT_EQ(JobStateName(v1::JOB_STATE_SUCCEEDED), "succeeded");
+  EXPECT_EQ(JobStateName(v1::JOB_STATE_CANCELLED), "cancelled");
+}
+
 TEST(ProtoConvertTest, MovesRoundTripAndUnspecifiedIsNone) {
   for (Move m : kAllMoves) EXPECT_EQ(MoveFromProto(MoveToProto(m)), m);
   EXPECT_FALSE(MoveFromProto(v1::MOVE_UNSPECIFIED).has_value());

@@ -97,7 +97,9 @@ TEST_F(JobManagerTest, CancelQueuedAndRunningJobs) {
   absl::StatusOr<v1::Job> c = m->Cancel(queued);
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->state(), v1::JOB_STATE_CANCELLED);
-  EXPECT_TRUE(absl::IsFailedPrecondition(m->Cancel(queued).status()));
+  const absl::Status again = m->Cancel(queued).status();
+  EXPECT_TRUE(absl::IsFailedPrecondition(again));
+  EXPECT_EQ(again.message(), "job " + queued + " has already ended (cancelled)");
   // Let the long one start, then cancel it.
   std::int64_t rev = -1;
   for (int i = 0; i < 100; ++i) {
