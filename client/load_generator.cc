@@ -156,15 +156,15 @@ absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel
                                    const LoadOptions& options) {
   if (options.sessions < 1) return absl::InvalidArgumentError("sessions must be >= 1");
   if (!(options.seconds > 0.0)) return absl::InvalidArgumentError("seconds must be > 0");
+  auto stub = v1::SearchPlanner::NewStub(channel);
+  Shared shared(stub.get(), &options);
   {
     // A scenario the simulated detectors cannot run (a negative intensity, say) is an error
     // before any call, not sessions that stop without a word.
     SearchEnv env(BenchEnvOptions());
-    const Scenario sc = TestScenarios(options.area, options.start, options.intensity_cps)
-                            .Generate(DeriveSeed(options.seed, 0));
+    const Scenario sc = shared.scenarios.Generate(DeriveSeed(options.seed, 0));
     if (absl::Status s = env.Reset(sc.area, sc.spec); !s.ok()) return s;
   }
-  auto stub = v1::SearchPlanner::NewStub(channel);
   {
     // One synchronous search start first, so that a wrong address or policy is an error.
     grpc::ClientContext ctx;
@@ -182,7 +182,6 @@ absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel
     v1::EndSearchResponse ended;
     stub->EndSearch(&end_ctx, end, &ended);
   }
-  Shared shared(stub.get(), &options);
   std::vector<std::unique_ptr<Detector>> detectors;
   detectors.reserve(static_cast<size_t>(options.sessions));
   for (int i = 0; i < options.sessions; ++i)
