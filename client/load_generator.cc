@@ -56,14 +56,15 @@ class Detector {
   std::int64_t observations() const { return observations_; }
 
  private:
-  void Fail(const grpc::Status& status) {
+  // Counts an error; the report keeps the first one's "CODE: message".
+  void Record(const absl::Status& status) {
     shared_->errors.fetch_add(1);
-    {
-      std::lock_guard<std::mutex> lock(shared_->mu);
-      if (shared_->first_error.empty()) {
-        shared_->first_error = server::FromGrpcStatus(status).ToString();
-      }
-    }
+    std::lock_guard<std::mutex> lock(shared_->mu);
+    if (shared_->first_error.empty()) shared_->first_error = status.ToString();
+  }
+
+  void Fail(const grpc::Status& status) {
+    Record(server::FromGrpcStatus(status));
     if (shared_->stopping.load()) return Stop();
     // Carry on with a fresh search (a planner restart or a freed session, say), after a pause.
     // A new alarm each time: the last one's callback may still be returning on another thread
@@ -83,7 +84,11 @@ class Detector {
     if (shared_->stopping.load()) return Stop();
     const std::uint64_t i = shared_->next_search.fetch_add(1);
     const Scenario sc = shared_->scenarios.Generate(DeriveSeed(shared_->options->seed, i));
-    if (!env_.Reset(sc.area, sc.spec).ok()) return Stop();
+    // RunLoad checked a first scenario; one that still fails ends this session, counted.
+    if (absl::Status s = env_.Reset(sc.area, sc.spec); !s.ok()) {
+      Record(s);
+      return Stop();
+    }
     start_request_.Clear();
     *start_request_.mutable_area() = server::AreaToProto(sc.area);
     *start_request_.mutable_start() = server::CellToProto(sc.spec.start);

@@ -64,8 +64,8 @@ int Main(int argc, char** argv) {
 
 }  // namespace
 
-// An exception that reaches here unwinds the server (a running job checkpoints) and exits 1
-// with its message.
+// An exception that reaches here unwinds the server (its sessions end) and exits 1 with its
+// message.
 int main(int argc, char** argv) {
   return radsearch::RunToolMain("radsearch-planner", Main, argc, argv);
 }
