@@ -74,8 +74,9 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir) {
 }
 
 std::string LayoutHelp(const std::string& what) {
-  return absl::StrCat(what, ": a layout file, or a shipped layout's name (",
-                      absl::StrJoin(ShippedLayouts(ShippedLayoutDir()), ", "), ")");
+  // A tool's every layout option shares one read of the folder.
+  static const std::string names = absl::StrJoin(ShippedLayouts(ShippedLayoutDir()), ", ");
+  return absl::StrCat(what, ": a layout file, or a shipped layout's name (", names, ")");
 }
 
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir) {

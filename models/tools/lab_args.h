@@ -27,7 +27,7 @@ std::vector<std::string> ShippedLayouts(const std::string& layout_dir);
 std::string ShippedLayoutDir();
 
 // The --help text of a layout option: "<what>: a layout file, or a shipped layout's name
-// (empty, one-wall, ...)", the names read from ShippedLayoutDir().
+// (empty, one-wall, ...)", the names read from ShippedLayoutDir() once per process.
 std::string LayoutHelp(const std::string& what);
 
 // Loads `spec` as a layout file path, or else as the name of a shipped layout in
