@@ -245,9 +245,12 @@ int ModelsList(const ChannelPtr& channel, bool json) {
   absl::StatusOr<v1::ListModelsResponse> r = client.ListModels();
   if (!r.ok()) return Fail(r.status());
   nlohmann::json j = nlohmann::json::array();
-  if (!json)
+  if (!json && r->models().empty()) {
+    std::printf("the planner's model store holds no models\n");
+  } else if (!json) {
     std::printf("%-20s %7s  %-20s %-7s %-8s %s\n", "MODEL", "VERSION", "CREATED", "DEFAULT",
                 "MAX AREA", "BASE / LAYOUTS");
+  }
   for (const v1::ModelInfo& m : r->models()) {
     if (json) {
       j.push_back(ModelJson(m, false));
@@ -357,6 +360,7 @@ int Jobs(const ChannelPtr& channel, const std::string& action, const std::string
       }
     }
     if (json) PrintJson(j);
+    if (!json && r->jobs().empty()) std::printf("the trainer has no jobs\n");
     return 0;
   }
   if (action == "watch") return WatchJob(client, id, json);

@@ -177,4 +177,14 @@ std::vector<PolicyInfo> PolicyRegistry::List() const {
   return out;
 }
 
+std::string PolicyRegistry::ServedNames(std::optional<bool> uses_model) const {
+  std::vector<std::string> names;
+  for (const auto& [n, e] : entries_) {
+    if (!e.info.evaluation_only && (!uses_model || e.info.uses_model == *uses_model)) {
+      names.push_back(n);
+    }
+  }
+  return absl::StrJoin(names, ", ");
+}
+
 }  // namespace radsearch

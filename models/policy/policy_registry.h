@@ -88,6 +88,9 @@ class PolicyRegistry {
                                                  const PolicyOptions& options = {}) const;
 
   std::vector<PolicyInfo> List() const;
+  // The policies a live session may use (not evaluation_only), as "a, b, c": all of them, or
+  // only those that do (true) or do not (false) run a trained model.
+  std::string ServedNames(std::optional<bool> uses_model = std::nullopt) const;
   bool Contains(const std::string& name) const { return entries_.count(name) > 0; }
   // The description of `name`, or null for an unknown policy.
   const PolicyInfo* Find(const std::string& name) const {

@@ -35,6 +35,30 @@ CLI::Validator SignCheck(bool strict) {
       strict ? "POSITIVE" : "NONNEGATIVE");
 }
 
+// Where `app`'s parse stopped because the deepest command given needs one of its own: "unknown
+// command '<path> <word>' (commands: ...; see --help)" where a word after it names none, "a
+// command is required (commands: ...; see --help)" where nothing follows. Otherwise "".
+std::string MissingCommand(CLI::App& app) {
+  CLI::App* at = &app;
+  std::string path;
+  while (!at->get_subcommands().empty()) {
+    at = at->get_subcommands().front();
+    path += at->get_name() + " ";
+  }
+  if (at->get_require_subcommand_min() == 0) return "";
+  std::vector<std::string> commands;
+  for (const CLI::App* command : at->get_subcommands([](const CLI::App*) { return true; })) {
+    commands.push_back(path + command->get_name());
+  }
+  const std::string list =
+      absl::StrCat(" (commands: ", absl::StrJoin(commands, ", "), "; see --help)");
+  const std::vector<std::string> left = app.remaining(true);
+  const auto word =
+      std::find_if(left.begin(), left.end(), [](const std::string& a) { return a.rfind('-', 0); });
+  if (word == left.end()) return absl::StrCat("a command is required", list);
+  return absl::StrCat("unknown command '", path, *word, "'", list);
+}
+
 }  // namespace
 
 CLI::Validator Positive() { return SignCheck(true); }
@@ -101,6 +125,11 @@ std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const 
   } catch (const CLI::Success& e) {  // --help, --help-all, --version.
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    const std::string missing = MissingCommand(app);
+    if (!missing.empty()) {
+      std::fprintf(stderr, "%s: %s\n", tool, missing.c_str());
+      return 2;
+    }
     std::fprintf(stderr, "%s: %s (see --help)\n", tool, e.what());
     return 2;
   }

@@ -31,6 +31,13 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   spdlog::info("planner listening on port {}, {} (radsearch {}, model store {}, {} model versions)",
                p->port(), options.tls.Describe(), RADSEARCH_VERSION, ro.store_dir,
                p->registry_->List().size());
+  if (p->registry_->List().empty()) {
+    const PolicyRegistry& policies = PolicyRegistry::Global();
+    spdlog::warn(
+        "the model store holds no model yet: policy {} answers NOT_FOUND until a version is "
+        "published there; {} need none",
+        policies.ServedNames(true), policies.ServedNames(false));
+  }
   return p;
 }
 

@@ -105,10 +105,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   const PolicyRegistry& policies = PolicyRegistry::Global();
   const PolicyInfo* info = policies.Find(policy_name);
   if (info == nullptr || info->evaluation_only) {
-    std::string names;
-    for (const PolicyInfo& p : policies.List()) {
-      if (!p.evaluation_only) absl::StrAppend(&names, names.empty() ? "" : ", ", p.name);
-    }
+    const std::string names = policies.ServedNames();
     if (info) {
       return absl::InvalidArgumentError(absl::StrCat("policy '", policy_name,
                                                      "' needs the true source and is for "
@@ -137,6 +134,11 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   if (info->uses_model) {
     absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
         registry_->Resolve(params.model, params.model_version, area);
+    if (absl::IsNotFound(model.status())) {
+      return absl::NotFoundError(absl::StrCat(model.status().message(), "; policy '", policy_name,
+                                              "' runs a trained model; ",
+                                              policies.ServedNames(false), " need none"));
+    }
     if (!model.ok()) return model.status();
     session->model = *model;
     popts.network = session->model->network;

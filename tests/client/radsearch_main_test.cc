@@ -82,6 +82,9 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsUsageError(none, "radsearch")) << none.err;
   const Result bad = Cli("fly");
   EXPECT_TRUE(testing::IsUsageError(bad, "radsearch")) << bad.err;
+  EXPECT_NE(bad.err.find("unknown command 'fly' (commands: search, policies, models"),
+            std::string::npos)
+      << bad.err;
   const Result version = Cli("--version");
   EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
 }
@@ -307,6 +310,23 @@ TEST_F(RadsearchCliTest, GroupOptionsGoBeforeOrAfterTheAction) {
   // The leaf's help says where its options are.
   r = Cli("jobs list --help");
   EXPECT_NE(r.out.find("--server"), std::string::npos) << r.out;
+}
+
+// An empty list says so, in place of a table header with nothing under it.
+TEST_F(RadsearchCliTest, EmptyListsSaySo) {
+  Result r = Cli("jobs list" + trainer_addr_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "the trainer has no jobs\n");
+  testing::ScratchDir empty;
+  planner::PlannerOptions po;
+  po.listen = "127.0.0.1:0";
+  po.store_dir = empty.str();
+  std::unique_ptr<planner::PlannerServer> bare = *planner::PlannerServer::Create(po);
+  r = Cli("models list --server 127.0.0.1:" + std::to_string(bare->port()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "the planner's model store holds no models\n");
+  r = Cli("models list --json --server 127.0.0.1:" + std::to_string(bare->port()));
+  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
 }
 
 TEST_F(RadsearchCliTest, FinetuneWaitThenThePlannerServesTheLayout) {

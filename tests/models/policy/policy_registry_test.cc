@@ -63,6 +63,13 @@ TEST(PolicyRegistryTest, FindDescribesKnownPoliciesOnly) {
   EXPECT_EQ(r.Find("teleport"), nullptr);
 }
 
+TEST(PolicyRegistryTest, ServedNamesLeaveOutTheEvaluationOnlyOnes) {
+  const PolicyRegistry& r = PolicyRegistry::Global();
+  EXPECT_EQ(r.ServedNames(), "bayes, dqn, gradient, uniform1, uniform2, uniform3");
+  EXPECT_EQ(r.ServedNames(true), "dqn");
+  EXPECT_EQ(r.ServedNames(false), "bayes, gradient, uniform1, uniform2, uniform3");
+}
+
 TEST(PolicyRegistryTest, OnlyPosteriorPoliciesSayTheyKeepOne) {
   const Area area = Area::Empty(10, 10);
   for (const char* name : {"bayes", "gradient", "uniform1"}) {

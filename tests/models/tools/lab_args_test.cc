@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
 namespace radsearch {
 namespace {
 
@@ -55,6 +61,40 @@ TEST(LabArgsTest, VersionFlagPrintsTheToolAndTheProjectVersion) {
   EXPECT_EQ(done, 0);
   EXPECT_EQ(out, std::string("radsearch-x ") + RADSEARCH_VERSION + "\n");
   EXPECT_STRNE(RADSEARCH_VERSION, "");
+}
+
+// What ParseCommandLine prints to stderr, and returns, for `args` on a tool with commands
+// `search` and `models list`, each required.
+std::pair<std::optional<int>, std::string> ParseCommands(std::vector<const char*> args) {
+  CLI::App app;
+  app.require_subcommand(1);
+  app.add_subcommand("search", "search");
+  CLI::App* models = app.add_subcommand("models", "models");
+  models->require_subcommand(1);
+  models->add_subcommand("list", "list");
+  args.insert(args.begin(), "radsearch-x");
+  ::testing::internal::CaptureStderr();
+  const std::optional<int> done = ParseCommandLine(app, static_cast<int>(args.size()),
+                                                   const_cast<char**>(args.data()), "radsearch-x");
+  return {done, ::testing::internal::GetCapturedStderr()};
+}
+
+TEST(LabArgsTest, AMissingOrUnknownCommandIsNamedWithTheCommandsThereAre) {
+  auto [done, err] = ParseCommands({"bogus"});
+  EXPECT_EQ(done, 2);
+  EXPECT_EQ(err, "radsearch-x: unknown command 'bogus' (commands: search, models; see --help)\n");
+  std::tie(done, err) = ParseCommands({"models", "lsit"});
+  EXPECT_EQ(done, 2);
+  EXPECT_EQ(err,
+            "radsearch-x: unknown command 'models lsit' (commands: models list; see --help)\n");
+  std::tie(done, err) = ParseCommands({});
+  EXPECT_EQ(done, 2);
+  EXPECT_EQ(err, "radsearch-x: a command is required (commands: search, models; see --help)\n");
+  std::tie(done, err) = ParseCommands({"models", "--json"});
+  EXPECT_EQ(done, 2);
+  EXPECT_EQ(err, "radsearch-x: a command is required (commands: models list; see --help)\n");
+  std::tie(done, err) = ParseCommands({"models", "list"});
+  EXPECT_EQ(done, std::nullopt) << err;
 }
 
 // What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).

@@ -1,8 +1,10 @@
 #include "server/planner/planner_server.h"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <sstream>
 #include <thread>
 
 #include "client/planner_client.h"
@@ -27,7 +29,12 @@ TEST(PlannerServerTest, NotServingUntilAModelIsLoaded) {
   v1::StartSearchRequest r;
   r.mutable_area()->set_width(10);
   r.mutable_area()->set_height(10);
-  EXPECT_TRUE(absl::IsNotFound(c.StartSearch(r).status()));
+  const absl::Status none = c.StartSearch(r).status();
+  EXPECT_TRUE(absl::IsNotFound(none)) << none;
+  // It says which policies would serve the search without one.
+  EXPECT_NE(none.message().find("policy 'dqn' runs a trained model; bayes, gradient, uniform1"),
+            std::string::npos)
+      << none;
   r.set_policy("gradient");
   EXPECT_TRUE(c.StartSearch(r).ok());
 
@@ -41,6 +48,27 @@ TEST(PlannerServerTest, NotServingUntilAModelIsLoaded) {
   EXPECT_EQ(*c.Health("radsearch.v1.ModelRegistry"), "SERVING");
   (*s)->Shutdown();
   EXPECT_FALSE(c.Health().ok());
+}
+
+TEST(PlannerServerTest, AStartWithAnEmptyStoreWarnsThatDqnCannotServe) {
+  std::ostringstream captured;
+  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
+      "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(captured)));
+  spdlog::set_pattern("[%l] %v");
+  testing::ScratchDir dir;
+  PlannerOptions o;
+  o.listen = "127.0.0.1:0";
+  o.store_dir = dir.str();
+  absl::StatusOr<std::unique_ptr<PlannerServer>> s = PlannerServer::Create(o);
+  ASSERT_TRUE(s.ok()) << s.status();
+  (*s)->Shutdown();
+  spdlog::set_default_logger(previous);
+  EXPECT_NE(captured.str().find("[warning] the model store holds no model yet: policy dqn "
+                                "answers NOT_FOUND until a version is published there; bayes, "
+                                "gradient, uniform1"),
+            std::string::npos)
+      << captured.str();
 }
 
 TEST(PlannerServerTest, AMissingStoreIsAStartError) {
