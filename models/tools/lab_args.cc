@@ -37,7 +37,7 @@ CLI::Validator SignCheck(bool strict) {
 
 // Where `app`'s parse stopped because the deepest command given needs one of its own: "unknown
 // command '<path> <word>' (commands: ...; see --help)" where a word after it names none, "a
-// command is required (commands: ...; see --help)" where nothing follows. Otherwise "".
+// command is required (commands: ...; see --help)" where no word follows. Otherwise "".
 std::string MissingCommand(CLI::App& app) {
   CLI::App* at = &app;
   std::string path;
@@ -52,11 +52,15 @@ std::string MissingCommand(CLI::App& app) {
   }
   const std::string list =
       absl::StrCat(" (commands: ", absl::StrJoin(commands, ", "), "; see --help)");
+  // The first word left that is neither an option nor, by the look of it, an option's value.
   const std::vector<std::string> left = app.remaining(true);
-  const auto word =
-      std::find_if(left.begin(), left.end(), [](const std::string& a) { return a.rfind('-', 0); });
-  if (word == left.end()) return absl::StrCat("a command is required", list);
-  return absl::StrCat("unknown command '", path, *word, "'", list);
+  const auto option = [](const std::string& a) { return a.rfind('-', 0) == 0; };
+  for (size_t i = 0; i < left.size(); ++i) {
+    if (option(left[i])) continue;
+    if (i > 0 && option(left[i - 1]) && left[i - 1].find('=') == std::string::npos) continue;
+    return absl::StrCat("unknown command '", path, left[i], "'", list);
+  }
+  return absl::StrCat("a command is required", list);
 }
 
 }  // namespace

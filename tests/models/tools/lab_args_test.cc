@@ -83,6 +83,11 @@ TEST(LabArgsTest, AMissingOrUnknownCommandIsNamedWithTheCommandsThereAre) {
   auto [done, err] = ParseCommands({"bogus"});
   EXPECT_EQ(done, 2);
   EXPECT_EQ(err, "radsearch-x: unknown command 'bogus' (commands: search, models; see --help)\n");
+  // Not the value of an option the tool does not know there.
+  std::tie(done, err) = ParseCommands({"--server", "h:1", "bogus"});
+  EXPECT_EQ(err, "radsearch-x: unknown command 'bogus' (commands: search, models; see --help)\n");
+  std::tie(done, err) = ParseCommands({"--server", "h:1"});
+  EXPECT_EQ(err, "radsearch-x: a command is required (commands: search, models; see --help)\n");
   std::tie(done, err) = ParseCommands({"models", "lsit"});
   EXPECT_EQ(done, 2);
   EXPECT_EQ(err,
