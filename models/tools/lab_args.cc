@@ -128,6 +128,11 @@ std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const 
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version.
     return app.exit(e);
+  } catch (const CLI::ExtrasError&) {
+    // CLI11's own message lists them last to first.
+    std::fprintf(stderr, "%s: unexpected arguments: %s (see --help)\n", tool,
+                 absl::StrJoin(app.remaining(true), " ").c_str());
+    return 2;
   } catch (const CLI::ParseError& e) {
     const std::string missing = MissingCommand(app);
     if (!missing.empty()) {

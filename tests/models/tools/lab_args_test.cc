@@ -102,6 +102,12 @@ TEST(LabArgsTest, AMissingOrUnknownCommandIsNamedWithTheCommandsThereAre) {
   EXPECT_EQ(done, std::nullopt) << err;
 }
 
+TEST(LabArgsTest, ArgumentsNoCommandTakesAreNamedInTheirOrder) {
+  auto [done, err] = ParseCommands({"search", "--bogus", "1", "two"});
+  EXPECT_EQ(done, 2);
+  EXPECT_EQ(err, "radsearch-x: unexpected arguments: --bogus 1 two (see --help)\n");
+}
+
 // What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).
 std::string CheckError(const CLI::Validator& check, const std::string& text) {
   CLI::App app;
