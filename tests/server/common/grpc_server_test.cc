@@ -4,12 +4,11 @@
 #include <grpc/support/log.h>
 #include <gtest/gtest.h>
 #include <sched.h>
-#include <spdlog/sinks/ostream_sink.h>
 
-#include <sstream>
 #include <thread>
 
 #include "client/planner_client.h"
+#include "tests/support/captured_log.h"
 
 namespace radsearch::server {
 namespace {
@@ -93,22 +92,17 @@ TEST(GrpcServerTest, LogLevels) {
 }
 
 TEST(GrpcServerTest, GrpcLogLinesGoThroughSpdlogOrNowhere) {
-  std::ostringstream captured;
-  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(captured);
-  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
-  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
-  spdlog::set_pattern("[%l] %v");
+  const testing::CapturedLog log;
   LogGrpcThroughSpdlog();
   grpc_init();  // gRPC reads its log verbosity here; a server's start calls it.
   gpr_log(GPR_ERROR, "handshake failed: %s", "certificate verify failed");
-  EXPECT_NE(captured.str().find("[error] grpc: handshake failed: certificate verify failed ("),
+  EXPECT_NE(log.text().find("[error] grpc: handshake failed: certificate verify failed ("),
             std::string::npos)
-      << captured.str();
+      << log.text();
   SilenceGrpcLogs();
   gpr_log(GPR_ERROR, "dropped");
-  EXPECT_EQ(captured.str().find("dropped"), std::string::npos) << captured.str();
+  EXPECT_EQ(log.text().find("dropped"), std::string::npos) << log.text();
   grpc_shutdown();
-  spdlog::set_default_logger(previous);
 }
 
 }  // namespace

@@ -1,13 +1,12 @@
 #include "server/planner/planner_server.h"
 
 #include <gtest/gtest.h>
-#include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
-#include <sstream>
 #include <thread>
 
 #include "client/planner_client.h"
+#include "tests/support/captured_log.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -51,11 +50,7 @@ TEST(PlannerServerTest, NotServingUntilAModelIsLoaded) {
 }
 
 TEST(PlannerServerTest, AStartWithAnEmptyStoreWarnsThatDqnCannotServe) {
-  std::ostringstream captured;
-  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
-  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
-      "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(captured)));
-  spdlog::set_pattern("[%l] %v");
+  const testing::CapturedLog log;
   testing::ScratchDir dir;
   PlannerOptions o;
   o.listen = "127.0.0.1:0";
@@ -63,12 +58,11 @@ TEST(PlannerServerTest, AStartWithAnEmptyStoreWarnsThatDqnCannotServe) {
   absl::StatusOr<std::unique_ptr<PlannerServer>> s = PlannerServer::Create(o);
   ASSERT_TRUE(s.ok()) << s.status();
   (*s)->Shutdown();
-  spdlog::set_default_logger(previous);
-  EXPECT_NE(captured.str().find("[warning] the model store holds no model yet: policy dqn "
-                                "answers NOT_FOUND until a version is published there; bayes, "
-                                "gradient, uniform1"),
+  EXPECT_NE(log.text().find("[warning] the model store holds no model yet: policy dqn "
+                            "answers NOT_FOUND until a version is published there; bayes, "
+                            "gradient, uniform1"),
             std::string::npos)
-      << captured.str();
+      << log.text();
 }
 
 TEST(PlannerServerTest, AMissingStoreIsAStartError) {
