@@ -32,14 +32,21 @@ constexpr char kTlsFooter[] =
 
 using ChannelPtr = std::shared_ptr<grpc::Channel>;
 
-// One line: the message and its code, and for a server that cannot be reached (the gRPC
-// message names the address tried, and a failed TLS handshake) what to check.
+// One line: the message and its code, and what to check for a server that cannot be
+// reached (the gRPC message names the address tried, and a failed TLS handshake) or that
+// does not serve the call (the other of the two servers: gRPC gives no message then).
 int Fail(const absl::Status& status) {
-  const char* hint = absl::IsUnavailable(status)
-                         ? ": is a server running at the --server address, and does it serve "
-                           "TLS exactly when --tls or --tls-ca is given?"
-                         : "";
-  std::fprintf(stderr, "%s: %s (%s%s)\n", kTool, std::string(status.message()).c_str(),
+  std::string message(status.message());
+  const char* hint = "";
+  if (absl::IsUnavailable(status)) {
+    hint =
+        ": is a server running at the --server address, and does it serve TLS exactly when "
+        "--tls or --tls-ca is given?";
+  } else if (absl::IsUnimplemented(status)) {
+    hint = ": search, policies, models and bench call the planner, finetune and jobs the trainer";
+    if (message.empty()) message = "the server at the --server address does not serve this call";
+  }
+  std::fprintf(stderr, "%s: %s (%s%s)\n", kTool, message.c_str(),
                absl::StatusCodeToString(status.code()).c_str(), hint);
   return 1;
 }
@@ -475,6 +482,7 @@ int Main(int argc, char** argv) {
                      "navigator (radsearch policies); default: the planner's");
   search->add_option("--model", sf.model, "model for dqn; default: chosen by the planner");
   search->add_option("--model-version", sf.model_version, "model version; 0 = newest")
+      ->check(NonNegative())
       ->capture_default_str();
   search->add_option("--background", sf.background, "background rate, cps")
       ->capture_default_str()
@@ -492,8 +500,9 @@ int Main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(2)
       ->check(Positive());
-  search->add_option("--delay", sf.delay,
-                     "seconds between drawn steps (default 0.15 on a terminal)");
+  search
+      ->add_option("--delay", sf.delay, "seconds between drawn steps (default 0.15 on a terminal)")
+      ->check(NonNegative());
   search
       ->add_option("--resume-seconds", sf.resume_seconds,
                    "when the planner loses the session (a restart) or cannot be reached, keep "
@@ -532,7 +541,9 @@ int Main(int argc, char** argv) {
   CLI::App* models_show =
       models->add_subcommand("show", "one model version with its metadata (JSON)");
   models_show->add_option("name", model_name, "model name (default: the default model)");
-  models_show->add_option("--version", model_version, "version; 0 = newest")->capture_default_str();
+  models_show->add_option("--version", model_version, "version; 0 = newest")
+      ->capture_default_str()
+      ->check(NonNegative());
   group_options(models, server_planner, "planner address", "RADSEARCH_PLANNER",
                 "JSON output of list (show always prints JSON)");
 
@@ -553,11 +564,13 @@ int Main(int argc, char** argv) {
                    LayoutHelp("a wall layout to fine-tune on (repeat for several)"))
       ->required();
   finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(NonNegative());
   finetune->add_option("--seed", ff.seed, "training seed; 0 = the recipe's")->capture_default_str();
   finetune->add_option("--base", ff.base, "base model; default: the trainer's default");
   finetune->add_option("--base-version", ff.base_version, "base version; 0 = newest")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(NonNegative());
   finetune->add_option("--output-model", ff.output_model,
                        "name to publish under; default: the base's");
   finetune->add_flag("--wait", ff.wait, "follow the job with a progress bar until it ends");

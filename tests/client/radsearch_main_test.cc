@@ -90,14 +90,20 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
 }
 
 // Values no search can use are usage errors before any call, naming the option.
-TEST_F(RadsearchCliTest, UnusableSearchValuesAreUsageErrors) {
+TEST_F(RadsearchCliTest, UnusableValuesAreUsageErrors) {
   const std::pair<const char*, const char*> cases[] = {
       {"search --source 3,3 --max-steps 0", "--max-steps"},
       {"search --source 3,3 --intensity -5", "--intensity"},
       {"search --source 3,3 --background 0", "--background"},
-      {"bench --intensity -5 --seconds 1", "--intensity"}};
+      {"search --source 3,3 --model-version -1", "--model-version"},
+      {"search --source 3,3 --delay -1", "--delay"},
+      {"models show --version -2", "--version"},
+      {"bench --intensity -5 --seconds 1", "--intensity"},
+      // Checked here, before any trainer is asked (the --server given is the planner's).
+      {"finetune --layout trap2 --episodes -3", "--episodes"},
+      {"finetune --layout trap2 --base-version -1", "--base-version"}};
   for (const auto& [args, option] : cases) {
-    const Result r = Cli(std::string(args) + " --server " + planner_addr_);
+    const Result r = Cli(std::string(args) + planner_addr_);
     EXPECT_TRUE(testing::IsUsageError(r, "radsearch")) << args << ": " << r.err;
     EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
   }
@@ -287,6 +293,21 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
 }
 
 // `models` and `jobs` take --server and --json before their action as well as after it.
+// A planner command sent to the trainer, or a trainer command to the planner, says which
+// server each command calls instead of printing gRPC's empty UNIMPLEMENTED message.
+TEST_F(RadsearchCliTest, ACommandSentToTheOtherServerNamesTheServerItNeeds) {
+  const std::string hint =
+      "the server at the --server address does not serve this call (UNIMPLEMENTED: search, "
+      "policies, models and bench call the planner, finetune and jobs the trainer)";
+  for (const std::string& args :
+       {"finetune --layout trap2" + planner_addr_, "jobs list" + planner_addr_,
+        "search --source 3,3" + trainer_addr_, "models list" + trainer_addr_}) {
+    const Result r = Cli(args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_EQ(r.err, "radsearch: " + hint + "\n") << args;
+  }
+}
+
 TEST_F(RadsearchCliTest, GroupOptionsGoBeforeOrAfterTheAction) {
   for (const std::string& args :
        {"models" + planner_addr_ + " --json list", "models list --json" + planner_addr_,
