@@ -89,7 +89,7 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
 }
 
-// Values no search can use are usage errors before any call, naming the option.
+// Values no command can use are usage errors before any call, naming the option.
 TEST_F(RadsearchCliTest, UnusableValuesAreUsageErrors) {
   const std::pair<const char*, const char*> cases[] = {
       {"search --source 3,3 --max-steps 0", "--max-steps"},
@@ -292,7 +292,6 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
 }
 
-// `models` and `jobs` take --server and --json before their action as well as after it.
 // A planner command sent to the trainer, or a trainer command to the planner, says which
 // server each command calls instead of printing gRPC's empty UNIMPLEMENTED message.
 TEST_F(RadsearchCliTest, ACommandSentToTheOtherServerNamesTheServerItNeeds) {
@@ -308,6 +307,7 @@ TEST_F(RadsearchCliTest, ACommandSentToTheOtherServerNamesTheServerItNeeds) {
   }
 }
 
+// `models` and `jobs` take --server and --json before their action as well as after it.
 TEST_F(RadsearchCliTest, GroupOptionsGoBeforeOrAfterTheAction) {
   for (const std::string& args :
        {"models" + planner_addr_ + " --json list", "models list --json" + planner_addr_,
