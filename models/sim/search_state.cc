@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace radsearch {
 
@@ -56,8 +57,9 @@ absl::Status SearchState::Validate(const Measurement& m) const {
   }
   if (!std::isfinite(m.dwell_seconds) || m.dwell_seconds <= 0.0 ||
       m.dwell_seconds > kMaxDwellSeconds) {
-    return absl::InvalidArgumentError(absl::StrCat("dwell must be in (0, ", kMaxDwellSeconds,
-                                                   "] seconds, got ", m.dwell_seconds));
+    // Ten digits, so that a dwell just over the limit does not read as the limit itself.
+    return absl::InvalidArgumentError(absl::StrFormat("dwell must be in (0, %g] seconds, got %.10g",
+                                                      kMaxDwellSeconds, m.dwell_seconds));
   }
   if (!std::isfinite(m.counts) || m.counts < 0.0) {
     return absl::InvalidArgumentError(

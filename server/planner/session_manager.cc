@@ -86,20 +86,24 @@ std::shared_ptr<const CandidateGrid> SessionManager::GridFor(const Area& area) {
 absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& params) {
   const Area& area = params.area;
   if (!area.IsFree(params.start)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("start (", params.start.x, ", ", params.start.y, ") is ",
-                     area.InBounds(params.start) ? "a wall" : "off the area"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "start (", params.start.x, ", ", params.start.y, ") ",
+        area.InBounds(params.start)
+            ? "is a wall"
+            : absl::StrCat("lies off the ", area.width(), " x ", area.height(), " area")));
   }
   const double background =
       params.background_cps == 0.0 ? options_.default_background_cps : params.background_cps;
   if (!std::isfinite(background) || background <= 0.0 || background > kMaxCountRateCps) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("background_cps must be > 0 and at most ", kMaxCountRateCps));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "background_cps must be > 0 and at most ", kMaxCountRateCps,
+        " (0 = ", options_.default_background_cps, " cps), got ", params.background_cps));
   }
   const int max_steps = params.max_steps == 0 ? options_.default_max_steps : params.max_steps;
   if (max_steps < 0 || max_steps > options_.max_steps_limit) {
     return absl::InvalidArgumentError(
-        absl::StrCat("max_steps must be in 1..", options_.max_steps_limit));
+        absl::StrCat("max_steps must be in 1..", options_.max_steps_limit,
+                     " (0 = ", options_.default_max_steps, "), got ", params.max_steps));
   }
   const std::string policy_name = params.policy.empty() ? options_.default_policy : params.policy;
   const PolicyRegistry& policies = PolicyRegistry::Global();
@@ -119,7 +123,10 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
     return absl::InvalidArgumentError(
         absl::StrCat("policy '", policy_name, "' uses no model; leave model empty"));
   }
-  if (params.model_version < 0) return absl::InvalidArgumentError("model_version must be >= 0");
+  if (params.model_version < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("model_version must be >= 0 (0 = the newest), got ", params.model_version));
+  }
 
   if (live_.load() >= options_.max_sessions) {
     return absl::ResourceExhaustedError(

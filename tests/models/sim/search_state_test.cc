@@ -106,6 +106,14 @@ TEST_F(SearchStateTest, RefusesBadMeasurementsAndChangesNothing) {
   EXPECT_TRUE(s.Observe({{0, 1}, 10, 1}).ok());
 }
 
+TEST_F(SearchStateTest, ADwellJustOverTheLimitIsNamedAsSent) {
+  SearchState s(area_);
+  const absl::Status st = s.Observe({{0, 0}, 10, 3600.0001});
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("got 3600.0001"), std::string::npos) << st;
+  EXPECT_TRUE(s.Observe({{0, 0}, 10, 3600}).ok());
+}
+
 }  // namespace
 }  // namespace radsearch
 

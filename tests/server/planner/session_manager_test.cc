@@ -61,6 +61,7 @@ struct BadStart {
   const char* name;
   std::function<void(StartParams&)> change;
   absl::StatusCode code;
+  const char* says;  // The message names what was wrong with the value sent.
 };
 
 TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
@@ -69,36 +70,38 @@ TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
        [](StartParams& p) {
          p.start = {5, 0};
        },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "start (5, 0) is a wall"},
       {"start off the area",
        [](StartParams& p) {
          p.start = {-1, 0};
        },
-       absl::StatusCode::kInvalidArgument},
-      {"unknown policy", [](StartParams& p) { p.policy = "teleport"; },
-       absl::StatusCode::kNotFound},
+       absl::StatusCode::kInvalidArgument, "start (-1, 0) lies off the 10 x 10 area"},
+      {"unknown policy", [](StartParams& p) { p.policy = "teleport"; }, absl::StatusCode::kNotFound,
+       "unknown policy 'teleport'"},
       {"evaluation-only policy", [](StartParams& p) { p.policy = "oracle"; },
-       absl::StatusCode::kInvalidArgument},
-      {"unknown model", [](StartParams& p) { p.model = "nope"; }, absl::StatusCode::kNotFound},
-      {"unknown version", [](StartParams& p) { p.model_version = 9; }, absl::StatusCode::kNotFound},
+       absl::StatusCode::kInvalidArgument, "evaluation only"},
+      {"unknown model", [](StartParams& p) { p.model = "nope"; }, absl::StatusCode::kNotFound,
+       "no model 'nope'"},
+      {"unknown version", [](StartParams& p) { p.model_version = 9; }, absl::StatusCode::kNotFound,
+       "no version 9"},
       {"negative version", [](StartParams& p) { p.model_version = -1; },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "model_version must be >= 0 (0 = the newest), got -1"},
       {"model for a policy without",
        [](StartParams& p) {
          p.policy = "gradient";
          p.model = kDefaultModelName;
        },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "uses no model"},
       {"negative background", [](StartParams& p) { p.background_cps = -3; },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "got -3"},
       {"NaN background", [](StartParams& p) { p.background_cps = std::nan(""); },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "got nan"},
       {"huge max_steps", [](StartParams& p) { p.max_steps = 1 << 30; },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "got 1073741824"},
       {"negative max_steps", [](StartParams& p) { p.max_steps = -5; },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "max_steps must be in 1..100000 (0 = 100), got -5"},
       {"area too large for dqn", [](StartParams& p) { p.area = Area::Empty(20, 20); },
-       absl::StatusCode::kInvalidArgument},
+       absl::StatusCode::kInvalidArgument, "area is 20 x 20 nodes"},
   };
   auto m = Make();
   for (const BadStart& c : cases) {
@@ -106,7 +109,7 @@ TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
     c.change(p);
     absl::StatusOr<StartResult> r = m->StartSearch(p);
     EXPECT_EQ(r.status().code(), c.code) << c.name << ": " << r.status();
-    EXPECT_FALSE(r.status().message().empty()) << c.name;
+    EXPECT_NE(r.status().message().find(c.says), std::string::npos) << c.name << ": " << r.status();
   }
   EXPECT_EQ(m->live_sessions(), 0);
 }
