@@ -1,5 +1,7 @@
 #include "server/common/status_util.h"
 
+#include <spdlog/spdlog.h>
+
 #include <string>
 
 namespace radsearch::server {
@@ -18,6 +20,22 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
 absl::Status FromGrpcStatus(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
+grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& ctx,
+                          const absl::Status& status) {
+  grpc::Status answer = ToGrpcStatus(status);
+  if (!status.ok() && !absl::IsCancelled(status)) {
+    const bool fault =
+        absl::IsInternal(status) || absl::IsUnknown(status) || absl::IsDataLoss(status);
+    std::string peer = ctx.peer();
+    if (peer.empty()) peer = "an unknown peer";
+    // The message as sent, so bounded: it may echo what the client sent.
+    spdlog::log(fault ? spdlog::level::err : spdlog::level::info, "{} from {} {}: {}: {}", call,
+                peer, fault ? "failed" : "refused", absl::StatusCodeToString(status.code()),
+                answer.error_message());
+  }
+  return answer;
 }
 
 }  // namespace radsearch::server

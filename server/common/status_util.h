@@ -2,7 +2,10 @@
 #ifndef RADSEARCH_SERVER_COMMON_STATUS_UTIL_H_
 #define RADSEARCH_SERVER_COMMON_STATUS_UTIL_H_
 
+#include <grpcpp/server_context.h>
 #include <grpcpp/support/status.h>
+
+#include <string_view>
 
 #include "absl/status/status.h"
 #include "models/sim/status_macros.h"  // RADSEARCH_RETURN_IF_ERROR, re-exported.
@@ -15,6 +18,13 @@ inline constexpr size_t kMaxStatusMessageLength = 1024;
 // The same code and message (bounded by kMaxStatusMessageLength).
 grpc::Status ToGrpcStatus(const absl::Status& status);
 absl::Status FromGrpcStatus(const grpc::Status& status);
+
+// ToGrpcStatus for a server's answer to `call` ("StartSearch"), logging the call when it fails:
+// its name, the client's address and the status, at info for a request the server refuses and
+// at error for a fault of the server's own (INTERNAL, UNKNOWN, DATA_LOSS). A call the client
+// cancelled (CANCELLED) is not logged.
+grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& ctx,
+                          const absl::Status& status);
 
 }  // namespace radsearch::server
 

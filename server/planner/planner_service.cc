@@ -8,6 +8,7 @@
 
 namespace radsearch::planner {
 
+using server::AnswerStatus;
 using server::ToGrpcStatus;
 
 absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& request) {
@@ -65,9 +66,10 @@ absl::Status Observe(SessionManager* sessions, const std::string& id,
   return absl::OkStatus();
 }
 
-grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, const absl::Status& status) {
+grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_view call,
+                                const absl::Status& status) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(ToGrpcStatus(status));
+  reactor->Finish(AnswerStatus(call, *ctx, status));
   return reactor;
 }
 
@@ -80,7 +82,8 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, const absl::St
 // written.
 class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse> {
  public:
-  SurveyReactor(PlannerService* service, bool stopping) : service_(service) {
+  SurveyReactor(PlannerService* service, const grpc::CallbackServerContext* ctx, bool stopping)
+      : service_(service), ctx_(ctx) {
     if (stopping) {
       Close(ShuttingDown());
     } else {
@@ -91,7 +94,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
   void OnReadDone(bool ok) override {
     std::unique_lock lock(mu_);
     if (finished_) return;
-    if (!ok) return Close(absl::OkStatus());
+    if (!ok) return Close(grpc::Status::OK);
     response_.Clear();
     absl::Status status;
     if (request_.has_start()) {
@@ -107,7 +110,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
-    if (!status.ok()) return Close(status);
+    if (!status.ok()) return Close(AnswerStatus("Survey", *ctx_, status));
     writing_ = true;
     StartWrite(&response_);
   }
@@ -116,7 +119,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     std::unique_lock lock(mu_);
     writing_ = false;
     if (finished_) return;
-    if (!ok) return Close(absl::CancelledError("the client went away"));
+    if (!ok) return Close(grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
     if (stop_wanted_) return Close(ShuttingDown());
     StartRead(&request_);
   }
@@ -135,20 +138,21 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
   }
 
  private:
-  static absl::Status ShuttingDown() {
-    return absl::UnavailableError(
-        "the planner is shutting down; start the search again, pinned to the same model "
-        "version, and replay the measurements");
+  static grpc::Status ShuttingDown() {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "the planner is shutting down; start the search again, pinned to the "
+                        "same model version, and replay the measurements");
   }
 
   // With mu_ held (or from the constructor). A read still pending ends with ok = false.
-  void Close(const absl::Status& status) {
+  void Close(const grpc::Status& status) {
     finished_ = true;
     if (!session_id_.empty()) service_->sessions_->EndSearch(session_id_).IgnoreError();
-    Finish(ToGrpcStatus(status));
+    Finish(status);
   }
 
   PlannerService* service_;
+  const grpc::CallbackServerContext* ctx_;  // The stream's; it outlives the reactor's calls.
   std::mutex mu_;
   bool finished_ = false;     // Finish has been called.
   bool writing_ = false;      // An answer is being written.
@@ -161,17 +165,18 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
 grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContext* ctx,
                                                       const v1::StartSearchRequest* request,
                                                       v1::StartSearchResponse* response) {
-  return Reply(ctx, Start(sessions_, *request, response));
+  return Reply(ctx, "StartSearch", Start(sessions_, *request, response));
 }
 
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
                                                   const v1::ObserveRequest* request,
                                                   v1::Guidance* response) {
   if (!request->has_measurement()) {
-    return Reply(ctx, absl::InvalidArgumentError("ObserveRequest has no measurement"));
+    return Reply(ctx, "Observe", absl::InvalidArgumentError("ObserveRequest has no measurement"));
   }
   return Reply(
-      ctx, planner::Observe(sessions_, request->session_id(), request->measurement(), response));
+      ctx, "Observe",
+      planner::Observe(sessions_, request->session_id(), request->measurement(), response));
 }
 
 grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
@@ -185,13 +190,13 @@ grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext*
     if (r->final_estimate)
       *response->mutable_final_estimate() = server::EstimateToProto(*r->final_estimate);
   }
-  return Reply(ctx, r.status());
+  return Reply(ctx, "EndSearch", r.status());
 }
 
 grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(
-    grpc::CallbackServerContext*) {
+    grpc::CallbackServerContext* ctx) {
   std::lock_guard lock(mu_);
-  auto* survey = new SurveyReactor(this, stopping_);
+  auto* survey = new SurveyReactor(this, ctx, stopping_);
   surveys_.insert(survey);
   return survey;
 }
@@ -221,7 +226,7 @@ grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerConte
     info->set_uses_model(p.uses_model);
     info->set_takes_intensity_range(p.takes_intensity_range);
   }
-  return Reply(ctx, absl::OkStatus());
+  return Reply(ctx, "ListPolicies", absl::OkStatus());
 }
 
 void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* info) {
@@ -249,7 +254,7 @@ grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContex
   for (const auto& model : models) {
     ModelInfoToProto(*model, def.ok() && *def == model, response->add_models());
   }
-  return Reply(ctx, absl::OkStatus());
+  return Reply(ctx, "ListModels", absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext* ctx,
@@ -262,7 +267,7 @@ grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext*
     absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
     ModelInfoToProto(**model, def.ok() && *def == *model, response);
   }
-  return Reply(ctx, model.status());
+  return Reply(ctx, "GetModel", model.status());
 }
 
 }  // namespace radsearch::planner

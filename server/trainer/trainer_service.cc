@@ -5,28 +5,29 @@
 
 namespace radsearch::trainer {
 
-using server::ToGrpcStatus;
+using server::AnswerStatus;
 
 namespace {
-grpc::Status Answer(const absl::StatusOr<v1::Job>& job, v1::Job* response) {
+grpc::Status Answer(std::string_view call, const grpc::ServerContext& ctx,
+                    const absl::StatusOr<v1::Job>& job, v1::Job* response) {
   if (job.ok()) *response = *job;
-  return ToGrpcStatus(job.status());
+  return AnswerStatus(call, ctx, job.status());
 }
 }  // namespace
 
-grpc::Status TrainerService::SubmitLayout(grpc::ServerContext*, const v1::FineTuneRequest* request,
-                                          v1::Job* response) {
-  return Answer(jobs_->Submit(*request), response);
+grpc::Status TrainerService::SubmitLayout(grpc::ServerContext* ctx,
+                                          const v1::FineTuneRequest* request, v1::Job* response) {
+  return Answer("SubmitLayout", *ctx, jobs_->Submit(*request), response);
 }
 
-grpc::Status TrainerService::GetJob(grpc::ServerContext*, const v1::GetJobRequest* request,
+grpc::Status TrainerService::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                                     v1::Job* response) {
-  return Answer(jobs_->Get(request->job_id()), response);
+  return Answer("GetJob", *ctx, jobs_->Get(request->job_id()), response);
 }
 
-grpc::Status TrainerService::CancelJob(grpc::ServerContext*, const v1::GetJobRequest* request,
+grpc::Status TrainerService::CancelJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                                        v1::Job* response) {
-  return Answer(jobs_->Cancel(request->job_id()), response);
+  return Answer("CancelJob", *ctx, jobs_->Cancel(request->job_id()), response);
 }
 
 grpc::Status TrainerService::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
@@ -46,7 +47,7 @@ grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJob
     std::int64_t revision = 0;
     absl::StatusOr<v1::Job> job =
         jobs_->WaitForChange(request->job_id(), seen, std::chrono::milliseconds(500), &revision);
-    if (!job.ok()) return ToGrpcStatus(job.status());
+    if (!job.ok()) return AnswerStatus("WatchJob", *ctx, job.status());
     if (revision != seen) {
       if (!writer->Write(*job)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
       seen = revision;

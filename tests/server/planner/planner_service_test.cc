@@ -10,6 +10,7 @@
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
 #include "server/planner/planner_server.h"
+#include "tests/support/captured_log.h"
 #include "tests/support/loopback.h"
 #include "tests/support/test_store.h"
 
@@ -216,6 +217,33 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
     EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   }
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+// An operator reading the planner's log sees every refused call: what, from where, and why.
+TEST_F(PlannerServiceTest, RefusedCallsAreLoggedWithTheClientAndTheReason) {
+  const testing::CapturedLog log;
+  v1::StartSearchRequest r = Start();
+  *r.mutable_start() = CellToProto({5, 0});  // A wall.
+  EXPECT_FALSE(client_->StartSearch(r).ok());
+  EXPECT_NE(log.text().find("[info] StartSearch from ipv4:127.0.0.1:"), std::string::npos)
+      << log.text();
+  EXPECT_NE(log.text().find(" refused: INVALID_ARGUMENT: start (5, 0) is a wall"),
+            std::string::npos)
+      << log.text();
+
+  const std::unique_ptr<StartedSurvey> survey = StartSurvey();
+  ASSERT_TRUE(survey->ok);
+  v1::SurveyRequest req;
+  *req.mutable_measurement() = server::MeasurementToProto({{4, 4}, 30, 1});
+  survey->stream->Write(req);
+  v1::SurveyResponse resp;
+  EXPECT_FALSE(survey->stream->Read(&resp));
+  EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(log.text().find("Survey from ipv4:127.0.0.1:"), std::string::npos) << log.text();
+  EXPECT_NE(log.text().find("refused: INVALID_ARGUMENT: the first measurement must be at the "
+                            "start node (0, 0), not (4, 4)"),
+            std::string::npos)
+      << log.text();
 }
 
 TEST_F(PlannerServiceTest, AStoppingPlannerEndsItsSurveysWithUnavailable) {

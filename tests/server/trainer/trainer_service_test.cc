@@ -8,6 +8,7 @@
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
 #include "server/trainer/trainer_server.h"
+#include "tests/support/captured_log.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::trainer {
@@ -57,6 +58,7 @@ TEST_F(TrainerServiceTest, SubmitWatchGetList) {
 }
 
 TEST_F(TrainerServiceTest, ErrorsHaveTheirStatus) {
+  const testing::CapturedLog log;
   v1::FineTuneRequest r = Request(40);
   r.clear_layouts();
   EXPECT_TRUE(absl::IsInvalidArgument(client_->Submit(r).status()));
@@ -66,6 +68,15 @@ TEST_F(TrainerServiceTest, ErrorsHaveTheirStatus) {
   EXPECT_TRUE(absl::IsNotFound(client_->Get("job-404").status()));
   EXPECT_TRUE(absl::IsNotFound(client_->Cancel("job-404").status()));
   EXPECT_TRUE(absl::IsNotFound(client_->Watch("job-404", {}).status()));
+  // Each refusal is in the trainer's log, with the call and the client.
+  for (const char* call : {"SubmitLayout", "GetJob", "CancelJob", "WatchJob"}) {
+    EXPECT_NE(log.text().find(std::string("[info] ") + call + " from ipv4:127.0.0.1:"),
+              std::string::npos)
+        << call << "\n"
+        << log.text();
+  }
+  EXPECT_NE(log.text().find("refused: NOT_FOUND: no job 'job-404'"), std::string::npos)
+      << log.text();
 }
 
 TEST_F(TrainerServiceTest, CancelARunningJob) {
