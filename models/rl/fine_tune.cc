@@ -69,13 +69,14 @@ absl::StatusOr<Base> LoadBase(const FineTuneOptions& o) {
 
 absl::Status CheckOptions(const FineTuneOptions& o, const nn::QNetwork& net) {
   if (o.layouts.empty()) return absl::InvalidArgumentError("no layouts to fine-tune on");
-  if (o.episodes < 1 || o.episodes > 10000000) {
-    return absl::InvalidArgumentError("episodes must be in 1..10,000,000");
+  if (o.episodes < 1 || o.episodes > kMaxFineTuneEpisodes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episodes must be in 1..", kMaxFineTuneEpisodes, ", got ", o.episodes));
   }
   const std::string out = o.output_model.empty() ? o.base_model : o.output_model;
   if (!ModelStore::ValidName(out)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "'", out, "' is not a model name ([A-Za-z0-9._-]{1,64}, not starting with '.')"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("'", out, "' is not a model name (", kModelNameRule, ")"));
   }
   const int max_w = net.spec().input_width - 2;
   const int max_h = net.spec().input_height - 2;

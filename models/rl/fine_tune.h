@@ -27,6 +27,9 @@ TrainConfig FineTuneRecipe();
 // "layouts": each job brings its own. INVALID_ARGUMENT for a bad file or one with layouts.
 absl::StatusOr<TrainConfig> FineTuneRecipeFromFile(const std::string& path);
 
+// The most episodes one fine-tune may ask for (about 40 h on 2 cores, at 6,000 in 88 s).
+inline constexpr std::int64_t kMaxFineTuneEpisodes = 10000000;
+
 struct FineTuneOptions {
   std::string store_dir;      // Where the base model lives and the result is published.
   std::string base_model;     // A model in the store.

@@ -42,7 +42,7 @@ std::string NowIso8601() {
 }
 
 bool ModelStore::ValidName(const std::string& name) {
-  if (name.empty() || name.size() > 64 || name[0] == '.') return false;
+  if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
   });
@@ -134,7 +134,8 @@ absl::StatusOr<nn::QNetwork> ModelStore::Load(const ModelVersion& version) const
 absl::StatusOr<ModelVersion> ModelStore::Publish(const std::string& name, const nn::QNetwork& net,
                                                  nlohmann::json metadata) const {
   if (!ValidName(name))
-    return absl::InvalidArgumentError(absl::StrCat("bad model name '", name, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("'", name, "' is not a model name (", kModelNameRule, ")"));
   const fs::path model_dir = fs::path(root_) / name;
   std::error_code ec;
   fs::create_directories(model_dir, ec);

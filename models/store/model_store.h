@@ -11,6 +11,10 @@
 
 namespace radsearch {
 
+// What a model name may be: a folder name that no path, shell or command line misreads.
+inline constexpr char kModelNameRule[] =
+    "[A-Za-z0-9._-]{1,64}, starting with a letter, digit or '_'";
+
 struct ModelVersion {
   std::string name;
   int version = 0;
@@ -46,7 +50,7 @@ class ModelStore {
   absl::StatusOr<ModelVersion> Publish(const std::string& name, const nn::QNetwork& net,
                                        nlohmann::json metadata) const;
 
-  // Model names are [A-Za-z0-9._-]{1,64}, not starting with '.'.
+  // Whether `name` keeps to kModelNameRule.
   static bool ValidName(const std::string& name);
 
  private:

@@ -134,8 +134,15 @@ void JobManager::Changed(Entry& e) {
 absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request) {
   absl::StatusOr<std::vector<Area>> layouts = Layouts(request);
   if (!layouts.ok()) return layouts.status();
-  if (request.episodes() < 0) return absl::InvalidArgumentError("episodes must be >= 0");
-  if (request.base_version() < 0) return absl::InvalidArgumentError("base_version must be >= 0");
+  if (request.episodes() < 0 || request.episodes() > rl::kMaxFineTuneEpisodes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episodes must be in 1..", rl::kMaxFineTuneEpisodes,
+                     " (0 = ", kDefaultEpisodes, "), got ", request.episodes()));
+  }
+  if (request.base_version() < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("base_version must be >= 0 (0 = the newest), got ", request.base_version()));
+  }
   v1::FineTuneRequest r = request;
   if (r.base_model().empty()) r.set_base_model(options_.default_model);
   if (r.episodes() == 0) r.set_episodes(kDefaultEpisodes);

@@ -72,5 +72,18 @@ TEST_F(ModelStoreTest, CorruptVersionsAreSkippedAndReported) {
   EXPECT_FALSE(store.Publish("../x", net_, {}).ok());
 }
 
+TEST_F(ModelStoreTest, ModelNamesArePlainWordsThatNoShellOrCommandLineMisreads) {
+  for (const char* good : {"dqn-10x10", "trap2.v2", "a", "A_b-9"}) {
+    EXPECT_TRUE(ModelStore::ValidName(good)) << good;
+  }
+  for (const char* bad : {"", ".", "..", ".jobs", "-rf", "--help", "a/b", "a b", "\xc3\xa9"}) {
+    EXPECT_FALSE(ModelStore::ValidName(bad)) << bad;
+  }
+  EXPECT_FALSE(ModelStore::ValidName(std::string(65, 'a')));
+  const absl::StatusOr<ModelVersion> v = ModelStore(scratch_.str()).Publish("-rf", net_, {});
+  EXPECT_TRUE(absl::IsInvalidArgument(v.status()));
+  EXPECT_NE(v.status().message().find(kModelNameRule), std::string::npos) << v.status();
+}
+
 }  // namespace
 }  // namespace radsearch

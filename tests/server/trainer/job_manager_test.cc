@@ -70,21 +70,38 @@ TEST_F(JobManagerTest, AJobRunsAndPublishes) {
 
 TEST_F(JobManagerTest, BadRequestsAreRefused) {
   auto m = *JobManager::Create(Options());
+  // Each refusal has its code and names what was wrong.
+  auto refused = [&m](const v1::FineTuneRequest& r, absl::StatusCode code,
+                      const std::string& says) {
+    const absl::Status s = m->Submit(r).status();
+    EXPECT_EQ(s.code(), code) << s;
+    EXPECT_NE(s.message().find(says), std::string::npos) << s;
+  };
   v1::FineTuneRequest r = Request();
   r.clear_layouts();
-  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  refused(r, absl::StatusCode::kInvalidArgument, "layout");
   r = Request();
   r.mutable_layouts(0)->set_width(100);
-  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  refused(r, absl::StatusCode::kInvalidArgument, "100");
+  for (const std::int64_t episodes : {std::int64_t{-1}, rl::kMaxFineTuneEpisodes + 1}) {
+    r = Request();
+    r.set_episodes(episodes);
+    refused(r, absl::StatusCode::kInvalidArgument,
+            "episodes must be in 1..10000000 (0 = 6000), got " + std::to_string(episodes));
+  }
   r = Request();
-  r.set_episodes(-1);
-  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  r.set_base_version(-2);
+  refused(r, absl::StatusCode::kInvalidArgument,
+          "base_version must be >= 0 (0 = the newest), got -2");
   r = Request();
   r.set_base_model("nope");
-  EXPECT_TRUE(absl::IsNotFound(m->Submit(r).status()));
-  r = Request();
-  r.set_output_model("bad/name");
-  EXPECT_TRUE(absl::IsInvalidArgument(m->Submit(r).status()));
+  refused(r, absl::StatusCode::kNotFound, "nope");
+  for (const char* name : {"bad/name", "-rf"}) {
+    r = Request();
+    r.set_output_model(name);
+    refused(r, absl::StatusCode::kInvalidArgument,
+            std::string("'") + name + "' is not a model name (" + kModelNameRule + ")");
+  }
   EXPECT_TRUE(absl::IsNotFound(m->Get("job-999999").status()));
   EXPECT_TRUE(absl::IsNotFound(m->Cancel("job-999999").status()));
   EXPECT_TRUE(m->List().empty());
