@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "absl/strings/str_cat.h"
 #include "models/policy/policy_registry.h"
 #include "server/common/proto_convert.h"
 #include "server/common/status_util.h"
@@ -73,6 +74,13 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_vi
   return reactor;
 }
 
+// A call on a session names it in the log, since its refusal may not.
+std::string OfSession(std::string_view call, const std::string& session_id,
+                      const absl::Status& status) {
+  if (status.ok()) return std::string(call);
+  return absl::StrCat(std::string(call), " of session '", session_id, "'");
+}
+
 }  // namespace
 
 // One search on one stream: the first message starts it, each measurement is answered
@@ -110,7 +118,8 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
-    if (!status.ok()) return Close(AnswerStatus("Survey", *ctx_, status));
+    if (!status.ok())
+      return Close(AnswerStatus(OfSession("Survey", session_id_, status), *ctx_, status));
     writing_ = true;
     StartWrite(&response_);
   }
@@ -171,12 +180,11 @@ grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
                                                   const v1::ObserveRequest* request,
                                                   v1::Guidance* response) {
-  if (!request->has_measurement()) {
-    return Reply(ctx, "Observe", absl::InvalidArgumentError("ObserveRequest has no measurement"));
-  }
-  return Reply(
-      ctx, "Observe",
-      planner::Observe(sessions_, request->session_id(), request->measurement(), response));
+  const absl::Status status =
+      request->has_measurement()
+          ? planner::Observe(sessions_, request->session_id(), request->measurement(), response)
+          : absl::InvalidArgumentError("ObserveRequest has no measurement");
+  return Reply(ctx, OfSession("Observe", request->session_id(), status), status);
 }
 
 grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
@@ -190,7 +198,7 @@ grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext*
     if (r->final_estimate)
       *response->mutable_final_estimate() = server::EstimateToProto(*r->final_estimate);
   }
-  return Reply(ctx, "EndSearch", r.status());
+  return Reply(ctx, OfSession("EndSearch", request->session_id(), r.status()), r.status());
 }
 
 grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(

@@ -239,7 +239,13 @@ TEST_F(PlannerServiceTest, RefusedCallsAreLoggedWithTheClientAndTheReason) {
   v1::SurveyResponse resp;
   EXPECT_FALSE(survey->stream->Read(&resp));
   EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(log.text().find("Survey from ipv4:127.0.0.1:"), std::string::npos) << log.text();
+  EXPECT_NE(log.text().find("Survey of session '" + survey->started.started().session_id() +
+                            "' from ipv4:127.0.0.1:"),
+            std::string::npos)
+      << log.text();
+  EXPECT_FALSE(client_->Observe("gone", {{0, 0}, 30, 1}).ok());
+  EXPECT_NE(log.text().find("Observe of session 'gone' from ipv4:127.0.0.1:"), std::string::npos)
+      << log.text();
   EXPECT_NE(log.text().find("refused: INVALID_ARGUMENT: the first measurement must be at the "
                             "start node (0, 0), not (4, 4)"),
             std::string::npos)
