@@ -490,7 +490,7 @@ int Main(int argc, char** argv) {
   search->add_option("--max-steps", sf.max_steps, "moves at most")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  search->add_option("--seed", sf.seed, "seeds the simulated counts and the policy")
+  AddSeedOption(*search, &sf.seed, "seeds the simulated counts and the policy")
       ->capture_default_str();
   search
       ->add_option("--intensity-range", sf.intensity_range,
@@ -566,7 +566,7 @@ int Main(int argc, char** argv) {
   finetune->add_option("--episodes", ff.episodes, "training episodes; 0 = the trainer's 6000")
       ->capture_default_str()
       ->check(NonNegative());
-  finetune->add_option("--seed", ff.seed, "training seed; 0 = the recipe's")->capture_default_str();
+  AddSeedOption(*finetune, &ff.seed, "training seed; 0 = the recipe's")->capture_default_str();
   finetune->add_option("--base", ff.base, "base model; default: the trainer's default");
   finetune->add_option("--base-version", ff.base_version, "base version; 0 = newest")
       ->capture_default_str()
@@ -606,7 +606,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(NonNegative());
   bench->add_option("--policy", bf.policy, "navigator; default: the planner's");
-  bench->add_option("--seed", bf.seed, "seeds the searches")->capture_default_str();
+  AddSeedOption(*bench, &bf.seed, "seeds the searches")->capture_default_str();
   bench->add_flag("--json", bf.json, "JSON output");
 
   for (CLI::App* command : {search, policies, health, finetune, bench}) command->footer(kTlsFooter);

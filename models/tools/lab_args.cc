@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <limits>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -67,6 +68,19 @@ std::string MissingCommand(CLI::App& app) {
 
 CLI::Validator Positive() { return SignCheck(true); }
 CLI::Validator NonNegative() { return SignCheck(false); }
+
+CLI::Option* AddSeedOption(CLI::App& app, std::uint64_t* seed, const std::string& help) {
+  // CLI11 itself would take "-1" as 2^64 - 1.
+  const CLI::Validator whole_seed(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        if (absl::SimpleAtoi(text, &v) && text.find('-') == std::string::npos) return "";
+        return absl::StrCat("must be a seed, a whole number 0..",
+                            std::numeric_limits<std::uint64_t>::max(), ", got '", text, "'");
+      },
+      "SEED");
+  return app.add_option("--seed", *seed, help)->check(whole_seed);
+}
 
 absl::StatusOr<Point> ParsePoint(const std::string& text) {
   std::vector<std::string> parts = absl::StrSplit(text, ',');

@@ -3,6 +3,7 @@
 #define RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +40,10 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
 // They show as POSITIVE and NONNEGATIVE in --help.
 CLI::Validator Positive();
 CLI::Validator NonNegative();
+
+// Adds `--seed` into `seed`: any whole number 0..2^64-1, and a usage error for anything
+// else, "-1" included.
+CLI::Option* AddSeedOption(CLI::App& app, std::uint64_t* seed, const std::string& help);
 
 // Adds --version to `app`, printing "<tool> RADSEARCH_VERSION" (the CMake project's version,
 // a compile definition of every target).

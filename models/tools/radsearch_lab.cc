@@ -140,7 +140,7 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
         ->capture_default_str();
     AddPolicyFlags(cmd, f);
   }
-  cmd->add_option("--seed", f->seed, "Random seed")->capture_default_str();
+  AddSeedOption(*cmd, &f->seed, "Random seed")->capture_default_str();
   cmd->add_option("--max-steps", f->max_steps, "Step limit T")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -485,8 +485,7 @@ int Main(int argc, char** argv) {
   rep->add_option("--out", repro.out_dir, "Output folder")->required();
   rep->add_option("--only", repro.only,
                   "One experiment: search, gs-tuning, trap1, trap2 or estimate");
-  rep->add_option("--seed", repro.seed, "Seeds every search and the bootstrap")
-      ->capture_default_str();
+  AddSeedOption(*rep, &repro.seed, "Seeds every search and the bootstrap")->capture_default_str();
   rep->add_flag("--quick", repro.quick, "Reduced runs and a short fine-tune (about a minute)");
   rep->add_option("--threads", repro.threads, "Worker threads")
       ->check(CLI::Range(1, 256))

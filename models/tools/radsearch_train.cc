@@ -295,7 +295,7 @@ int Main(int argc, char** argv) {
                  "Training config (JSON); every key optional, unknown keys are errors");
   app.add_option("--out", out, "Output folder");
   app.add_option("--episodes", episodes, "Override the config's episode count")->check(Positive());
-  app.add_option("--seed", seed, "Override the config's seed");
+  AddSeedOption(app, &seed, "Override the config's seed");
   app.add_option("--threads", threads, "Override the learner threads")->check(CLI::Range(1, 64));
   app.add_option("--base", base,
                  "Start from this model file (fine-tuning) instead of random weights; a config "

@@ -97,6 +97,9 @@ TEST_F(RadsearchCliTest, UnusableValuesAreUsageErrors) {
       {"search --source 3,3 --background 0", "--background"},
       {"search --source 3,3 --model-version -1", "--model-version"},
       {"search --source 3,3 --delay -1", "--delay"},
+      {"search --source 3,3 --seed -1", "--seed"},
+      {"bench --seconds 1 --seed -1", "--seed"},
+      {"finetune --layout trap2 --seed -1", "--seed"},
       {"models show --version -2", "--version"},
       {"bench --intensity -5 --seconds 1", "--intensity"},
       // Checked here, before any trainer is asked (the --server given is the planner's).

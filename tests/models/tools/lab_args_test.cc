@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -140,6 +141,33 @@ TEST(LabArgsTest, NonNegativeAlsoTakesZero) {
     EXPECT_NE(CheckError(NonNegative(), bad).find("must be a number >= 0"), std::string::npos)
         << bad;
   }
+}
+
+// A seed is any of 0..2^64-1; "-1" is refused rather than taken as 2^64-1.
+TEST(LabArgsTest, ASeedOptionTakesEveryUnsignedSeedAndNoNegativeOne) {
+  auto parse = [](const char* value, std::uint64_t* seed) {
+    CLI::App app;
+    AddSeedOption(app, seed, "seeds it");
+    const char* argv[] = {"radsearch-x", "--seed", value};
+    ::testing::internal::CaptureStderr();
+    const std::optional<int> done =
+        ParseCommandLine(app, 3, const_cast<char**>(argv), "radsearch-x");
+    return std::make_pair(done, ::testing::internal::GetCapturedStderr());
+  };
+  std::uint64_t seed = 7;
+  EXPECT_EQ(parse("0", &seed).first, std::nullopt);
+  EXPECT_EQ(seed, 0u);
+  EXPECT_EQ(parse("18446744073709551615", &seed).first, std::nullopt);
+  EXPECT_EQ(seed, 18446744073709551615u);
+  for (const char* bad : {"-1", "-0.5", "1.5", "abc", "18446744073709551616"}) {
+    seed = 7;
+    const auto [done, err] = parse(bad, &seed);
+    EXPECT_EQ(done, 2) << bad;
+    EXPECT_NE(err.find("--seed"), std::string::npos) << bad << ": " << err;
+    EXPECT_EQ(seed, 7u) << bad;
+  }
+  EXPECT_NE(parse("-1", &seed).second.find("0..18446744073709551615"), std::string::npos)
+      << parse("-1", &seed).second;
 }
 
 }  // namespace
