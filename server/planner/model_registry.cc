@@ -122,6 +122,10 @@ absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::PickLocked(
 
 absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Get(const std::string& name,
                                                                       int version) const {
+  if (version < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("version must be >= 0 (0 = the newest), got ", version));
+  }
   std::lock_guard<std::mutex> lock(mu_);
   std::shared_ptr<const LoadedModel> found;
   std::vector<std::string> versions;

@@ -118,8 +118,12 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
-    if (!status.ok())
-      return Close(AnswerStatus(OfSession("Survey", session_id_, status), *ctx_, status));
+    if (!status.ok()) {
+      // Before its start the stream has no session to name.
+      const std::string call =
+          session_id_.empty() ? "Survey" : OfSession("Survey", session_id_, status);
+      return Close(AnswerStatus(call, *ctx_, status));
+    }
     writing_ = true;
     StartWrite(&response_);
   }

@@ -243,6 +243,15 @@ TEST_F(PlannerServiceTest, RefusedCallsAreLoggedWithTheClientAndTheReason) {
                             "' from ipv4:127.0.0.1:"),
             std::string::npos)
       << log.text();
+  {
+    grpc::ClientContext ctx;
+    auto stream = client_->planner().Survey(&ctx);
+    stream->Write(req);  // A measurement before any start.
+    EXPECT_FALSE(stream->Read(&resp));
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_NE(log.text().find("[info] Survey from ipv4:127.0.0.1:"), std::string::npos)
+        << log.text();
+  }
   EXPECT_FALSE(client_->Observe("gone", {{0, 0}, 30, 1}).ok());
   EXPECT_NE(log.text().find("Observe of session 'gone' from ipv4:127.0.0.1:"), std::string::npos)
       << log.text();
@@ -370,6 +379,9 @@ TEST_F(PlannerServiceTest, RegistryCalls) {
   EXPECT_EQ(got->version(), 1);
   EXPECT_TRUE(absl::IsNotFound(client_->GetModel("nope", 0).status()));
   EXPECT_TRUE(absl::IsNotFound(client_->GetModel(kDefaultModelName, 5).status()));
+  const absl::Status negative = client_->GetModel(kDefaultModelName, -1).status();
+  EXPECT_TRUE(absl::IsInvalidArgument(negative)) << negative;
+  EXPECT_EQ(negative.message(), "version must be >= 0 (0 = the newest), got -1");
 }
 
 }  // namespace
