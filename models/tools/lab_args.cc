@@ -142,18 +142,19 @@ std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, const 
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version.
     return app.exit(e);
-  } catch (const CLI::ExtrasError&) {
-    // CLI11's own message lists them last to first.
-    std::fprintf(stderr, "%s: unexpected arguments: %s (see --help)\n", tool,
-                 absl::StrJoin(app.remaining(true), " ").c_str());
-    return 2;
   } catch (const CLI::ParseError& e) {
-    const std::string missing = MissingCommand(app);
-    if (!missing.empty()) {
-      std::fprintf(stderr, "%s: %s\n", tool, missing.c_str());
-      return 2;
+    std::string message = MissingCommand(app);
+    // CLI11 checks for required options before it looks at the words left over, so a
+    // misspelt --layuot would read as a missing --layout: the words left over come first.
+    // (CLI11's own message for them lists them last to first.)
+    const std::vector<std::string> left = app.remaining(true);
+    if (message.empty() && !left.empty() &&
+        (dynamic_cast<const CLI::ExtrasError*>(&e) ||
+         dynamic_cast<const CLI::RequiredError*>(&e))) {
+      message = absl::StrCat("unexpected arguments: ", absl::StrJoin(left, " "), " (see --help)");
     }
-    std::fprintf(stderr, "%s: %s (see --help)\n", tool, e.what());
+    if (message.empty()) message = absl::StrCat(e.what(), " (see --help)");
+    std::fprintf(stderr, "%s: %s\n", tool, message.c_str());
     return 2;
   }
   return std::nullopt;

@@ -109,6 +109,26 @@ TEST(LabArgsTest, ArgumentsNoCommandTakesAreNamedInTheirOrder) {
   EXPECT_EQ(err, "radsearch-x: unexpected arguments: --bogus 1 two (see --help)\n");
 }
 
+// A misspelt option is named as such, not taken for the required option it was meant to be.
+TEST(LabArgsTest, AMisspeltOptionIsNamedBeforeTheRequiredOneItMissed) {
+  CLI::App app;
+  std::string layout;
+  app.add_option("--layout", layout, "layout")->required();
+  const char* argv[] = {"radsearch-x", "--layuot", "empty"};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(ParseCommandLine(app, 3, const_cast<char**>(argv), "radsearch-x"), 2);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(),
+            "radsearch-x: unexpected arguments: --layuot empty (see --help)\n");
+
+  // With nothing left over, the missing option is the error.
+  CLI::App bare;
+  bare.add_option("--layout", layout, "layout")->required();
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(ParseCommandLine(bare, 1, const_cast<char**>(argv), "radsearch-x"), 2);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("--layout is required"),
+            std::string::npos);
+}
+
 // What a check reports for `text` on an option `--x` of a parsed command line ("" = accepted).
 std::string CheckError(const CLI::Validator& check, const std::string& text) {
   CLI::App app;
