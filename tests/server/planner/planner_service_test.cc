@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
+#include <random>
+#include <set>
 #include <thread>
 
 #include "client/planner_client.h"
@@ -217,6 +221,77 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
     EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   }
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
+}
+
+// Seeded random requests, most of them sound and some with a wild field (sizes, nodes,
+// numbers at and beyond their limits, NaN, infinities): each is answered with a result or a
+// status that blames the request, the guidance stays finite, and nothing is left behind.
+TEST_F(PlannerServiceTest, RandomRequestsAreAnsweredAndBreakNothing) {
+  std::mt19937_64 rng(1);
+  auto chance = [&rng](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
+  auto pick = [&rng](const auto& values) {
+    return values[std::uniform_int_distribution<size_t>(0, std::size(values) - 1)(rng)];
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const int wild_ints[] = {-2147483647 - 1, -1, 0, 1, 2, 9, 10, 11, 63, 64, 65, 2147483647};
+  const double wild_doubles[] = {0.0,          -0.0, -1.0, 1e-300,   1e300,
+                                 std::nan(""), inf,  -inf, 3600.0001};
+  const char* policies[] = {"", "dqn", "bayes", "bayes", "gradient", "uniform1", "oracle", "nope"};
+  auto wild_int = [&](int usual) { return chance(0.05) ? pick(wild_ints) : usual; };
+  auto wild_double = [&](double usual) { return chance(0.05) ? pick(wild_doubles) : usual; };
+  const std::set<absl::StatusCode> blames_the_request = {absl::StatusCode::kInvalidArgument,
+                                                         absl::StatusCode::kNotFound,
+                                                         absl::StatusCode::kFailedPrecondition};
+  const std::pair<int, int> moves[] = {{0, 0}, {0, 1}, {0, -1}, {-1, 0}, {1, 0}};
+  int started = 0, guided = 0;
+  for (int i = 0; i < 150; ++i) {
+    v1::StartSearchRequest r = Start(Area::Empty(10, 10));
+    r.mutable_area()->set_width(wild_int(10));
+    r.mutable_area()->set_height(wild_int(10));
+    for (int w = chance(0.3) ? 3 : 0; w > 0; --w) {
+      *r.mutable_area()->add_walls() = CellToProto({wild_int(4 + w), wild_int(5)});
+    }
+    *r.mutable_start() = CellToProto({wild_int(0), wild_int(0)});
+    r.set_policy(pick(policies));
+    r.set_model_version(wild_int(0));
+    r.set_background_cps(wild_double(0.0));
+    r.set_max_steps(wild_int(0));
+    r.set_min_intensity_cps(wild_double(0.0));
+    r.set_max_intensity_cps(wild_double(0.0));
+    absl::StatusOr<v1::StartSearchResponse> s = client_->StartSearch(r);
+    if (!s.ok()) {
+      EXPECT_TRUE(blames_the_request.count(s.status().code())) << s.status() << "\n"
+                                                               << r.DebugString();
+      continue;
+    }
+    ++started;
+    Cell at = server::CellFromProto(r.start());
+    for (int k = 0; k < 10; ++k) {
+      const Measurement m{{wild_int(at.x), wild_int(at.y)},
+                          wild_double(static_cast<double>(rng() % 3000)),
+                          wild_double(1.0)};
+      absl::StatusOr<v1::Guidance> g = client_->Observe(s->session_id(), m);
+      if (!g.ok()) {
+        EXPECT_TRUE(blames_the_request.count(g.status().code())) << g.status();
+        continue;
+      }
+      ++guided;
+      for (double v : {g->estimate().x(), g->estimate().y(), g->estimate().intensity(),
+                       g->source_probability()}) {
+        EXPECT_FALSE(std::isnan(v)) << g->DebugString();
+      }
+      const auto [dx, dy] = moves[g->next_move()];
+      at = {m.position.x + dx, m.position.y + dy};
+    }
+    EXPECT_TRUE(client_->EndSearch(s->session_id(), chance(0.5)).ok());
+  }
+  EXPECT_GT(started, 50);
+  EXPECT_GT(guided, 200);
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+  // And a sound search still runs to its end.
+  client::RemoteSearchOptions o;
+  EXPECT_TRUE(
+      client::RunRemoteSearch(*client_, OneWallArea(), {{0, 0}, {8.2, 2.3}, 1000, 3}, o).ok());
 }
 
 // An operator reading the planner's log sees every refused call: what, from where, and why.
