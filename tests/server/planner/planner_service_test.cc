@@ -200,6 +200,7 @@ TEST_F(PlannerServiceTest, SurveyRunsASearchOnOneStream) {
 }
 
 TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
+  const testing::CapturedLog log;  // Each refusal is logged, with its session once it has one.
   {
     grpc::ClientContext ctx;
     auto stream = client_->planner().Survey(&ctx);
@@ -209,6 +210,8 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
     v1::SurveyResponse resp;
     EXPECT_FALSE(stream->Read(&resp));
     EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_NE(log.text().find("[info] Survey from ipv4:127.0.0.1:"), std::string::npos)
+        << log.text();
   }
   {
     const std::unique_ptr<StartedSurvey> survey = StartSurvey();
@@ -219,6 +222,14 @@ TEST_F(PlannerServiceTest, SurveyErrorsEndTheStreamWithTheirStatus) {
     v1::SurveyResponse resp;
     EXPECT_FALSE(survey->stream->Read(&resp));
     EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(log.text().find("Survey of session '" + survey->started.started().session_id() +
+                              "' from ipv4:127.0.0.1:"),
+              std::string::npos)
+        << log.text();
+    EXPECT_NE(log.text().find("refused: INVALID_ARGUMENT: the first measurement must be at the "
+                              "start node (0, 0), not (4, 4)"),
+              std::string::npos)
+        << log.text();
   }
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
@@ -306,33 +317,10 @@ TEST_F(PlannerServiceTest, RefusedCallsAreLoggedWithTheClientAndTheReason) {
             std::string::npos)
       << log.text();
 
-  const std::unique_ptr<StartedSurvey> survey = StartSurvey();
-  ASSERT_TRUE(survey->ok);
-  v1::SurveyRequest req;
-  *req.mutable_measurement() = server::MeasurementToProto({{4, 4}, 30, 1});
-  survey->stream->Write(req);
-  v1::SurveyResponse resp;
-  EXPECT_FALSE(survey->stream->Read(&resp));
-  EXPECT_EQ(survey->stream->Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(log.text().find("Survey of session '" + survey->started.started().session_id() +
-                            "' from ipv4:127.0.0.1:"),
-            std::string::npos)
-      << log.text();
-  {
-    grpc::ClientContext ctx;
-    auto stream = client_->planner().Survey(&ctx);
-    stream->Write(req);  // A measurement before any start.
-    EXPECT_FALSE(stream->Read(&resp));
-    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-    EXPECT_NE(log.text().find("[info] Survey from ipv4:127.0.0.1:"), std::string::npos)
-        << log.text();
-  }
   EXPECT_FALSE(client_->Observe("gone", {{0, 0}, 30, 1}).ok());
   EXPECT_NE(log.text().find("Observe of session 'gone' from ipv4:127.0.0.1:"), std::string::npos)
       << log.text();
-  EXPECT_NE(log.text().find("refused: INVALID_ARGUMENT: the first measurement must be at the "
-                            "start node (0, 0), not (4, 4)"),
-            std::string::npos)
+  EXPECT_NE(log.text().find("refused: NOT_FOUND: no live session 'gone'"), std::string::npos)
       << log.text();
 }
 
