@@ -67,18 +67,20 @@ absl::Status Observe(SessionManager* sessions, const std::string& id,
   return absl::OkStatus();
 }
 
-grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_view call,
-                                const absl::Status& status) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(AnswerStatus(call, *ctx, status));
-  return reactor;
+// AnswerStatus; a refused call on a session (a non-empty `session_id`) names the session in
+// its log line, since the refusal itself may not. The name is built only for a refusal.
+grpc::Status Answer(std::string_view call, const grpc::ServerContextBase& ctx,
+                    const absl::Status& status, const std::string& session_id = "") {
+  if (status.ok() || session_id.empty()) return AnswerStatus(call, ctx, status);
+  return AnswerStatus(absl::StrCat(std::string(call), " of session '", session_id, "'"), ctx,
+                      status);
 }
 
-// A call on a session names it in the log, since its refusal may not.
-std::string OfSession(std::string_view call, const std::string& session_id,
-                      const absl::Status& status) {
-  if (status.ok()) return std::string(call);
-  return absl::StrCat(std::string(call), " of session '", session_id, "'");
+grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_view call,
+                                const absl::Status& status, const std::string& session_id = "") {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(Answer(call, *ctx, status, session_id));
+  return reactor;
 }
 
 }  // namespace
@@ -118,12 +120,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
-    if (!status.ok()) {
-      // Before its start the stream has no session to name.
-      const std::string call =
-          session_id_.empty() ? "Survey" : OfSession("Survey", session_id_, status);
-      return Close(AnswerStatus(call, *ctx_, status));
-    }
+    if (!status.ok()) return Close(Answer("Survey", *ctx_, status, session_id_));
     writing_ = true;
     StartWrite(&response_);
   }
@@ -188,7 +185,7 @@ grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* c
       request->has_measurement()
           ? planner::Observe(sessions_, request->session_id(), request->measurement(), response)
           : absl::InvalidArgumentError("ObserveRequest has no measurement");
-  return Reply(ctx, OfSession("Observe", request->session_id(), status), status);
+  return Reply(ctx, "Observe", status, request->session_id());
 }
 
 grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
@@ -202,7 +199,7 @@ grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext*
     if (r->final_estimate)
       *response->mutable_final_estimate() = server::EstimateToProto(*r->final_estimate);
   }
-  return Reply(ctx, OfSession("EndSearch", request->session_id(), r.status()), r.status());
+  return Reply(ctx, "EndSearch", r.status(), request->session_id());
 }
 
 grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(
