@@ -4,7 +4,18 @@
 
 #include <string>
 
+#include "server/common/log_budget.h"
+
 namespace radsearch::server {
+namespace {
+
+LogBudget& AnswerLogBudget(bool fault) {
+  static LogBudget refusals({kAnswerLogBurst, kAnswerLogLinesPerSecond});
+  static LogBudget faults({kAnswerLogBurst, kAnswerLogLinesPerSecond});
+  return fault ? faults : refusals;
+}
+
+}  // namespace
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
@@ -28,14 +39,28 @@ grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& 
   if (!status.ok() && !absl::IsCancelled(status)) {
     const bool fault =
         absl::IsInternal(status) || absl::IsUnknown(status) || absl::IsDataLoss(status);
+    int64_t unlogged = 0;
+    if (!AnswerLogBudget(fault).Take(&unlogged)) return answer;
     std::string peer = ctx.peer();
     if (peer.empty()) peer = "an unknown peer";
+    const char* verb = fault ? "failed" : "refused";
+    std::string flood;
+    if (unlogged > 0) {
+      flood = fmt::format(
+          " ({} more {} calls before this one were not logged: past a burst of {} lines, they are "
+          "logged at {:g} a second)",
+          unlogged, verb, kAnswerLogBurst, kAnswerLogLinesPerSecond);
+    }
     // The message as sent, so bounded: it may echo what the client sent.
-    spdlog::log(fault ? spdlog::level::err : spdlog::level::info, "{} from {} {}: {}: {}", call,
-                peer, fault ? "failed" : "refused", absl::StatusCodeToString(status.code()),
-                answer.error_message());
+    spdlog::log(fault ? spdlog::level::err : spdlog::level::info, "{} from {} {}: {}: {}{}", call,
+                peer, verb, absl::StatusCodeToString(status.code()), answer.error_message(), flood);
   }
   return answer;
+}
+
+void RefillAnswerLogBudgets() {
+  AnswerLogBudget(false).Refill();
+  AnswerLogBudget(true).Refill();
 }
 
 }  // namespace radsearch::server

@@ -19,12 +19,21 @@ inline constexpr size_t kMaxStatusMessageLength = 1024;
 grpc::Status ToGrpcStatus(const absl::Status& status);
 absl::Status FromGrpcStatus(const grpc::Status& status);
 
+// How many failed calls AnswerStatus logs: a burst of lines at once, then a steady rate, for
+// refusals and faults apart, so that a client looping on a refused call cannot flood the log
+// or hide a fault. The next line logged says how many were not.
+inline constexpr int kAnswerLogBurst = 100;
+inline constexpr double kAnswerLogLinesPerSecond = 1.0;
+
 // ToGrpcStatus for a server's answer to `call` ("StartSearch"), logging the call when it fails:
 // its name, the client's address and the status, at info for a request the server refuses and
-// at error for a fault of the server's own (INTERNAL, UNKNOWN, DATA_LOSS). A call the client
-// cancelled (CANCELLED) is not logged.
+// at error for a fault of the server's own (INTERNAL, UNKNOWN, DATA_LOSS), within the budgets
+// above. A call the client cancelled (CANCELLED) is not logged. Thread-safe.
 grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& ctx,
                           const absl::Status& status);
+
+// Both of AnswerStatus's budgets full again (for tests that count its lines).
+void RefillAnswerLogBudgets();
 
 }  // namespace radsearch::server
 

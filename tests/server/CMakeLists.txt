@@ -1,4 +1,4 @@
-foreach(t status_util proto_convert grpc_server periodic_task tls)
+foreach(t log_budget status_util proto_convert grpc_server periodic_task tls)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)
   target_compile_definitions(server_common_${t}_test PRIVATE

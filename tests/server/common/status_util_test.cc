@@ -3,7 +3,9 @@
 #include <grpcpp/server_context.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 
 #include "tests/support/captured_log.h"
 
@@ -28,6 +30,7 @@ TEST(StatusUtilTest, BoundsLongMessages) {
 }
 
 TEST(StatusUtilTest, AFailedAnswerIsLoggedWithItsCallAndReason) {
+  RefillAnswerLogBudgets();
   const grpc::ServerContext ctx;  // Not in a call: its peer is empty.
   const testing::CapturedLog log;
   EXPECT_TRUE(AnswerStatus("Observe", ctx, absl::OkStatus()).ok());
@@ -56,6 +59,38 @@ TEST(StatusUtilTest, AFailedAnswerIsLoggedWithItsCallAndReason) {
   const std::string before = log.text();
   AnswerStatus("WatchJob", ctx, absl::CancelledError("client gone"));
   EXPECT_EQ(log.text(), before);
+}
+
+size_t CountOf(const std::string& text, const std::string& part) {
+  size_t n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST(StatusUtilTest, AFloodOfRefusalsLogsABurstThenSaysHowManyWentUnlogged) {
+  RefillAnswerLogBudgets();
+  const grpc::ServerContext ctx;
+  const testing::CapturedLog log;
+  const absl::Status refused = absl::NotFoundError("no session 'x'");
+  for (int i = 0; i < kAnswerLogBurst + 50; ++i) {
+    // Every call is still answered in full; only its log line is left out.
+    EXPECT_EQ(AnswerStatus("Observe", ctx, refused).error_message(), "no session 'x'");
+  }
+  EXPECT_EQ(CountOf(log.text(), "Observe from an unknown peer refused"),
+            static_cast<size_t>(kAnswerLogBurst));
+
+  // A fault has a budget of its own, so the flood cannot hide it.
+  AnswerStatus("GetJob", ctx, absl::InternalError("journal unreadable"));
+  EXPECT_EQ(CountOf(log.text(), "[error] GetJob from an unknown peer failed"), 1u);
+
+  // A line comes back within a second; it tells of the ones left out.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  AnswerStatus("Observe", ctx, refused);
+  EXPECT_NE(log.text().find("refused: NOT_FOUND: no session 'x' (50 more refused calls before "
+                            "this one were not logged: past a burst of 100 lines, they are "
+                            "logged at 1 a second)\n"),
+            std::string::npos)
+      << log.text().substr(log.text().size() - 400);
 }
 
 }  // namespace

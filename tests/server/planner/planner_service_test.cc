@@ -13,6 +13,7 @@
 #include "client/planner_client.h"
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
+#include "server/common/status_util.h"
 #include "server/planner/planner_server.h"
 #include "tests/support/captured_log.h"
 #include "tests/support/loopback.h"
@@ -27,6 +28,7 @@ using server::CellToProto;
 class PlannerServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    server::RefillAnswerLogBudgets();  // Each test's refusals are logged from a full budget.
     store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
     PlannerOptions o;
     o.store_dir = store_dir_;

@@ -7,6 +7,7 @@
 #include "client/trainer_client.h"
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
+#include "server/common/status_util.h"
 #include "server/trainer/trainer_server.h"
 #include "tests/support/captured_log.h"
 #include "tests/support/test_store.h"
@@ -18,6 +19,7 @@ class TrainerServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     spdlog::set_level(spdlog::level::warn);
+    server::RefillAnswerLogBudgets();  // Each test's refusals are logged from a full budget.
     TrainerOptions o;
     o.listen = "127.0.0.1:0";
     o.jobs.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store");
