@@ -7,7 +7,7 @@
 // Returns the status of `expr` from the enclosing function when it is not OK.
 #define RADSEARCH_RETURN_IF_ERROR(expr)                    \
   do {                                                     \
-    const absl::Status radsearch_status_ = (expr);         \
+    absl::Status radsearch_status_ = (expr);               \
     if (!radsearch_status_.ok()) return radsearch_status_; \
   } while (0)
 

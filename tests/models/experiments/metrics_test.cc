@@ -37,6 +37,7 @@ TEST(BootstrapMeanTest, MatchesTheNormalIntervalOnKnownData) {
   // 0..99: mean 49.5, standard error of the mean 28.87 / sqrt(100) = 2.887, so the 95 %
   // interval is about 49.5 +- 5.66.
   std::vector<double> v;
+  v.reserve(100);
   for (int i = 0; i < 100; ++i) v.push_back(i);
   const Interval i = BootstrapMean(v, 0.95, 4000, 7);
   EXPECT_DOUBLE_EQ(i.mean, 49.5);

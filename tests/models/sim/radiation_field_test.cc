@@ -5,7 +5,7 @@
 namespace radsearch {
 namespace {
 
-Area WithWalls(std::vector<Cell> walls) { return *Area::FromWalls(10, 10, walls); }
+Area WithWalls(const std::vector<Cell>& walls) { return *Area::FromWalls(10, 10, walls); }
 
 TEST(RadiationFieldTest, InverseSquareLawWithBackground) {
   const RadiationField f(Area::Empty(10, 10), {3.0, 4.0}, 1000.0, 25.0);

@@ -81,7 +81,7 @@ TEST(RadsearchLabTest, SimulateDrawsAMapWithoutJson) {
       RunLab("simulate --layout one-wall --source 8.2,1.3 --intensity 1000 --policy uniform1");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("  0 S"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("#"), std::string::npos);
+  EXPECT_NE(r.out.find('#'), std::string::npos);
   EXPECT_NE(r.out.find("estimate"), std::string::npos);
 }
 

@@ -82,6 +82,7 @@ TEST(LogBudgetTest, ThreadsTakingAtOnceGetTheBurstBetweenThem) {
   LogBudget budget(clock.Budget(50, 1.0));
   std::vector<int> taken(8, 0);
   std::vector<std::thread> threads;
+  threads.reserve(taken.size());
   for (int& n : taken) {
     threads.emplace_back([&budget, &n] {
       for (int i = 0; i < 100; ++i) n += budget.Take() ? 1 : 0;

@@ -352,6 +352,7 @@ TEST_F(PlannerServiceTest, StoppingEndsSurveysThatAreInTheMiddleOfAnAnswer) {
   std::vector<grpc::Status> ends(kStreams);
   std::atomic<int> tried{0}, started{0};
   std::vector<std::thread> threads;
+  threads.reserve(kStreams);
   for (int i = 0; i < kStreams; ++i) {
     threads.emplace_back([&, i] {
       const std::unique_ptr<StartedSurvey> survey = StartSurvey();
@@ -380,6 +381,7 @@ TEST_F(PlannerServiceTest, StoppingEndsSurveysThatAreInTheMiddleOfAnAnswer) {
 
 TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
   std::vector<std::thread> threads;
+  threads.reserve(64);
   std::atomic<int> reached{0}, failed{0};  // reached: declared, and truly within reach.
   for (int i = 0; i < 64; ++i) {
     threads.emplace_back([&, i] {

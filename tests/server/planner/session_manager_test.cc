@@ -349,6 +349,7 @@ TEST_F(SessionManagerTest, CapOnLiveSessions) {
   o.max_sessions = 3;
   auto m = Make(o);
   std::vector<std::string> ids;
+  ids.reserve(3);
   for (int i = 0; i < 3; ++i) ids.push_back(m->StartSearch(Params())->session_id);
   EXPECT_TRUE(absl::IsResourceExhausted(m->StartSearch(Params()).status()));
   ASSERT_TRUE(m->EndSearch(ids[0]).ok());
