@@ -1,6 +1,7 @@
 #include "server/common/log_budget.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace radsearch::server {
 

@@ -32,8 +32,6 @@ class LogBudget {
   // A full burst again, and nothing unlogged (for tests that count lines).
   void Refill();
 
-  const Options& options() const { return options_; }
-
  private:
   const Options options_;
   std::mutex mu_;

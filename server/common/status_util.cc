@@ -39,8 +39,9 @@ grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& 
   if (!status.ok() && !absl::IsCancelled(status)) {
     const bool fault =
         absl::IsInternal(status) || absl::IsUnknown(status) || absl::IsDataLoss(status);
+    const spdlog::level::level_enum level = fault ? spdlog::level::err : spdlog::level::info;
     int64_t unlogged = 0;
-    if (!AnswerLogBudget(fault).Take(&unlogged)) return answer;
+    if (!spdlog::should_log(level) || !AnswerLogBudget(fault).Take(&unlogged)) return answer;
     std::string peer = ctx.peer();
     if (peer.empty()) peer = "an unknown peer";
     const char* verb = fault ? "failed" : "refused";
@@ -52,8 +53,8 @@ grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& 
           unlogged, verb, kAnswerLogBurst, kAnswerLogLinesPerSecond);
     }
     // The message as sent, so bounded: it may echo what the client sent.
-    spdlog::log(fault ? spdlog::level::err : spdlog::level::info, "{} from {} {}: {}: {}{}", call,
-                peer, verb, absl::StatusCodeToString(status.code()), answer.error_message(), flood);
+    spdlog::log(level, "{} from {} {}: {}: {}{}", call, peer, verb,
+                absl::StatusCodeToString(status.code()), answer.error_message(), flood);
   }
   return answer;
 }
