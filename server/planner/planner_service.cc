@@ -10,7 +10,6 @@
 namespace radsearch::planner {
 
 using server::AnswerStatus;
-using server::ToGrpcStatus;
 
 absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& request) {
   if (!request.has_area()) return absl::InvalidArgumentError("StartSearchRequest has no area");
