@@ -13,6 +13,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "server/common/status_util.h"
 
 namespace radsearch::server {
 
@@ -40,6 +41,8 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const GrpcServerOp
   }
   server->port_ = port;
   server->SetServing(false, {});
+  server->unlogged_reporter_ =
+      std::make_unique<PeriodicTask>(options.unlogged_report_seconds, LogUnloggedAnswers);
   return server;
 }
 
@@ -59,6 +62,8 @@ void GrpcServer::Shutdown(double deadline_seconds) {
   server_->Shutdown(std::chrono::system_clock::now() +
                     std::chrono::milliseconds(static_cast<int>(deadline_seconds * 1000)));
   server_->Wait();
+  unlogged_reporter_.reset();
+  LogUnloggedAnswers();
 }
 
 namespace {

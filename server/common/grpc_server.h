@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/common/periodic_task.h"
 #include "server/common/tls.h"
 
 namespace radsearch::server {
@@ -26,6 +27,9 @@ struct GrpcServerOptions {
   std::vector<grpc::Service*> services;
   // Largest request accepted, bytes (a 64 x 64 area with every wall listed is ~40 KiB).
   int max_receive_message_bytes = 4 << 20;
+  // How often the server logs how many failed calls went unlogged past the log budget with
+  // no call since to report them (LogUnloggedAnswers); also once as it stops. <= 0: only then.
+  double unlogged_report_seconds = 10;
 };
 
 // A started gRPC server with the standard health service (every service starts
@@ -38,13 +42,15 @@ class GrpcServer {
   int port() const { return port_; }
   // Sets the health status of the whole server ("") and of each named service.
   void SetServing(bool serving, const std::vector<std::string>& service_names);
-  // Stops accepting calls and waits up to `deadline_seconds` for running ones.
+  // Stops accepting calls, waits up to `deadline_seconds` for running ones, and logs the
+  // failed calls left unlogged.
   void Shutdown(double deadline_seconds = 5.0);
   grpc::Server* server() { return server_.get(); }
 
  private:
   GrpcServer() = default;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<PeriodicTask> unlogged_reporter_;
   int port_ = 0;
   bool shut_down_ = false;
 };

@@ -25,6 +25,11 @@ bool LogBudget::Take(int64_t* unlogged) {
   return true;
 }
 
+int64_t LogBudget::TakeUnlogged() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return std::exchange(unlogged_, 0);
+}
+
 void LogBudget::Refill() {
   std::lock_guard<std::mutex> lock(mu_);
   lines_ = options_.burst;

@@ -29,6 +29,10 @@ class LogBudget {
   // number of events since the last logged one that were not.
   bool Take(int64_t* unlogged = nullptr);
 
+  // The number of events not logged since the last logged one, which the caller reports
+  // itself; the next event logged is not told of them again. Takes no line.
+  int64_t TakeUnlogged();
+
   // A full burst again, and nothing unlogged (for tests that count lines).
   void Refill();
 

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "server/common/log_budget.h"
 
 namespace radsearch::server {
@@ -13,6 +14,20 @@ LogBudget& AnswerLogBudget(bool fault) {
   static LogBudget refusals({kAnswerLogBurst, kAnswerLogLinesPerSecond});
   static LogBudget faults({kAnswerLogBurst, kAnswerLogLinesPerSecond});
   return fault ? faults : refusals;
+}
+
+spdlog::level::level_enum AnswerLogLevel(bool fault) {
+  return fault ? spdlog::level::err : spdlog::level::info;
+}
+
+const char* AnswerVerb(bool fault) { return fault ? "failed" : "refused"; }
+
+// "N more refused calls<when> were not logged: ...", for N calls the budget left out.
+std::string UnloggedCalls(int64_t unlogged, bool fault, std::string_view when) {
+  return fmt::format(
+      "{} more {} calls{} were not logged: past a burst of {} lines, they are logged at {:g} a "
+      "second",
+      unlogged, AnswerVerb(fault), when, kAnswerLogBurst, kAnswerLogLinesPerSecond);
 }
 
 }  // namespace
@@ -39,24 +54,26 @@ grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& 
   if (!status.ok() && !absl::IsCancelled(status)) {
     const bool fault =
         absl::IsInternal(status) || absl::IsUnknown(status) || absl::IsDataLoss(status);
-    const spdlog::level::level_enum level = fault ? spdlog::level::err : spdlog::level::info;
+    const spdlog::level::level_enum level = AnswerLogLevel(fault);
     int64_t unlogged = 0;
     if (!spdlog::should_log(level) || !AnswerLogBudget(fault).Take(&unlogged)) return answer;
     std::string peer = ctx.peer();
     if (peer.empty()) peer = "an unknown peer";
-    const char* verb = fault ? "failed" : "refused";
-    std::string flood;
-    if (unlogged > 0) {
-      flood = fmt::format(
-          " ({} more {} calls before this one were not logged: past a burst of {} lines, they are "
-          "logged at {:g} a second)",
-          unlogged, verb, kAnswerLogBurst, kAnswerLogLinesPerSecond);
-    }
+    const std::string flood =
+        unlogged > 0 ? absl::StrCat(" (", UnloggedCalls(unlogged, fault, " before this one"), ")")
+                     : "";
     // The message as sent, so bounded: it may echo what the client sent.
-    spdlog::log(level, "{} from {} {}: {}: {}{}", call, peer, verb,
+    spdlog::log(level, "{} from {} {}: {}: {}{}", call, peer, AnswerVerb(fault),
                 absl::StatusCodeToString(status.code()), answer.error_message(), flood);
   }
   return answer;
+}
+
+void LogUnloggedAnswers() {
+  for (const bool fault : {false, true}) {
+    const int64_t unlogged = AnswerLogBudget(fault).TakeUnlogged();
+    if (unlogged > 0) spdlog::log(AnswerLogLevel(fault), "{}", UnloggedCalls(unlogged, fault, ""));
+  }
 }
 
 void RefillAnswerLogBudgets() {

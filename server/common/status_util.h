@@ -32,6 +32,11 @@ inline constexpr double kAnswerLogLinesPerSecond = 1.0;
 grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& ctx,
                           const absl::Status& status);
 
+// Logs how many failed calls AnswerStatus left out since its last line of each kind, which
+// the next line logged would otherwise report: a server calls it now and then and as it stops,
+// so that the end of a flood is counted too. Logs nothing when none were left out.
+void LogUnloggedAnswers();
+
 // Both of AnswerStatus's budgets full again (for tests that count its lines).
 void RefillAnswerLogBudgets();
 

@@ -2,23 +2,43 @@
 #ifndef RADSEARCH_TESTS_SUPPORT_CAPTURED_LOG_H_
 #define RADSEARCH_TESTS_SUPPORT_CAPTURED_LOG_H_
 
-#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <memory>
-#include <sstream>
+#include <mutex>
 #include <string>
 
 namespace radsearch::testing {
 
+// A sink that keeps what it is given, readable while other threads log.
+class StringSink : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  std::string text() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return text_;
+  }
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    spdlog::memory_buf_t line;
+    formatter_->format(msg, line);
+    text_.append(line.data(), line.size());
+  }
+  void flush_() override {}
+
+ private:
+  std::string text_;
+};
+
 // While it lives, the default logger writes into text() at every level; the logger it
-// replaced, with its own level and pattern, is the default again when it goes. Not
-// thread-safe against other code that swaps the default logger.
+// replaced, with its own level and pattern, is the default again when it goes. text() may
+// be read while other threads log; not thread-safe against other code that swaps the default
+// logger.
 class CapturedLog {
  public:
   CapturedLog() : previous_(spdlog::default_logger()) {
-    auto logger = std::make_shared<spdlog::logger>(
-        "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out_));
+    auto logger = std::make_shared<spdlog::logger>("capture", sink_);
     logger->set_pattern("[%l] %v");
     logger->set_level(spdlog::level::trace);
     spdlog::set_default_logger(std::move(logger));
@@ -27,10 +47,10 @@ class CapturedLog {
   CapturedLog(const CapturedLog&) = delete;
   CapturedLog& operator=(const CapturedLog&) = delete;
 
-  std::string text() const { return out_.str(); }
+  std::string text() const { return sink_->text(); }
 
  private:
-  std::ostringstream out_;
+  std::shared_ptr<StringSink> sink_ = std::make_shared<StringSink>();
   std::shared_ptr<spdlog::logger> previous_;
 };
 

@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include <chrono>
+#include <string>
 #include <thread>
 
 #include "client/planner_client.h"
+#include "server/common/status_util.h"
 #include "tests/support/captured_log.h"
 
 namespace radsearch::server {
@@ -103,6 +106,45 @@ TEST(GrpcServerTest, GrpcLogLinesGoThroughSpdlogOrNowhere) {
   gpr_log(GPR_ERROR, "dropped");
   EXPECT_EQ(log.text().find("dropped"), std::string::npos) << log.text();
   grpc_shutdown();
+}
+
+// Refusals past AnswerStatus's burst, with no call after them that could report them.
+void FloodPastTheLogBurst(int past) {
+  RefillAnswerLogBudgets();
+  const grpc::ServerContext ctx;
+  for (int i = 0; i < kAnswerLogBurst + past; ++i) {
+    AnswerStatus("Observe", ctx, absl::NotFoundError("no session 'x'"));
+  }
+}
+
+TEST(GrpcServerTest, ARunningServerReportsTheCallsAFloodLeftUnlogged) {
+  const testing::CapturedLog log;
+  GrpcServerOptions o;
+  o.listen = "127.0.0.1:0";
+  o.unlogged_report_seconds = 0.05;
+  absl::StatusOr<std::unique_ptr<GrpcServer>> s = GrpcServer::Start(o);
+  ASSERT_TRUE(s.ok()) << s.status();
+  FloodPastTheLogBurst(7);
+  const std::string line = "[info] 7 more refused calls were not logged";
+  for (int i = 0; i < 200 && log.text().find(line) == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_NE(log.text().find(line), std::string::npos) << log.text().substr(log.text().size() - 300);
+  (*s)->Shutdown();
+}
+
+TEST(GrpcServerTest, AStoppingServerReportsTheCallsAFloodLeftUnlogged) {
+  const testing::CapturedLog log;
+  GrpcServerOptions o;
+  o.listen = "127.0.0.1:0";
+  o.unlogged_report_seconds = 3600;  // Only the report at the stop can tell of them.
+  absl::StatusOr<std::unique_ptr<GrpcServer>> s = GrpcServer::Start(o);
+  ASSERT_TRUE(s.ok()) << s.status();
+  FloodPastTheLogBurst(9);
+  EXPECT_EQ(log.text().find("more refused calls were not logged"), std::string::npos);
+  (*s)->Shutdown();
+  EXPECT_NE(log.text().find("[info] 9 more refused calls were not logged"), std::string::npos)
+      << log.text().substr(log.text().size() - 300);
 }
 
 }  // namespace

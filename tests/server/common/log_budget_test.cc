@@ -77,6 +77,21 @@ TEST(LogBudgetTest, RefillGivesAFullBurstAndForgetsTheUnlogged) {
   EXPECT_FALSE(budget.Take());
 }
 
+TEST(LogBudgetTest, TheUnloggedCountIsHandedOverOnce) {
+  FakeClock clock;
+  LogBudget budget(clock.Budget(2, 1.0));
+  EXPECT_EQ(budget.TakeUnlogged(), 0);
+  for (int i = 0; i < 5; ++i) budget.Take();
+  EXPECT_EQ(budget.TakeUnlogged(), 3);
+  EXPECT_EQ(budget.TakeUnlogged(), 0);
+  // It costs no line, and the next line logged does not count those three again.
+  EXPECT_FALSE(budget.Take());
+  clock.t += absl::Seconds(1);
+  int64_t unlogged = -1;
+  ASSERT_TRUE(budget.Take(&unlogged));
+  EXPECT_EQ(unlogged, 1);
+}
+
 TEST(LogBudgetTest, ThreadsTakingAtOnceGetTheBurstBetweenThem) {
   FakeClock clock;
   LogBudget budget(clock.Budget(50, 1.0));

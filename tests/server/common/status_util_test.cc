@@ -93,5 +93,35 @@ TEST(StatusUtilTest, AFloodOfRefusalsLogsABurstThenSaysHowManyWentUnlogged) {
       << log.text().substr(log.text().size() - 400);
 }
 
+TEST(StatusUtilTest, TheCallsLeftOutAtTheEndOfAFloodAreReportedWithoutAnotherCall) {
+  RefillAnswerLogBudgets();
+  const grpc::ServerContext ctx;
+  const testing::CapturedLog log;
+  LogUnloggedAnswers();
+  EXPECT_EQ(log.text(), "");  // Nothing left out, nothing said.
+
+  for (int i = 0; i < kAnswerLogBurst + 20; ++i) {
+    AnswerStatus("Observe", ctx, absl::NotFoundError("no session 'x'"));
+  }
+  for (int i = 0; i < kAnswerLogBurst + 3; ++i) {
+    AnswerStatus("GetJob", ctx, absl::InternalError("journal unreadable"));
+  }
+  LogUnloggedAnswers();
+  EXPECT_NE(log.text().find("[info] 20 more refused calls were not logged: past a burst of 100 "
+                            "lines, they are logged at 1 a second\n"),
+            std::string::npos)
+      << log.text().substr(log.text().size() - 400);
+  EXPECT_NE(log.text().find("[error] 3 more failed calls were not logged"), std::string::npos);
+
+  // Reported once: neither a second report nor the next logged call counts them again.
+  const size_t before = log.text().size();
+  LogUnloggedAnswers();
+  EXPECT_EQ(log.text().size(), before);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  AnswerStatus("Observe", ctx, absl::NotFoundError("no session 'x'"));
+  EXPECT_EQ(log.text().find("more refused calls before", before), std::string::npos)
+      << log.text().substr(before);
+}
+
 }  // namespace
 }  // namespace radsearch::server
