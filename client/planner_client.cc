@@ -83,31 +83,25 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
   return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r->status());
 }
 
-absl::StatusOr<RemoteSearch> RunRemoteSearch(
-    PlannerClient& client, const Area& area, const EpisodeSpec& spec,
+absl::StatusOr<DetectorSearch> RunDetectorSearch(
+    PlannerClient& client, const Area& area, Cell start_node, Detector& detector,
     const RemoteSearchOptions& options,
     const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step) {
-  SearchEnvOptions env_options = options.env;
-  env_options.end_at_source = false;  // The planner decides when to stop.
-  SearchEnv env(env_options);
-  if (absl::Status s = env.Reset(area, spec); !s.ok()) return s;
-
   v1::StartSearchRequest start;
   *start.mutable_area() = server::AreaToProto(area);
-  *start.mutable_start() = server::CellToProto(spec.start);
+  *start.mutable_start() = server::CellToProto(start_node);
   start.set_policy(options.policy);
   start.set_model(options.model);
   start.set_model_version(options.model_version);
-  start.set_background_cps(env_options.background_cps);
-  start.set_max_steps(env_options.max_steps);
+  start.set_background_cps(options.env.background_cps);
+  start.set_max_steps(options.env.max_steps);
   start.set_seed(options.policy_seed);
   start.set_min_intensity_cps(options.min_intensity_cps);
   start.set_max_intensity_cps(options.max_intensity_cps);
-  RemoteSearch out;
+  DetectorSearch out;
   absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start);
   if (!started.ok()) return started.status();
   out.started = *started;
-  out.record.policy = started->policy();
   // A resumed session runs on the model version this one pinned.
   if (!started->model().empty()) {
     start.set_model(started->model());
@@ -115,7 +109,7 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
   }
   std::string session = started->session_id();
 
-  std::vector<Measurement>& path = out.record.path;
+  std::vector<Measurement>& path = out.path;
   // Starts a session in place of the lost one and replays every measurement but the last,
   // which the loop sends next; retries while the planner cannot be reached, until the
   // deadline.
@@ -145,8 +139,14 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
       }
     }
   };
-  path.push_back(env.first_measurement());
-  bool found = env.position() == env.source_node();
+  // Ends the session on the way out of an error.
+  auto fail = [&](const absl::Status& s) {
+    client.EndSearch(session).IgnoreError();
+    return s;
+  };
+  absl::StatusOr<Measurement> first = detector.First();
+  if (!first.ok()) return fail(first.status());
+  path.push_back(*first);
   size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
     absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back());
@@ -158,30 +158,83 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
       if (absl::Status s = resume(g.status()); !s.ok()) return s;
       continue;
     }
-    if (!g.ok()) {
-      client.EndSearch(session).IgnoreError();
-      return g.status();
-    }
+    if (!g.ok()) return fail(g.status());
     out.last = *g;
     if (on_step) on_step(path, *g);
     const std::optional<Move> move = server::MoveFromProto(g->next_move());
-    if (g->search_ended() || !move || env.done()) break;
-    const StepResult step = env.Step(*move);
-    out.record.total_reward += step.reward;
-    path.push_back(step.measurement);
-    found = found || env.position() == env.source_node();
+    if (g->search_ended() || !move) break;
+    absl::StatusOr<std::optional<Measurement>> next = detector.Next(*move);
+    if (!next.ok()) return fail(next.status());
+    if (!next->has_value()) break;
+    path.push_back(**next);
   }
   absl::StatusOr<v1::EndSearchResponse> ended = client.EndSearch(session, options.refine_estimate);
   if (!ended.ok()) return ended.status();
   out.started.set_session_id(session);
-  out.record.steps = static_cast<int>(path.size()) - 1;
-  out.record.found = found;
-  out.record.oracle_steps = env.paths().Distance(spec.start);
-  out.source_reached = out.last.source_reached();
-  out.final_distance = std::sqrt(SquaredDistance(CenterOf(env.position()), spec.source));
-  if (ended->has_final_estimate()) {
-    out.record.estimate = server::EstimateFromProto(ended->final_estimate());
+  if (ended->has_final_estimate())
+    out.estimate = server::EstimateFromProto(ended->final_estimate());
+  return out;
+}
+
+namespace {
+
+// The simulator as a detector: its step limit ends the search, not the source's node (the
+// planner decides when to stop).
+class SimulatedDetector final : public Detector {
+ public:
+  explicit SimulatedDetector(const SearchEnvOptions& options) : env_(WithoutEndAtSource(options)) {}
+
+  absl::Status Reset(const Area& area, const EpisodeSpec& spec) { return env_.Reset(area, spec); }
+  absl::StatusOr<Measurement> First() override {
+    found_ = env_.position() == env_.source_node();
+    return env_.first_measurement();
   }
+  absl::StatusOr<std::optional<Measurement>> Next(Move move) override {
+    if (env_.done()) return std::optional<Measurement>();
+    const StepResult step = env_.Step(move);
+    reward_ += step.reward;
+    found_ = found_ || env_.position() == env_.source_node();
+    return std::optional<Measurement>(step.measurement);
+  }
+
+  const SearchEnv& env() const { return env_; }
+  double reward() const { return reward_; }
+  bool found() const { return found_; }  // The detector stood on the source's node.
+
+ private:
+  static SearchEnvOptions WithoutEndAtSource(SearchEnvOptions o) {
+    o.end_at_source = false;
+    return o;
+  }
+  SearchEnv env_;
+  double reward_ = 0.0;
+  bool found_ = false;
+};
+
+}  // namespace
+
+absl::StatusOr<RemoteSearch> RunRemoteSearch(
+    PlannerClient& client, const Area& area, const EpisodeSpec& spec,
+    const RemoteSearchOptions& options,
+    const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step) {
+  SimulatedDetector detector(options.env);
+  if (absl::Status s = detector.Reset(area, spec); !s.ok()) return s;
+  absl::StatusOr<DetectorSearch> run =
+      RunDetectorSearch(client, area, spec.start, detector, options, on_step);
+  if (!run.ok()) return run.status();
+  RemoteSearch out;
+  out.started = run->started;
+  out.last = run->last;
+  out.resumed = run->resumed;
+  out.record.policy = run->started.policy();
+  out.record.path = std::move(run->path);
+  out.record.total_reward = detector.reward();
+  out.record.steps = static_cast<int>(out.record.path.size()) - 1;
+  out.record.found = detector.found();
+  out.record.oracle_steps = detector.env().paths().Distance(spec.start);
+  out.record.estimate = run->estimate;
+  out.source_reached = out.last.source_reached();
+  out.final_distance = std::sqrt(SquaredDistance(CenterOf(detector.env().position()), spec.source));
   return out;
 }
 

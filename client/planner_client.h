@@ -1,5 +1,5 @@
-// A client of the planner (SearchPlanner, ModelRegistry and health), and a simulated
-// detector that searches through it.
+// A client of the planner (SearchPlanner, ModelRegistry and health), and a search through it
+// for any detector: a simulated one, or a real one whose counts come in as text.
 #ifndef RADSEARCH_CLIENT_PLANNER_CLIENT_H_
 #define RADSEARCH_CLIENT_PLANNER_CLIENT_H_
 
@@ -64,6 +64,36 @@ struct RemoteSearchOptions {
   double resume_seconds = 30.0;
 };
 
+// Where a remote search's measurements come from: a simulated detector or a real one.
+class Detector {
+ public:
+  virtual ~Detector() = default;
+  // The measurement at the start node.
+  virtual absl::StatusOr<Measurement> First() = 0;
+  // Makes `move`, the planner's, and measures where the detector then stands; nullopt when
+  // it has no more measurements (the search ends there).
+  virtual absl::StatusOr<std::optional<Measurement>> Next(Move move) = 0;
+};
+
+// What a search through the planner gave, whatever its detector.
+struct DetectorSearch {
+  std::vector<Measurement> path;    // Every measurement sent, the start's first.
+  v1::StartSearchResponse started;  // The last session's (the same model version throughout).
+  v1::Guidance last;                // The planner's last answer.
+  std::optional<SourceEstimate> estimate;  // EndSearch's final estimate, if it gave one.
+  int resumed = 0;                         // Sessions started again after the planner lost one.
+};
+
+// StartSearch at `start`, one Observe per measurement of `detector` until the planner ends
+// the search or the detector has no more, then EndSearch. `on_step` (optional) sees every
+// answer with the measurements so far. A session the planner loses is resumed
+// (RemoteSearchOptions::resume_seconds); one lost twice at the same measurement is an error.
+// Of options.env only the background and the step limit are used.
+absl::StatusOr<DetectorSearch> RunDetectorSearch(
+    PlannerClient& client, const Area& area, Cell start, Detector& detector,
+    const RemoteSearchOptions& options,
+    const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step = {});
+
 struct RemoteSearch {
   SearchRecord record;  // As radsearch-lab simulate reports it (estimate: the final one).
   v1::StartSearchResponse started;  // The last session's (the same model version throughout).
@@ -73,11 +103,8 @@ struct RemoteSearch {
   int resumed = 0;                  // Sessions started again after the planner lost one.
 };
 
-// Plays a simulated detector (SearchEnv with `spec`) against the planner: StartSearch,
-// one Observe per measurement until the planner ends the search, EndSearch. `on_step`
-// (optional) sees every answer with the measurements so far. A session the planner loses is
-// resumed (RemoteSearchOptions::resume_seconds); one lost twice at the same measurement is an
-// error.
+// Plays a simulated detector (SearchEnv with `spec`) against the planner: RunDetectorSearch
+// until the planner ends the search or the simulator's step limit.
 absl::StatusOr<RemoteSearch> RunRemoteSearch(
     PlannerClient& client, const Area& area, const EpisodeSpec& spec,
     const RemoteSearchOptions& options,

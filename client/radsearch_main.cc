@@ -4,12 +4,14 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "client/line_detector.h"
 #include "client/load_generator.h"
 #include "client/planner_client.h"
 #include "client/trainer_client.h"
@@ -43,7 +45,9 @@ int Fail(const absl::Status& status) {
         ": is a server running at the --server address, and does it serve TLS exactly when "
         "--tls or --tls-ca is given?";
   } else if (absl::IsUnimplemented(status)) {
-    hint = ": search, policies, models and bench call the planner, finetune and jobs the trainer";
+    hint =
+        ": search, survey, policies, models and bench call the planner, finetune and jobs the "
+        "trainer";
     if (message.empty()) message = "the server at the --server address does not serve this call";
   }
   std::fprintf(stderr, "%s: %s (%s%s)\n", kTool, message.c_str(),
@@ -108,12 +112,17 @@ void PrintJobLine(const v1::Job& j, bool tty) {
 
 // --- search -----------------------------------------------------------------------------
 
-struct SearchFlags {
+// --server of a command: the address (its default shown in --help), from `env` where the
+// command line does not give it.
+void AddServerOption(CLI::App* command, std::string& address, const char* what, const char* env) {
+  command->add_option("--server", address, what)->capture_default_str()->envname(env);
+}
+
+// What search and survey ask the planner for.
+struct PlanFlags {
   std::string server = "127.0.0.1:50051";
   std::string layout = "empty";
   std::string start = "0,0";
-  std::string source;
-  double intensity = 1000.0;
   std::string policy;
   std::string model;
   int model_version = 0;
@@ -121,23 +130,47 @@ struct SearchFlags {
   int max_steps = 100;
   std::uint64_t seed = 1;
   std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
-  bool json = false;
-  double delay = -1.0;
   double resume_seconds = RemoteSearchOptions{}.resume_seconds;
+  bool json = false;
 };
 
-int Search(const ChannelPtr& channel, const SearchFlags& f) {
-  const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
-  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
-  if (!area.ok()) return Fail(area.status());
-  absl::StatusOr<Cell> start = ParseCell(f.start);
-  if (!start.ok()) return Fail(start.status());
-  absl::StatusOr<Point> source = ParsePoint(f.source);
-  if (!source.ok()) return Fail(source.status());
-  EpisodeSpec spec{*start, *source, f.intensity, f.seed};
-  if (absl::Status s = ValidateEpisode(*area, spec); !s.ok()) return Fail(s);
+// The options of PlanFlags; `seed_help` says what --seed seeds.
+void AddPlanOptions(CLI::App* command, PlanFlags& f, const std::string& seed_help) {
+  AddServerOption(command, f.server, "planner address", "RADSEARCH_PLANNER");
+  command->add_option("--layout", f.layout, LayoutHelp("the area to search"))
+      ->capture_default_str();
+  command->add_option("--start", f.start, "start node X,Y")->capture_default_str();
+  command->add_option("--policy", f.policy,
+                      "navigator (radsearch policies); default: the planner's");
+  command->add_option("--model", f.model, "model for dqn; default: chosen by the planner");
+  command->add_option("--model-version", f.model_version, "model version; 0 = newest")
+      ->check(NonNegative())
+      ->capture_default_str();
+  command->add_option("--background", f.background, "background rate, cps")
+      ->capture_default_str()
+      ->check(Positive());
+  command->add_option("--max-steps", f.max_steps, "moves at most")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  AddSeedOption(*command, &f.seed, seed_help)->capture_default_str();
+  command
+      ->add_option("--intensity-range", f.intensity_range,
+                   "bayes only: MIN,MAX cps the source's intensity is known to lie in; the "
+                   "policy plans with it and the planner's estimates keep to it (default: the "
+                   "policy's, 10,100000)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(Positive());
+  command
+      ->add_option("--resume-seconds", f.resume_seconds,
+                   "when the planner loses the session (a restart) or cannot be reached, keep "
+                   "trying this long to go on in a new session that replays the measurements; 0: "
+                   "give up at once")
+      ->capture_default_str()
+      ->check(NonNegative());
+}
 
-  PlannerClient client(channel);
+RemoteSearchOptions PlanOptions(const PlanFlags& f) {
   RemoteSearchOptions o;
   o.policy = f.policy;
   o.model = f.model;
@@ -150,10 +183,63 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
     o.min_intensity_cps = f.intensity_range[0];
     o.max_intensity_cps = f.intensity_range[1];
   }
-  const bool draw = !f.json && isatty(STDOUT_FILENO);
+  return o;
+}
+
+// "move 3 at (1, 2): 31 counts; estimate (...) +- (...) m, 900 cps; P(source within 0.75 m)
+// 0.12": the latest measurement and the planner's answer to it.
+std::string StepLine(const Measurement& m, const v1::Guidance& g) {
+  std::string line = absl::StrFormat("move %d at (%d, %d): %.0f counts", g.steps(), m.position.x,
+                                     m.position.y, m.counts);
+  if (g.estimate().has_signal()) {
+    absl::StrAppendFormat(
+        &line, "; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source within %.2f m) %.2f",
+        g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(), g.estimate().sigma_y(),
+        g.estimate().intensity(), RunningEstimatorOptions{}.reach_radius, g.source_probability());
+  }
+  return line;
+}
+
+// " (model dqn-10x10/2)", or "" for a policy without a model.
+std::string ModelNote(const v1::StartSearchResponse& started) {
+  return started.model().empty()
+             ? ""
+             : absl::StrFormat(" (model %s/%d)", started.model(), started.model_version());
+}
+
+void PrintResumed(int resumed) {
+  if (resumed > 0) {
+    std::printf(
+        "the planner lost the session %d time(s); the search went on each time in a new session "
+        "that replayed its measurements\n",
+        resumed);
+  }
+}
+
+struct SearchFlags {
+  PlanFlags plan;
+  std::string source;
+  double intensity = 1000.0;
+  double delay = -1.0;
+};
+
+int Search(const ChannelPtr& channel, const SearchFlags& f) {
+  const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
+  absl::StatusOr<Area> area = LoadLayout(f.plan.layout, ShippedLayoutDir());
+  if (!area.ok()) return Fail(area.status());
+  absl::StatusOr<Cell> start = ParseCell(f.plan.start);
+  if (!start.ok()) return Fail(start.status());
+  absl::StatusOr<Point> source = ParsePoint(f.source);
+  if (!source.ok()) return Fail(source.status());
+  EpisodeSpec spec{*start, *source, f.intensity, f.plan.seed};
+  if (absl::Status s = ValidateEpisode(*area, spec); !s.ok()) return Fail(s);
+
+  PlannerClient client(channel);
+  const RemoteSearchOptions o = PlanOptions(f.plan);
+  const bool draw = !f.plan.json && isatty(STDOUT_FILENO);
   const double delay = f.delay >= 0.0 ? f.delay : (draw ? 0.15 : 0.0);
   auto on_step = [&](const std::vector<Measurement>& path, const v1::Guidance& g) {
-    if (f.json) return;
+    if (f.plan.json) return;
     MapMarks marks;
     marks.path = path;
     marks.source = *source;
@@ -161,15 +247,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
     if (draw) std::printf("\033[H\033[2J");
     if (draw || g.search_ended()) {
       std::printf("%s", DrawSearchMap(*area, marks).c_str());
-      std::printf("move %d at (%d, %d): %.0f counts", g.steps(), path.back().position.x,
-                  path.back().position.y, path.back().counts);
-      if (g.estimate().has_signal()) {
-        std::printf(
-            "; estimate (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f cps; P(source within %.2f m) %.2f",
-            g.estimate().x(), g.estimate().y(), g.estimate().sigma_x(), g.estimate().sigma_y(),
-            g.estimate().intensity(), reach, g.source_probability());
-      }
-      std::printf("\n");
+      std::printf("%s\n", StepLine(path.back(), g).c_str());
       std::fflush(stdout);
     }
     if (delay > 0.0 && !g.search_ended()) {
@@ -178,7 +256,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
   };
   absl::StatusOr<RemoteSearch> r = RunRemoteSearch(client, *area, spec, o, on_step);
   if (!r.ok()) return Fail(r.status());
-  if (f.json) {
+  if (f.plan.json) {
     nlohmann::json j = SearchRecordToJson(r->record);
     j["model"] = r->started.model();
     j["model_version"] = r->started.model_version();
@@ -201,18 +279,9 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
       "%s after %d moves (shortest path %d) with policy %s%s, ending %.2f m from the source; the "
       "planner %s.\n",
       outcome.c_str(), r->record.steps, r->record.oracle_steps, r->record.policy.c_str(),
-      r->started.model().empty()
-          ? ""
-          : absl::StrFormat(" (model %s/%d)", r->started.model(), r->started.model_version())
-                .c_str(),
-      r->final_distance,
+      ModelNote(r->started).c_str(), r->final_distance,
       r->source_reached ? "says the source is reached" : "ended without declaring the source");
-  if (r->resumed > 0) {
-    std::printf(
-        "the planner lost the session %d time(s); the search went on each time in a new session "
-        "that replayed its measurements\n",
-        r->resumed);
-  }
+  PrintResumed(r->resumed);
   if (r->record.estimate && r->record.estimate->has_signal) {
     const SourceEstimate& e = *r->record.estimate;
     std::printf(
@@ -220,6 +289,80 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
         "%.0f cps)\n",
         e.position.x, e.position.y, e.sigma_x, e.sigma_y, e.intensity_cps, e.sigma_intensity,
         source->x, source->y, f.intensity);
+  }
+  return 0;
+}
+
+// --- survey -----------------------------------------------------------------------------
+
+struct SurveyFlags {
+  PlanFlags plan;
+  double dwell = 1.0;
+};
+
+// Why a survey ended, from the planner's last answer.
+const char* SurveyEnd(const v1::Guidance& last) {
+  if (!last.search_ended()) return "the input ended";
+  return last.source_reached() ? "the planner says the source is reached"
+                               : "the planner ended it (the step limit, or the policy is done)";
+}
+
+int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
+  absl::StatusOr<Area> area = LoadLayout(f.plan.layout, ShippedLayoutDir());
+  if (!area.ok()) return Fail(area.status());
+  absl::StatusOr<Cell> start = ParseCell(f.plan.start);
+  if (!start.ok()) return Fail(start.status());
+  PlannerClient client(channel);
+  const bool ask = isatty(STDIN_FILENO);
+  LineDetector detector(std::cin, *start, f.dwell, [ask](Cell c) {
+    if (!ask) return;
+    std::fprintf(stderr, "counts at (%d, %d): ", c.x, c.y);
+    std::fflush(stderr);
+  });
+  auto on_step = [&f](const std::vector<Measurement>& path, const v1::Guidance& g) {
+    if (f.plan.json) return;
+    const std::optional<Move> move = server::MoveFromProto(g.next_move());
+    std::string next = "the search ends";
+    if (!g.search_ended() && move) {
+      const Cell to = Neighbor(path.back().position, *move);
+      next = absl::StrFormat("go %s to (%d, %d)", MoveName(*move), to.x, to.y);
+    }
+    std::printf("%s -> %s\n", StepLine(path.back(), g).c_str(), next.c_str());
+    std::fflush(stdout);
+  };
+  absl::StatusOr<DetectorSearch> r =
+      RunDetectorSearch(client, *area, *start, detector, PlanOptions(f.plan), on_step);
+  if (!r.ok()) return Fail(r.status());
+  const int moves = static_cast<int>(r->path.size()) - 1;
+  if (f.plan.json) {
+    nlohmann::json path = nlohmann::json::array();
+    for (const Measurement& m : r->path) {
+      path.push_back({{"x", m.position.x},
+                      {"y", m.position.y},
+                      {"counts", m.counts},
+                      {"dwell_seconds", m.dwell_seconds}});
+    }
+    PrintJson({{"policy", r->started.policy()},
+               {"model", r->started.model()},
+               {"model_version", r->started.model_version()},
+               {"steps", moves},
+               {"path", path},
+               {"search_ended", r->last.search_ended()},
+               {"source_reached", r->last.source_reached()},
+               {"estimate", EstimateToJson(r->estimate)},
+               {"session_id", r->started.session_id()},
+               {"resumed_sessions", r->resumed}});
+    return 0;
+  }
+  std::printf("survey ended after %d moves with policy %s%s: %s.\n", moves,
+              r->started.policy().c_str(), ModelNote(r->started).c_str(), SurveyEnd(r->last));
+  PrintResumed(r->resumed);
+  if (r->estimate && r->estimate->has_signal) {
+    const SourceEstimate& e = *r->estimate;
+    std::printf("final estimate: (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f +- %.0f cps\n", e.position.x,
+                e.position.y, e.sigma_x, e.sigma_y, e.intensity_cps, e.sigma_intensity);
+  } else {
+    std::printf("final estimate: none, the measurements hold no source signal\n");
   }
   return 0;
 }
@@ -424,17 +567,11 @@ int Bench(const ChannelPtr& channel, const BenchFlags& f) {
   return r->errors == 0 ? 0 : 1;
 }
 
-// --server of a command: the address (its default shown in --help), from `env` where the
-// command line does not give it.
-void AddServerOption(CLI::App* command, std::string& address, const char* what, const char* env) {
-  command->add_option("--server", address, what)->capture_default_str()->envname(env);
-}
-
 int Main(int argc, char** argv) {
   // A failed call's message already holds what gRPC says (a refused TLS handshake, say).
   server::SilenceGrpcLogs();
   CLI::App app{
-      "radsearch: the client of the radsearch planner (search, policies, models, health, "
+      "radsearch: the client of the radsearch planner (search, survey, policies, models, health, "
       "bench) and trainer (finetune, jobs) servers.\n"
       "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
       "--server of the trainer (default 127.0.0.1:50052); RADSEARCH_PLANNER and RADSEARCH_TRAINER "
@@ -469,49 +606,37 @@ int Main(int argc, char** argv) {
       "search",
       "play a simulated detector against the planner and draw the search live: the planner "
       "chooses every move and says when its estimate puts the source at the detector");
-  AddServerOption(search, sf.server, "planner address", "RADSEARCH_PLANNER");
-  search->add_option("--layout", sf.layout, LayoutHelp("the area to search"))
-      ->capture_default_str();
-  search->add_option("--start", sf.start, "start node X,Y")->capture_default_str();
+  AddPlanOptions(search, sf.plan, "seeds the simulated counts and the policy");
   search->add_option("--source", sf.source, "true source position X,Y in metres (the simulator's)")
       ->required();
   search->add_option("--intensity", sf.intensity, "source intensity, cps at 1 m")
       ->capture_default_str()
       ->check(NonNegative());
-  search->add_option("--policy", sf.policy,
-                     "navigator (radsearch policies); default: the planner's");
-  search->add_option("--model", sf.model, "model for dqn; default: chosen by the planner");
-  search->add_option("--model-version", sf.model_version, "model version; 0 = newest")
-      ->check(NonNegative())
-      ->capture_default_str();
-  search->add_option("--background", sf.background, "background rate, cps")
-      ->capture_default_str()
-      ->check(Positive());
-  search->add_option("--max-steps", sf.max_steps, "moves at most")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  AddSeedOption(*search, &sf.seed, "seeds the simulated counts and the policy")
-      ->capture_default_str();
-  search
-      ->add_option("--intensity-range", sf.intensity_range,
-                   "bayes only: MIN,MAX cps the source's intensity is known to lie in; the "
-                   "policy plans with it and the planner's estimates keep to it (default: the "
-                   "policy's, 10,100000)")
-      ->delimiter(',')
-      ->expected(2)
-      ->check(Positive());
   search
       ->add_option("--delay", sf.delay, "seconds between drawn steps (default 0.15 on a terminal)")
       ->check(NonNegative());
-  search
-      ->add_option("--resume-seconds", sf.resume_seconds,
-                   "when the planner loses the session (a restart) or cannot be reached, keep "
-                   "trying this long to go on in a new session that replays the measurements; 0: "
-                   "give up at once")
-      ->capture_default_str()
-      ->check(NonNegative());
-  search->add_flag("--json", sf.json,
+  search->add_flag("--json", sf.plan.json,
                    "print the search as JSON (as radsearch-lab simulate --json)");
+
+  SurveyFlags vf;
+  CLI::App* survey = app.add_subcommand(
+      "survey",
+      "search with a real detector: reads one measurement per line from standard input and "
+      "prints the planner's next move after each, until it says the source is reached or the "
+      "input ends");
+  AddPlanOptions(survey, vf.plan, "seeds the policy's own random choices");
+  survey->add_option("--dwell", vf.dwell, "seconds of a measurement whose line gives no DWELL")
+      ->capture_default_str()
+      ->check(Positive());
+  survey->add_flag("--json", vf.plan.json,
+                   "print the survey as JSON at its end (path, estimate, how it ended)");
+  survey->footer(
+      "Input, one measurement per line: COUNTS [DWELL], taken where the planner said to go (the "
+      "start node first), or X,Y COUNTS [DWELL], taken at node X,Y instead (a move that failed: "
+      "the node the detector stayed on). Blank lines and lines starting with # are skipped; the "
+      "end of the input ends the survey. On a terminal each line is asked for. Example: printf "
+      "'25\\n27\\n' | radsearch survey --layout one-wall --policy bayes\n\n" +
+      std::string(kTlsFooter));
 
   std::string server_planner = "127.0.0.1:50051";
   std::string server_trainer = "127.0.0.1:50052";
@@ -620,7 +745,10 @@ int Main(int argc, char** argv) {
     absl::StatusOr<ChannelPtr> channel = server::MakeTlsChannel(address, tls);
     return channel.ok() ? command(*channel) : Fail(channel.status());
   };
-  if (search->parsed()) return on(sf.server, [&](const ChannelPtr& c) { return Search(c, sf); });
+  if (search->parsed())
+    return on(sf.plan.server, [&](const ChannelPtr& c) { return Search(c, sf); });
+  if (survey->parsed())
+    return on(vf.plan.server, [&](const ChannelPtr& c) { return Survey(c, vf); });
   if (policies->parsed())
     return on(server_planner, [&](const ChannelPtr& c) { return Policies(c, json); });
   if (models_list->parsed())

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -64,6 +65,12 @@ class RadsearchCliTest : public ::testing::Test {
     });
   }
   Result Cli(const std::string& args) { return RunCli(args); }
+  // " < FILE": a file of the scratch folder holding `text`, as a command's standard input.
+  std::string Input(const std::string& name, const std::string& text) {
+    const std::string path = dir_.str() + "/" + name;
+    std::ofstream(path) << text;
+    return " < " + path;
+  }
   testing::ScratchDir dir_;
   std::string store_;
   std::unique_ptr<planner::PlannerServer> planner_;
@@ -72,8 +79,8 @@ class RadsearchCliTest : public ::testing::Test {
 };
 
 TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
-  for (const char* cmd : {"", "search", "policies", "models", "models list", "models show",
-                          "health", "finetune", "jobs", "jobs watch", "bench"}) {
+  for (const char* cmd : {"", "search", "survey", "policies", "models", "models list",
+                          "models show", "health", "finetune", "jobs", "jobs watch", "bench"}) {
     const Result r = Cli(std::string(cmd) + " --help");
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
     EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
@@ -82,7 +89,7 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsUsageError(none, "radsearch")) << none.err;
   const Result bad = Cli("fly");
   EXPECT_TRUE(testing::IsUsageError(bad, "radsearch")) << bad.err;
-  EXPECT_NE(bad.err.find("unknown command 'fly' (commands: search, policies, models"),
+  EXPECT_NE(bad.err.find("unknown command 'fly' (commands: search, survey, policies, models"),
             std::string::npos)
       << bad.err;
   const Result version = Cli("--version");
@@ -167,6 +174,47 @@ TEST_F(RadsearchCliTest, ASearchThatPassesTheSourceSaysWhereItStopped) {
       std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("ended without declaring the source"), std::string::npos) << r.out;
+}
+
+// A survey reads a real detector's counts from its input, one line each, and says after each
+// where to go next.
+TEST_F(RadsearchCliTest, ASurveyTakesItsMeasurementsFromTheInput) {
+  Result r = Cli("survey --layout one-wall --policy bayes" + planner_addr_ +
+                 Input("walk", "25\n# moved\n27 1\n\n30\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("move 0 at (0, 0): 25 counts -> go "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("move 2 at ("), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("move 3 at ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("survey ended after 2 moves with policy bayes: the input ended."),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("final estimate: none"), std::string::npos) << r.out;
+
+  // The planner ends it at the step limit, whatever lines are left.
+  r = Cli("survey --layout empty --policy bayes --max-steps 2 --json" + planner_addr_ +
+          Input("five", "25\n25\n25\n25\n25\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["steps"], 2);
+  EXPECT_EQ(j["path"].size(), 3u);
+  EXPECT_EQ(j["path"][0]["x"], 0);
+  EXPECT_EQ(j["path"][0]["counts"], 25.0);
+  EXPECT_TRUE(j["search_ended"].get<bool>());
+  EXPECT_FALSE(j["source_reached"].get<bool>());
+  EXPECT_TRUE(j["estimate"].is_null());
+  EXPECT_EQ(j["policy"], "bayes");
+
+  // A line that is no measurement, and one the planner refuses, end it with one line saying why.
+  r = Cli("survey" + planner_addr_ + Input("bad", "25\nabc\n"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("line 2: COUNTS must be a number >= 0, got 'abc'"), std::string::npos)
+      << r.err;
+  r = Cli("survey --policy bayes" + planner_addr_ + Input("jump", "25\n5,5 25\n"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("INVALID_ARGUMENT"), std::string::npos) << r.err;
+  r = Cli("survey" + planner_addr_ + " </dev/null");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("the input ended before the first line"), std::string::npos) << r.err;
 }
 
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
@@ -300,10 +348,11 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
 TEST_F(RadsearchCliTest, ACommandSentToTheOtherServerNamesTheServerItNeeds) {
   const std::string hint =
       "the server at the --server address does not serve this call (UNIMPLEMENTED: search, "
-      "policies, models and bench call the planner, finetune and jobs the trainer)";
+      "survey, policies, models and bench call the planner, finetune and jobs the trainer)";
   for (const std::string& args :
        {"finetune --layout trap2" + planner_addr_, "jobs list" + planner_addr_,
-        "search --source 3,3" + trainer_addr_, "models list" + trainer_addr_}) {
+        "search --source 3,3" + trainer_addr_, "models list" + trainer_addr_,
+        "survey" + trainer_addr_ + " </dev/null"}) {
     const Result r = Cli(args);
     EXPECT_EQ(r.code, 1) << args;
     EXPECT_EQ(r.err, "radsearch: " + hint + "\n") << args;
