@@ -31,9 +31,6 @@ class LineDetector final : public Detector {
   absl::StatusOr<Measurement> First() override;
   absl::StatusOr<std::optional<Measurement>> Next(Move move) override;
 
-  // Lines read so far, the skipped ones included.
-  int lines_read() const { return line_number_; }
-
  private:
   // The next measurement, taken at `expected` unless the line names its node.
   absl::StatusOr<std::optional<Measurement>> Read(Cell expected);

@@ -223,9 +223,7 @@ absl::StatusOr<RemoteSearch> RunRemoteSearch(
       RunDetectorSearch(client, area, spec.start, detector, options, on_step);
   if (!run.ok()) return run.status();
   RemoteSearch out;
-  out.started = run->started;
-  out.last = run->last;
-  out.resumed = run->resumed;
+  static_cast<SessionOutcome&>(out) = *run;
   out.record.policy = run->started.policy();
   out.record.path = std::move(run->path);
   out.record.total_reward = detector.reward();

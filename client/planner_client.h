@@ -75,13 +75,17 @@ class Detector {
   virtual absl::StatusOr<std::optional<Measurement>> Next(Move move) = 0;
 };
 
-// What a search through the planner gave, whatever its detector.
-struct DetectorSearch {
-  std::vector<Measurement> path;    // Every measurement sent, the start's first.
+// What the planner's sessions of one search ended with, whatever its detector.
+struct SessionOutcome {
   v1::StartSearchResponse started;  // The last session's (the same model version throughout).
   v1::Guidance last;                // The planner's last answer.
+  int resumed = 0;                  // Sessions started again after the planner lost one.
+};
+
+// What a search through the planner gave.
+struct DetectorSearch : SessionOutcome {
+  std::vector<Measurement> path;           // Every measurement sent, the start's first.
   std::optional<SourceEstimate> estimate;  // EndSearch's final estimate, if it gave one.
-  int resumed = 0;                         // Sessions started again after the planner lost one.
 };
 
 // StartSearch at `start`, one Observe per measurement of `detector` until the planner ends
@@ -94,13 +98,11 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     const RemoteSearchOptions& options,
     const std::function<void(const std::vector<Measurement>&, const v1::Guidance&)>& on_step = {});
 
-struct RemoteSearch {
-  SearchRecord record;  // As radsearch-lab simulate reports it (estimate: the final one).
-  v1::StartSearchResponse started;  // The last session's (the same model version throughout).
-  v1::Guidance last;                // The planner's last answer.
-  bool source_reached = false;      // The planner's own stopping rule fired.
-  double final_distance = 0.0;      // Metres from the detector's last node to the true source.
-  int resumed = 0;                  // Sessions started again after the planner lost one.
+// A simulated search through the planner.
+struct RemoteSearch : SessionOutcome {
+  SearchRecord record;          // As radsearch-lab simulate reports it (estimate: the final one).
+  bool source_reached = false;  // The planner's own stopping rule fired.
+  double final_distance = 0.0;  // Metres from the detector's last node to the true source.
 };
 
 // Plays a simulated detector (SearchEnv with `spec`) against the planner: RunDetectorSearch

@@ -335,18 +335,11 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
   if (!r.ok()) return Fail(r.status());
   const int moves = static_cast<int>(r->path.size()) - 1;
   if (f.plan.json) {
-    nlohmann::json path = nlohmann::json::array();
-    for (const Measurement& m : r->path) {
-      path.push_back({{"x", m.position.x},
-                      {"y", m.position.y},
-                      {"counts", m.counts},
-                      {"dwell_seconds", m.dwell_seconds}});
-    }
     PrintJson({{"policy", r->started.policy()},
                {"model", r->started.model()},
                {"model_version", r->started.model_version()},
                {"steps", moves},
-               {"path", path},
+               {"path", PathToJson(r->path)},
                {"search_ended", r->last.search_ended()},
                {"source_reached", r->last.source_reached()},
                {"estimate", EstimateToJson(r->estimate)},

@@ -19,15 +19,19 @@ nlohmann::json EstimateToJson(const std::optional<SourceEstimate>& estimate) {
           {"sigma_intensity", Finite(estimate->sigma_intensity)}};
 }
 
-nlohmann::json SearchRecordToJson(const SearchRecord& record) {
-  nlohmann::json path = nlohmann::json::array();
-  for (const Measurement& m : record.path) {
-    path.push_back({{"x", m.position.x}, {"y", m.position.y}, {"counts", m.counts}});
+nlohmann::json PathToJson(const std::vector<Measurement>& path) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Measurement& m : path) {
+    out.push_back({{"x", m.position.x}, {"y", m.position.y}, {"counts", m.counts}});
   }
+  return out;
+}
+
+nlohmann::json SearchRecordToJson(const SearchRecord& record) {
   return {{"policy", record.policy},
           {"found", record.found},
           {"steps", record.steps},
-          {"path", std::move(path)},
+          {"path", PathToJson(record.path)},
           {"estimate", EstimateToJson(record.estimate)}};
 }
 

@@ -16,8 +16,11 @@ namespace radsearch {
 // no source signal. Infinite sigmas are written as null.
 nlohmann::json EstimateToJson(const std::optional<SourceEstimate>& estimate);
 
-// {"policy","found","steps","path":[{"x","y","counts"}...],"estimate"}; the first path
-// entry is the start measurement, then one per move.
+// [{"x","y","counts"}...]: the measurements in order, the start's first.
+nlohmann::json PathToJson(const std::vector<Measurement>& path);
+
+// {"policy","found","steps","path","estimate"}: the path as PathToJson writes it, the first
+// entry the start measurement, then one per move.
 nlohmann::json SearchRecordToJson(const SearchRecord& record);
 
 // {"episodes","found","failure_rate","mean_steps","mean_steps_found","mean_oracle_steps",

@@ -63,7 +63,6 @@ TEST(LineDetectorTest, EachLineIsTakenWhereThePlannerSaidToGo) {
   ASSERT_TRUE(up.ok() && up->has_value());
   EXPECT_EQ((*up)->position, Neighbor({1, 1}, Move::kUp));
   EXPECT_EQ((*up)->dwell_seconds, 2.0);
-  EXPECT_EQ(d.lines_read(), 4);
   // A move that failed: the line names the node the detector stayed on.
   absl::StatusOr<std::optional<Measurement>> stayed = d.Next(Move::kRight);
   ASSERT_TRUE(stayed.ok() && stayed->has_value());

@@ -38,6 +38,14 @@ TEST(SearchJsonTest, SearchRecordFields) {
   EXPECT_TRUE(SearchRecordToJson(r)["estimate"].is_null());
 }
 
+TEST(SearchJsonTest, APathIsItsMeasurementsInOrder) {
+  EXPECT_EQ(PathToJson({}), nlohmann::json::array());
+  const nlohmann::json j = PathToJson({{{2, 3}, 25, 1}, {{2, 4}, 31, 2}});
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0], (nlohmann::json{{"x", 2}, {"y", 3}, {"counts", 25.0}}));
+  EXPECT_EQ(j[1], (nlohmann::json{{"x", 2}, {"y", 4}, {"counts", 31.0}}));
+}
+
 TEST(SearchJsonTest, EvaluationFields) {
   const nlohmann::json j = EvaluationToJson(Summarize({{10, true, 5, 0}, {100, false, 7, 0}}));
   EXPECT_EQ(j["episodes"], 2);
