@@ -139,6 +139,10 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
       }
     }
   };
+  // A restart shows as an unknown session (NOT_FOUND) or as a call cut off.
+  auto resumable = [&](const absl::Status& s) {
+    return options.resume_seconds > 0 && (absl::IsNotFound(s) || ServerCutOff(s));
+  };
   // Ends the session on the way out of an error.
   auto fail = [&](const absl::Status& s) {
     client.EndSearch(session).IgnoreError();
@@ -150,9 +154,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
     absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back());
-    // A restart shows as an unknown session (NOT_FOUND) or as a call cut off.
-    const bool lost = !g.ok() && (absl::IsNotFound(g.status()) || ServerCutOff(g.status()));
-    if (lost && options.resume_seconds > 0 && lost_at != path.size()) {
+    if (resumable(g.status()) && lost_at != path.size()) {
       lost_at = path.size();
       client.EndSearch(session).IgnoreError();  // Should the planner still hold it.
       if (absl::Status s = resume(g.status()); !s.ok()) return s;
@@ -169,6 +171,13 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     path.push_back(**next);
   }
   absl::StatusOr<v1::EndSearchResponse> ended = client.EndSearch(session, options.refine_estimate);
+  if (resumable(ended.status())) {
+    // Lost since the last answer: the final estimate comes from a session that replays all.
+    if (absl::Status s = resume(ended.status()); !s.ok()) return s;
+    if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back()); !g.ok())
+      return fail(g.status());
+    ended = client.EndSearch(session, options.refine_estimate);
+  }
   if (!ended.ok()) return ended.status();
   out.started.set_session_id(session);
   if (ended->has_final_estimate())

@@ -91,7 +91,8 @@ struct DetectorSearch : SessionOutcome {
 // StartSearch at `start`, one Observe per measurement of `detector` until the planner ends
 // the search or the detector has no more, then EndSearch. `on_step` (optional) sees every
 // answer with the measurements so far. A session the planner loses is resumed
-// (RemoteSearchOptions::resume_seconds); one lost twice at the same measurement is an error.
+// (RemoteSearchOptions::resume_seconds), also one lost after the last answer, before EndSearch;
+// one lost twice at the same measurement is an error.
 // Of options.env only the background and the step limit are used.
 absl::StatusOr<DetectorSearch> RunDetectorSearch(
     PlannerClient& client, const Area& area, Cell start, Detector& detector,

@@ -140,6 +140,24 @@ TEST_F(PlannerRestartTest, ASearchWaitsForAPlannerThatIsDownAWhile) {
   EXPECT_EQ(Cells(*r), Cells(*plain));
 }
 
+TEST_F(PlannerRestartTest, ARestartAfterTheLastAnswerStillGivesTheFinalEstimate) {
+  RemoteSearchOptions o;
+  o.policy = "bayes";
+  absl::StatusOr<RemoteSearch> plain = RunRemoteSearch(*client_, OneWallArea(), kSpec, o);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  ASSERT_TRUE(plain->record.estimate.has_value());
+  // The planner is gone when EndSearch asks it for the final estimate.
+  absl::StatusOr<RemoteSearch> r = SearchWithRestart(o, plain->record.steps + 1, 0);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->resumed, 1);
+  EXPECT_EQ(Cells(*r), Cells(*plain));
+  ASSERT_TRUE(r->record.estimate.has_value());
+  EXPECT_DOUBLE_EQ(r->record.estimate->position.x, plain->record.estimate->position.x);
+  EXPECT_DOUBLE_EQ(r->record.estimate->position.y, plain->record.estimate->position.y);
+  EXPECT_DOUBLE_EQ(r->record.estimate->intensity_cps, plain->record.estimate->intensity_cps);
+  EXPECT_TRUE(r->source_reached);
+}
+
 TEST_F(PlannerRestartTest, WithoutResumingALostSessionIsAnError) {
   RemoteSearchOptions o;
   o.policy = "bayes";
