@@ -186,6 +186,19 @@ RemoteSearchOptions PlanOptions(const PlanFlags& f) {
   return o;
 }
 
+// The area and start node of PlanFlags.
+struct PlanArea {
+  Area area;
+  Cell start;
+};
+absl::StatusOr<PlanArea> LoadPlanArea(const PlanFlags& f) {
+  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
+  if (!area.ok()) return area.status();
+  absl::StatusOr<Cell> start = ParseCell(f.start);
+  if (!start.ok()) return start.status();
+  return PlanArea{*std::move(area), *start};
+}
+
 // "move 3 at (1, 2): 31 counts; estimate (...) +- (...) m, 900 cps; P(source within 0.75 m)
 // 0.12": the latest measurement and the planner's answer to it.
 std::string StepLine(const Measurement& m, const v1::Guidance& g) {
@@ -225,14 +238,14 @@ struct SearchFlags {
 
 int Search(const ChannelPtr& channel, const SearchFlags& f) {
   const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
-  absl::StatusOr<Area> area = LoadLayout(f.plan.layout, ShippedLayoutDir());
-  if (!area.ok()) return Fail(area.status());
-  absl::StatusOr<Cell> start = ParseCell(f.plan.start);
-  if (!start.ok()) return Fail(start.status());
+  absl::StatusOr<PlanArea> where = LoadPlanArea(f.plan);
+  if (!where.ok()) return Fail(where.status());
+  const Area& area = where->area;
+  const Cell start = where->start;
   absl::StatusOr<Point> source = ParsePoint(f.source);
   if (!source.ok()) return Fail(source.status());
-  EpisodeSpec spec{*start, *source, f.intensity, f.plan.seed};
-  if (absl::Status s = ValidateEpisode(*area, spec); !s.ok()) return Fail(s);
+  EpisodeSpec spec{start, *source, f.intensity, f.plan.seed};
+  if (absl::Status s = ValidateEpisode(area, spec); !s.ok()) return Fail(s);
 
   PlannerClient client(channel);
   const RemoteSearchOptions o = PlanOptions(f.plan);
@@ -246,7 +259,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
     if (g.estimate().has_signal()) marks.estimate = server::EstimateFromProto(g.estimate());
     if (draw) std::printf("\033[H\033[2J");
     if (draw || g.search_ended()) {
-      std::printf("%s", DrawSearchMap(*area, marks).c_str());
+      std::printf("%s", DrawSearchMap(area, marks).c_str());
       std::printf("%s\n", StepLine(path.back(), g).c_str());
       std::fflush(stdout);
     }
@@ -254,7 +267,7 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
       std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     }
   };
-  absl::StatusOr<RemoteSearch> r = RunRemoteSearch(client, *area, spec, o, on_step);
+  absl::StatusOr<RemoteSearch> r = RunRemoteSearch(client, area, spec, o, on_step);
   if (!r.ok()) return Fail(r.status());
   if (f.plan.json) {
     nlohmann::json j = SearchRecordToJson(r->record);
@@ -308,13 +321,13 @@ const char* SurveyEnd(const v1::Guidance& last) {
 }
 
 int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
-  absl::StatusOr<Area> area = LoadLayout(f.plan.layout, ShippedLayoutDir());
-  if (!area.ok()) return Fail(area.status());
-  absl::StatusOr<Cell> start = ParseCell(f.plan.start);
-  if (!start.ok()) return Fail(start.status());
+  absl::StatusOr<PlanArea> where = LoadPlanArea(f.plan);
+  if (!where.ok()) return Fail(where.status());
+  const Area& area = where->area;
+  const Cell start = where->start;
   PlannerClient client(channel);
   const bool ask = isatty(STDIN_FILENO);
-  LineDetector detector(std::cin, *start, f.dwell, [ask](Cell c) {
+  LineDetector detector(std::cin, start, f.dwell, [ask](Cell c) {
     if (!ask) return;
     std::fprintf(stderr, "counts at (%d, %d): ", c.x, c.y);
     std::fflush(stderr);
@@ -331,7 +344,7 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
     std::fflush(stdout);
   };
   absl::StatusOr<DetectorSearch> r =
-      RunDetectorSearch(client, *area, *start, detector, PlanOptions(f.plan), on_step);
+      RunDetectorSearch(client, area, start, detector, PlanOptions(f.plan), on_step);
   if (!r.ok()) return Fail(r.status());
   const int moves = static_cast<int>(r->path.size()) - 1;
   if (f.plan.json) {
