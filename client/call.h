@@ -4,6 +4,7 @@
 #define RADSEARCH_CLIENT_CALL_H_
 
 #include <grpcpp/grpcpp.h>
+#include <stdlib.h>
 
 #include <chrono>
 #include <memory>
@@ -19,6 +20,16 @@ namespace radsearch::client {
 // makes one with TLS.
 inline std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
   return *server::MakeTlsChannel(address, {});  // Without TLS it cannot fail.
+}
+
+// gRPC's C++ client reads a connection with no call in flight only every 5 s (its backup
+// poller), so a server that shuts down waits up to that long for such a client to see its
+// GOAWAY, and a planner restart is held up by every idle survey. This makes it every
+// `interval_ms` for this process, unless GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS is set
+// already. gRPC reads the setting when it starts, so this must come before any channel.
+inline void PollIdleConnectionsEvery(int interval_ms) {
+  setenv("GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS", std::to_string(interval_ms).c_str(),
+         /*overwrite=*/0);
 }
 
 // `call(ClientContext*, Response*)` makes the RPC and returns its grpc::Status.

@@ -781,5 +781,6 @@ int Main(int argc, char** argv) {
 }  // namespace radsearch::client
 
 int main(int argc, char** argv) {
+  radsearch::client::PollIdleConnectionsEvery(100);
   return radsearch::RunToolMain("radsearch", radsearch::client::Main, argc, argv);
 }

@@ -1,6 +1,7 @@
 // The radsearch CLI binary against real planner and trainer servers on 127.0.0.1.
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
@@ -215,6 +216,40 @@ TEST_F(RadsearchCliTest, ASurveyTakesItsMeasurementsFromTheInput) {
   r = Cli("survey" + planner_addr_ + " </dev/null");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("the input ended before the first line"), std::string::npos) << r.err;
+}
+
+// The planner restarts while the survey waits for its second line: the survey goes on in a new
+// session that replays the first.
+TEST_F(RadsearchCliTest, ASurveyGoesOnThroughAPlannerRestart) {
+  const std::string fifo = dir_.str() + "/detector";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string err = dir_.str() + "/survey.err";
+  FILE* out = popen((std::string(RADSEARCH_CLI_BIN) + " survey --layout empty --policy bayes" +
+                     planner_addr_ + " < " + fifo + " 2>" + err)
+                        .c_str(),
+                    "r");
+  ASSERT_NE(out, nullptr);
+  std::ofstream detector(fifo);  // Opens once the survey does.
+  detector << "25" << std::endl;
+  char line[512];
+  ASSERT_NE(fgets(line, sizeof(line), out), nullptr);
+  EXPECT_EQ(std::string(line).rfind("move 0 at (0, 0): 25 counts -> go ", 0), 0u) << line;
+  const int port = planner_->port();
+  planner_.reset();
+  planner_ = StartPlanner({}, port);
+  detector << "26\n27" << std::endl;
+  detector.close();
+  const std::string rest = testing::ReadAll(out);
+  const int status = pclose(out);
+  std::ifstream err_file(err);
+  const std::string errors((std::istreambuf_iterator<char>(err_file)), {});
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << errors;
+  EXPECT_NE(rest.find("move 1 at ("), std::string::npos) << rest;
+  EXPECT_NE(rest.find("move 2 at ("), std::string::npos) << rest;
+  EXPECT_NE(rest.find("survey ended after 2 moves with policy bayes: the input ended."),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(rest.find("the planner lost the session 1 time(s)"), std::string::npos) << rest;
 }
 
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
