@@ -186,19 +186,6 @@ RemoteSearchOptions PlanOptions(const PlanFlags& f) {
   return o;
 }
 
-// The area and start node of PlanFlags.
-struct PlanArea {
-  Area area;
-  Cell start;
-};
-absl::StatusOr<PlanArea> LoadPlanArea(const PlanFlags& f) {
-  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
-  if (!area.ok()) return area.status();
-  absl::StatusOr<Cell> start = ParseCell(f.start);
-  if (!start.ok()) return start.status();
-  return PlanArea{*std::move(area), *start};
-}
-
 // "move 3 at (1, 2): 31 counts; estimate (...) +- (...) m, 900 cps; P(source within 0.75 m)
 // 0.12": the latest measurement and the planner's answer to it.
 std::string StepLine(const Measurement& m, const v1::Guidance& g) {
@@ -238,7 +225,8 @@ struct SearchFlags {
 
 int Search(const ChannelPtr& channel, const SearchFlags& f) {
   const double reach = RunningEstimatorOptions{}.reach_radius;  // The planner's default.
-  absl::StatusOr<PlanArea> where = LoadPlanArea(f.plan);
+  absl::StatusOr<AreaAndStart> where =
+      LoadAreaAndStart(f.plan.layout, f.plan.start, ShippedLayoutDir());
   if (!where.ok()) return Fail(where.status());
   const Area& area = where->area;
   const Cell start = where->start;
@@ -321,7 +309,8 @@ const char* SurveyEnd(const v1::Guidance& last) {
 }
 
 int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
-  absl::StatusOr<PlanArea> where = LoadPlanArea(f.plan);
+  absl::StatusOr<AreaAndStart> where =
+      LoadAreaAndStart(f.plan.layout, f.plan.start, ShippedLayoutDir());
   if (!where.ok()) return Fail(where.status());
   const Area& area = where->area;
   const Cell start = where->start;

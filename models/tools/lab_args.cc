@@ -133,6 +133,20 @@ absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layo
                                           absl::StrJoin(ShippedLayouts(layout_dir), ", "), ")"));
 }
 
+absl::StatusOr<AreaAndStart> LoadAreaAndStart(const std::string& layout, const std::string& start,
+                                              const std::string& layout_dir) {
+  absl::StatusOr<Area> area = LoadLayout(layout, layout_dir);
+  if (!area.ok()) return area.status();
+  absl::StatusOr<Cell> node = ParseCell(start);
+  if (!node.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--start: ", node.status().message()));
+  if (!area->IsFree(*node)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--start ", start, " is ", area->InBounds(*node) ? "a wall node" : "off the area"));
+  }
+  return AreaAndStart{*std::move(area), *node};
+}
+
 void AddVersionFlag(CLI::App& app, const std::string& tool) {
   app.set_version_flag("--version", tool + " " + RADSEARCH_VERSION);
 }

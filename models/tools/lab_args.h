@@ -35,6 +35,16 @@ std::string LayoutHelp(const std::string& what);
 // `layout_dir` ("one-wall" for <layout_dir>/one-wall.txt). Errors list the shipped names.
 absl::StatusOr<Area> LoadLayout(const std::string& spec, const std::string& layout_dir);
 
+// A search's area and start node, from the --layout and --start texts.
+struct AreaAndStart {
+  Area area;
+  Cell start;
+};
+// LoadLayout(layout, layout_dir) and ParseCell(start), with the start on a free node;
+// errors name --start.
+absl::StatusOr<AreaAndStart> LoadAreaAndStart(const std::string& layout, const std::string& start,
+                                              const std::string& layout_dir);
+
 // Option checks for a number > 0 and >= 0 whose error says so ("must be a number > 0, got
 // '-3'"); CLI::PositiveNumber and CLI::NonNegativeNumber print the limits of double instead.
 // They show as POSITIVE and NONNEGATIVE in --help.

@@ -216,26 +216,8 @@ class Progress {
   std::chrono::steady_clock::time_point begin_ = std::chrono::steady_clock::now();
 };
 
-struct Loaded {
-  Area area;
-  Cell start;
-};
-
-absl::StatusOr<Loaded> LoadAreaAndStart(const CommonFlags& f) {
-  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
-  if (!area.ok()) return area.status();
-  absl::StatusOr<Cell> start = ParseCell(f.start);
-  if (!start.ok())
-    return absl::InvalidArgumentError(absl::StrCat("--start: ", start.status().message()));
-  if (!area->IsFree(*start)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--start ", f.start, " is ", area->InBounds(*start) ? "a wall node" : "off the area"));
-  }
-  return Loaded{*std::move(area), *start};
-}
-
 int RunSimulate(const CommonFlags& f, const std::string& source_text) {
-  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  absl::StatusOr<AreaAndStart> loaded = LoadAreaAndStart(f.layout, f.start, ShippedLayoutDir());
   if (!loaded.ok()) return Fail(loaded.status());
   absl::StatusOr<Point> source = ParsePoint(source_text);
   if (!source.ok())
@@ -281,7 +263,7 @@ struct EvalFlags {
   bool by_source_node = false;  // Add the mean extra moves per source node.
 };
 
-absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Loaded& loaded,
+absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const AreaAndStart& loaded,
                                                 const EvalFlags& e, std::optional<double> q) {
   std::optional<TestScenarios> scenarios;
   if (e.source.empty()) {
@@ -307,7 +289,7 @@ absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Load
 }
 
 int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
-  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  absl::StatusOr<AreaAndStart> loaded = LoadAreaAndStart(f.layout, f.start, ShippedLayoutDir());
   if (!loaded.ok()) return Fail(loaded.status());
   absl::StatusOr<EvaluationSummary> s = EvaluateFlags(f, *loaded, e, std::nullopt);
   if (!s.ok()) return Fail(s.status());
@@ -344,7 +326,7 @@ int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
 
 int RunTuneGradient(CommonFlags f, const EvalFlags& e, const std::vector<double>& qs) {
   f.policy = "gradient";
-  absl::StatusOr<Loaded> loaded = LoadAreaAndStart(f);
+  absl::StatusOr<AreaAndStart> loaded = LoadAreaAndStart(f.layout, f.start, ShippedLayoutDir());
   if (!loaded.ok()) return Fail(loaded.status());
   nlohmann::json rows = nlohmann::json::array();
   double best_q = 0.0;

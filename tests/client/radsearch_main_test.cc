@@ -213,6 +213,9 @@ TEST_F(RadsearchCliTest, ASurveyTakesItsMeasurementsFromTheInput) {
   r = Cli("survey --policy bayes" + planner_addr_ + Input("jump", "25\n5,5 25\n"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("INVALID_ARGUMENT"), std::string::npos) << r.err;
+  r = Cli("survey --layout one-wall --start 5,0" + planner_addr_ + Input("wall", "25\n"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--start 5,0 is a wall node"), std::string::npos) << r.err;
   r = Cli("survey" + planner_addr_ + " </dev/null");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("the input ended before the first line"), std::string::npos) << r.err;

@@ -44,6 +44,22 @@ TEST(LabArgsTest, LoadsShippedLayoutsByNameOrPath) {
   EXPECT_EQ(ShippedLayoutDir(), RADSEARCH_LAYOUT_DIR);
 }
 
+TEST(LabArgsTest, AnAreaAndStartNeedTheStartOnAFreeNode) {
+  absl::StatusOr<AreaAndStart> a = LoadAreaAndStart("one-wall", "0,2", RADSEARCH_LAYOUT_DIR);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->start, (Cell{0, 2}));
+  EXPECT_FALSE(a->area.IsFree({5, 0}));
+  const std::pair<const char*, const char*> bad[] = {{"5,0", "--start 5,0 is a wall node"},
+                                                     {"10,0", "--start 10,0 is off the area"},
+                                                     {"1.5,0", "--start: "}};
+  for (const auto& [start, error] : bad) {
+    absl::StatusOr<AreaAndStart> r = LoadAreaAndStart("one-wall", start, RADSEARCH_LAYOUT_DIR);
+    ASSERT_TRUE(absl::IsInvalidArgument(r.status())) << start << ": " << r.status();
+    EXPECT_EQ(r.status().message().rfind(error, 0), 0u) << r.status();
+  }
+  EXPECT_FALSE(LoadAreaAndStart("nowhere", "0,0", RADSEARCH_LAYOUT_DIR).ok());
+}
+
 TEST(LabArgsTest, LayoutHelpNamesEveryShippedLayout) {
   const std::string help = LayoutHelp("the area");
   EXPECT_EQ(help.rfind("the area: a layout file, or a shipped layout's name (", 0), 0u) << help;
