@@ -1,6 +1,6 @@
 # PlannerClient / TrainerClient, the load generator, and the radsearch CLI.
 add_library(radsearch_client line_detector.cc load_generator.cc planner_client.cc retry_pacer.cc
-  trainer_client.cc)
+  survey_log.cc trainer_client.cc)
 target_include_directories(radsearch_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radsearch_client PUBLIC radsearch_server_common radsearch_eval
   radsearch_tools_args gRPC::grpc++ absl::strings)

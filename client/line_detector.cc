@@ -80,16 +80,49 @@ absl::StatusOr<std::optional<Measurement>> LineDetector::Next(Move move) {
   return Read(Neighbor(at_, move));
 }
 
+void LineDetector::ReplayFirst(std::istream& replay, std::string name, int first_line) {
+  replay_ = &replay;
+  replay_where_ = absl::StrCat(name, " line ");
+  replay_line_ = first_line - 1;
+}
+
+void LineDetector::RecordWith(std::function<absl::Status(const Measurement&)> record) {
+  record_ = std::move(record);
+}
+
 absl::StatusOr<std::optional<Measurement>> LineDetector::Read(Cell expected) {
+  if (replay_ != nullptr) {
+    absl::StatusOr<std::optional<Measurement>> m =
+        ReadFrom(*replay_, replay_line_, replay_where_, expected);
+    if (!m.ok()) return m;
+    if (m->has_value()) {
+      ++replayed_;
+      return m;
+    }
+    replay_ = nullptr;  // Replayed in full: the input goes on from here.
+  }
   if (prompt_) prompt_(expected);
+  return ReadFrom(in_, line_number_, "line ", expected);
+}
+
+absl::Status LineDetector::Answered(const Measurement& m) {
+  // The answers come in the order of the measurements, the replayed ones first.
+  const bool replayed = answered_++ < replayed_;
+  return replayed || !record_ ? absl::OkStatus() : record_(m);
+}
+
+absl::StatusOr<std::optional<Measurement>> LineDetector::ReadFrom(std::istream& in,
+                                                                  int& line_number,
+                                                                  const std::string& where,
+                                                                  Cell expected) {
   std::string line;
-  while (std::getline(in_, line)) {
-    ++line_number_;
+  while (std::getline(in, line)) {
+    ++line_number;
     absl::StatusOr<std::optional<Measurement>> m =
         ParseMeasurementLine(line, expected, dwell_seconds_);
     if (!m.ok()) {
       return absl::InvalidArgumentError(
-          absl::StrCat("line ", line_number_, ": ", m.status().message()));
+          absl::StrCat(where, line_number, ": ", m.status().message()));
     }
     if (m->has_value()) {
       at_ = (*m)->position;

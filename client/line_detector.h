@@ -6,6 +6,7 @@
 #include <functional>
 #include <istream>
 #include <optional>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "client/planner_client.h"
@@ -28,18 +29,37 @@ class LineDetector final : public Detector {
   LineDetector(std::istream& in, Cell start, double dwell_seconds,
                std::function<void(Cell)> prompt = {});
 
+  // Reads the lines of `replay` before those of `in`, without prompting: the measurements of a
+  // survey that died, from its SurveyLog. Errors there name `name` and its line numbers, counted
+  // from `first_line`.
+  void ReplayFirst(std::istream& replay, std::string name, int first_line);
+  // `record` sees each measurement read from `in` (not those replayed) once the planner has
+  // answered it; an error it returns ends the search with that error.
+  void RecordWith(std::function<absl::Status(const Measurement&)> record);
+
   absl::StatusOr<Measurement> First() override;
   absl::StatusOr<std::optional<Measurement>> Next(Move move) override;
+  absl::Status Answered(const Measurement& m) override;
 
  private:
   // The next measurement, taken at `expected` unless the line names its node.
   absl::StatusOr<std::optional<Measurement>> Read(Cell expected);
+  // The next measurement of `in`, whose last line read was `line_number`; errors start with
+  // `where` and the line's number.
+  absl::StatusOr<std::optional<Measurement>> ReadFrom(std::istream& in, int& line_number,
+                                                      const std::string& where, Cell expected);
 
   std::istream& in_;
   Cell at_;  // Where the last measurement was taken (the start before the first).
   double dwell_seconds_;
   std::function<void(Cell)> prompt_;
   int line_number_ = 0;
+  std::istream* replay_ = nullptr;  // Until it is replayed in full.
+  std::string replay_where_;
+  int replay_line_ = 0;
+  int replayed_ = 0;  // Measurements read from the replay.
+  int answered_ = 0;
+  std::function<absl::Status(const Measurement&)> record_;
 };
 
 // Parses one measurement line (see LineDetector) taken at `expected` unless it names its node;

@@ -162,6 +162,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     }
     if (!g.ok()) return fail(g.status());
     out.last = *g;
+    if (absl::Status s = detector.Answered(path.back()); !s.ok()) return fail(s);
     if (on_step) on_step(path, *g);
     const std::optional<Move> move = server::MoveFromProto(g->next_move());
     if (g->search_ended() || !move) break;

@@ -73,6 +73,8 @@ class Detector {
   // Makes `move`, the planner's, and measures where the detector then stands; nullopt when
   // it has no more measurements (the search ends there).
   virtual absl::StatusOr<std::optional<Measurement>> Next(Move move) = 0;
+  // The planner has answered `m`, the last measurement; an error ends the search with it.
+  virtual absl::Status Answered(const Measurement& /*m*/) { return absl::OkStatus(); }
 };
 
 // What the planner's sessions of one search ended with, whatever its detector.

@@ -14,6 +14,7 @@
 #include "client/line_detector.h"
 #include "client/load_generator.h"
 #include "client/planner_client.h"
+#include "client/survey_log.h"
 #include "client/trainer_client.h"
 #include "models/estimate/running_estimator.h"
 #include "models/eval/search_json.h"
@@ -299,7 +300,22 @@ int Search(const ChannelPtr& channel, const SearchFlags& f) {
 struct SurveyFlags {
   PlanFlags plan;
   double dwell = 1.0;
+  std::string log;
 };
+
+// The first line of a survey's log: every setting the planner's answers depend on, so that a
+// log is replayed only into the survey it came from.
+std::string SurveyLogHeader(const PlanFlags& f, const Area& area, Cell start) {
+  std::string range = "default";
+  if (f.intensity_range.size() == 2) {
+    range = absl::StrCat(f.intensity_range[0], "-", f.intensity_range[1], " cps");
+  }
+  return absl::StrCat("# radsearch survey log: area ", area.Hash(), ", start ", start.x, ",",
+                      start.y, ", policy ", f.policy.empty() ? "default" : f.policy, ", model ",
+                      f.model.empty() ? "default" : f.model, " version ", f.model_version,
+                      ", seed ", f.seed, ", background ", f.background, " cps, max steps ",
+                      f.max_steps, ", intensity range ", range);
+}
 
 // Why a survey ended, from the planner's last answer.
 const char* SurveyEnd(const v1::Guidance& last) {
@@ -321,6 +337,19 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
     std::fprintf(stderr, "counts at (%d, %d): ", c.x, c.y);
     std::fflush(stderr);
   });
+  std::unique_ptr<SurveyLog> log;
+  if (!f.log.empty()) {
+    absl::StatusOr<std::unique_ptr<SurveyLog>> opened =
+        SurveyLog::Open(f.log, SurveyLogHeader(f.plan, area, start));
+    if (!opened.ok()) return Fail(opened.status());
+    log = *std::move(opened);
+    if (log->replayed_lines() > 0) {
+      std::fprintf(stderr, "replaying the %d measurements of %s, then reading on from the input\n",
+                   log->replayed_lines(), f.log.c_str());
+      detector.ReplayFirst(log->replay(), f.log, 2);
+    }
+    detector.RecordWith([&log](const Measurement& m) { return log->Append(m); });
+  }
   auto on_step = [&f](const std::vector<Measurement>& path, const v1::Guidance& g) {
     if (f.plan.json) return;
     const std::optional<Move> move = server::MoveFromProto(g.next_move());
@@ -623,6 +652,11 @@ int Main(int argc, char** argv) {
   survey->add_option("--dwell", vf.dwell, "seconds of a measurement whose line gives no DWELL")
       ->capture_default_str()
       ->check(Positive());
+  survey
+      ->add_option("--log", vf.log,
+                   "keep every measurement in FILE as it is taken; a survey started again with "
+                   "the same FILE and settings replays them first and goes on where it stopped")
+      ->option_text("FILE");
   survey->add_flag("--json", vf.plan.json,
                    "print the survey as JSON at its end (path, estimate, how it ended)");
   survey->footer(
@@ -630,7 +664,10 @@ int Main(int argc, char** argv) {
       "start node first), or X,Y COUNTS [DWELL], taken at node X,Y instead (a move that failed: "
       "the node the detector stayed on). Blank lines and lines starting with # are skipped; the "
       "end of the input ends the survey. On a terminal each line is asked for. Example: printf "
-      "'25\\n27\\n' | radsearch survey --layout one-wall --policy bayes\n\n" +
+      "'25\\n27\\n' | radsearch survey --layout one-wall --policy bayes\n\n"
+      "With --log FILE a survey whose client died goes on: run the same command again and type "
+      "the next line. FILE starts with the settings the survey was started with and refuses "
+      "others; with --model-version 0 a version published in between may answer differently.\n\n" +
       std::string(kTlsFooter));
 
   std::string server_planner = "127.0.0.1:50051";

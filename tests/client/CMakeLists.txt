@@ -1,4 +1,4 @@
-foreach(t call line_detector planner_client retry_pacer trainer_client load_generator)
+foreach(t call line_detector planner_client retry_pacer survey_log trainer_client load_generator)
   radsearch_test(client_${t}_test SOURCES ${t}_test.cc
                  LIBS radsearch_client radsearch_planner radsearch_trainer)
 endforeach()

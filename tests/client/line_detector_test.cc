@@ -92,6 +92,53 @@ TEST(LineDetectorTest, ABadLineNamesItsNumberAndAnEmptyInputHasNoFirstMeasuremen
   EXPECT_TRUE(absl::IsInvalidArgument(e.First().status()));
 }
 
+TEST(LineDetectorTest, ReplayedLinesComeFirstUnpromptedAndUnrecorded) {
+  std::istringstream replay("0,0 25 1\n0,1 27 1\n");
+  std::istringstream in("31\n");
+  std::vector<Cell> prompts;
+  std::vector<Measurement> recorded;
+  LineDetector d(in, {0, 0}, 1.0, [&prompts](Cell c) { prompts.push_back(c); });
+  d.ReplayFirst(replay, "walk.log", 2);
+  d.RecordWith([&recorded](const Measurement& m) {
+    recorded.push_back(m);
+    return absl::OkStatus();
+  });
+  absl::StatusOr<Measurement> first = d.First();
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE(d.Answered(*first).ok());
+  absl::StatusOr<std::optional<Measurement>> up = d.Next(Move::kUp);
+  ASSERT_TRUE(up.ok() && up->has_value()) << up.status();
+  EXPECT_EQ((*up)->counts, 27.0);
+  ASSERT_TRUE(d.Answered(**up).ok());
+  EXPECT_TRUE(prompts.empty());
+  // The replay is over: the input goes on from the last replayed node.
+  absl::StatusOr<std::optional<Measurement>> right = d.Next(Move::kRight);
+  ASSERT_TRUE(right.ok() && right->has_value()) << right.status();
+  EXPECT_EQ((*right)->position, (Cell{1, 1}));
+  EXPECT_EQ(prompts, (std::vector<Cell>{{1, 1}}));
+  // Recorded once the planner has answered it, not before.
+  EXPECT_TRUE(recorded.empty());
+  ASSERT_TRUE(d.Answered(**right).ok());
+  ASSERT_EQ(recorded.size(), 1u);
+  EXPECT_EQ(recorded[0].position, (Cell{1, 1}));
+  EXPECT_EQ(recorded[0].counts, 31.0);
+
+  // A bad replayed line names the log and its line; a record that fails is an error.
+  std::istringstream bad_replay("0,0 25 1\nlots\n");
+  std::istringstream more("40\n");
+  LineDetector b(more, {0, 0}, 1.0);
+  b.ReplayFirst(bad_replay, "walk.log", 2);
+  b.RecordWith([](const Measurement&) { return absl::UnavailableError("disk full"); });
+  absl::StatusOr<Measurement> replayed = b.First();
+  ASSERT_TRUE(replayed.ok());
+  EXPECT_TRUE(b.Answered(*replayed).ok());
+  absl::StatusOr<std::optional<Measurement>> m = b.Next(Move::kUp);
+  EXPECT_EQ(m.status().message().rfind("walk.log line 3: ", 0), 0u) << m.status();
+  m = b.Next(Move::kUp);
+  ASSERT_TRUE(m.ok() && m->has_value()) << m.status();
+  EXPECT_TRUE(absl::IsUnavailable(b.Answered(**m))) << m.status();
+}
+
 TEST(LineDetectorTest, ASearchThroughAPlannerEndsWithTheInput) {
   std::unique_ptr<planner::PlannerServer> server = testing::StartPlanner();
   PlannerClient client(MakeChannel(testing::Loopback(server->port())));

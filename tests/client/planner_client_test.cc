@@ -65,6 +65,36 @@ TEST_F(PlannerClientTest, ServerErrorsComeBackAsTheirStatus) {
       RunRemoteSearch(*client_, OneWallArea(), {{5, 0}, {7.0, 1.0}, 2000, 4}, {}).status()));
 }
 
+// Measures the background everywhere; its second answer is refused with DATA_LOSS.
+class RefusesItsSecondAnswer final : public Detector {
+ public:
+  absl::StatusOr<Measurement> First() override { return Measurement{{0, 0}, 25.0, 1.0}; }
+  absl::StatusOr<std::optional<Measurement>> Next(Move move) override {
+    at_ = Neighbor(at_, move);
+    return std::optional<Measurement>(Measurement{at_, 25.0, 1.0});
+  }
+  absl::Status Answered(const Measurement&) override {
+    return ++answers_ == 2 ? absl::DataLossError("not kept") : absl::OkStatus();
+  }
+  int answers_ = 0;
+
+ private:
+  Cell at_{0, 0};
+};
+
+TEST_F(PlannerClientTest, ADetectorThatRefusesAnAnswerEndsTheSearch) {
+  RefusesItsSecondAnswer detector;
+  RemoteSearchOptions o;
+  o.policy = "bayes";
+  int steps_seen = 0;
+  absl::StatusOr<DetectorSearch> r = RunDetectorSearch(
+      *client_, OneWallArea(), {0, 0}, detector, o,
+      [&steps_seen](const std::vector<Measurement>&, const v1::Guidance&) { ++steps_seen; });
+  EXPECT_TRUE(absl::IsDataLoss(r.status())) << r.status();
+  EXPECT_EQ(detector.answers_, 2);
+  EXPECT_EQ(steps_seen, 1);  // The refused answer is not shown.
+}
+
 // The cells a search measured at, in order.
 std::vector<Cell> Cells(const RemoteSearch& r) {
   std::vector<Cell> cells;

@@ -255,6 +255,32 @@ TEST_F(RadsearchCliTest, ASurveyGoesOnThroughAPlannerRestart) {
   EXPECT_NE(rest.find("the planner lost the session 1 time(s)"), std::string::npos) << rest;
 }
 
+// A survey with a log whose client died goes on where it stopped when started again.
+TEST_F(RadsearchCliTest, ASurveyStartedAgainWithItsLogGoesOnWhereItStopped) {
+  const std::string survey = "survey --layout one-wall --policy bayes --json" + planner_addr_;
+  const Result whole = Cli(survey + Input("whole", "25\n26\n30\n"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const std::string log = " --log " + dir_.str() + "/walk.log";
+  Result r = Cli(survey + log + Input("first", "25\n26\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["steps"], 1);
+  r = Cli(survey + log + Input("rest", "30\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("replaying the 2 measurements of"), std::string::npos) << r.err;
+  const nlohmann::json resumed = nlohmann::json::parse(r.out);
+  EXPECT_EQ(resumed["steps"], 2);
+  EXPECT_EQ(resumed["path"], nlohmann::json::parse(whole.out)["path"]);
+  EXPECT_EQ(resumed["estimate"], nlohmann::json::parse(whole.out)["estimate"]);
+  // Another survey's settings are refused, and the log is left as it was.
+  r = Cli(survey + " --seed 2" + log + Input("other", "30\n"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is the log of another survey"), std::string::npos) << r.err;
+  std::ifstream in(dir_.str() + "/walk.log");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 4);  // The header and three measurements.
+}
+
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   Result r = Cli("search --layout no-such-layout --source 1,1" + planner_addr_);
   EXPECT_EQ(r.code, 1);
