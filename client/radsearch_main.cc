@@ -654,8 +654,9 @@ int Main(int argc, char** argv) {
       ->check(Positive());
   survey
       ->add_option("--log", vf.log,
-                   "keep every measurement in FILE as it is taken; a survey started again with "
-                   "the same FILE and settings replays them first and goes on where it stopped")
+                   "keep each measurement the planner has answered in FILE, synced to disk; a "
+                   "survey started again with the same FILE and settings replays them first and "
+                   "goes on where it stopped")
       ->option_text("FILE");
   survey->add_flag("--json", vf.plan.json,
                    "print the survey as JSON at its end (path, estimate, how it ended)");
