@@ -4,4 +4,5 @@ add_test(NAME deploy_seed_store
 add_test(NAME deploy_install
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
-set_tests_properties(deploy_seed_store deploy_install PROPERTIES TIMEOUT 120)
+radsearch_timeout(timeout 120)
+set_tests_properties(deploy_seed_store deploy_install PROPERTIES TIMEOUT ${timeout})

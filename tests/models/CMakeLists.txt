@@ -61,4 +61,5 @@ endforeach()
 # The whole reproduction in its reduced form, as CI runs it.
 add_test(NAME tools_reproduce_quick
          COMMAND radsearch-lab reproduce --quick --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce-quick)
-set_tests_properties(tools_reproduce_quick PROPERTIES TIMEOUT 300)
+radsearch_timeout(timeout 300)
+set_tests_properties(tools_reproduce_quick PROPERTIES TIMEOUT ${timeout})
