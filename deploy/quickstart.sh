@@ -71,6 +71,7 @@ cat <<EOT
 The planner listens on $PLANNER_ADDR and the trainer on $TRAINER_ADDR (logs in $RUN_DIR/).
 Try, in another terminal:
   $CLI search --server $PLANNER_ADDR --layout trap2 --source 1.5,8.5 --intensity 1000 --policy bayes
+  $CLI survey --server $PLANNER_ADDR --layout one-wall --policy bayes --log walk.log   (type the counts)
   $CLI bench --server $PLANNER_ADDR --sessions 64 --seconds 10
   $CLI finetune --server $TRAINER_ADDR --layout trap2 --wait
   $CLI jobs list --server $TRAINER_ADDR
