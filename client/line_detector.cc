@@ -80,10 +80,9 @@ absl::StatusOr<std::optional<Measurement>> LineDetector::Next(Move move) {
   return Read(Neighbor(at_, move));
 }
 
-void LineDetector::ReplayFirst(std::istream& replay, std::string name, int first_line) {
+void LineDetector::ReplayFirst(std::istream& replay, const std::string& name) {
   replay_ = &replay;
   replay_where_ = absl::StrCat(name, " line ");
-  replay_line_ = first_line - 1;
 }
 
 void LineDetector::RecordWith(std::function<absl::Status(const Measurement&)> record) {

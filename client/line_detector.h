@@ -30,9 +30,8 @@ class LineDetector final : public Detector {
                std::function<void(Cell)> prompt = {});
 
   // Reads the lines of `replay` before those of `in`, without prompting: the measurements of a
-  // survey that died, from its SurveyLog. Errors there name `name` and its line numbers, counted
-  // from `first_line`.
-  void ReplayFirst(std::istream& replay, std::string name, int first_line);
+  // survey that died, from its SurveyLog. Errors there name `name` and the line's number.
+  void ReplayFirst(std::istream& replay, const std::string& name);
   // `record` sees each measurement read from `in` (not those replayed) once the planner has
   // answered it; an error it returns ends the search with that error.
   void RecordWith(std::function<absl::Status(const Measurement&)> record);

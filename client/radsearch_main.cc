@@ -343,11 +343,11 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
         SurveyLog::Open(f.log, SurveyLogHeader(f.plan, area, start));
     if (!opened.ok()) return Fail(opened.status());
     log = *std::move(opened);
-    if (log->replayed_lines() > 0) {
+    if (log->logged() > 0) {
       std::fprintf(stderr, "replaying the %d measurements of %s, then reading on from the input\n",
-                   log->replayed_lines(), f.log.c_str());
-      detector.ReplayFirst(log->replay(), f.log, 2);
+                   log->logged(), f.log.c_str());
     }
+    detector.ReplayFirst(log->replay(), f.log);
     detector.RecordWith([&log](const Measurement& m) { return log->Append(m); });
   }
   auto on_step = [&f](const std::vector<Measurement>& path, const v1::Guidance& g) {

@@ -45,32 +45,25 @@ absl::StatusOr<std::unique_ptr<SurveyLog>> SurveyLog::Open(const std::string& pa
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) return ErrnoError("open the survey log", path);
   std::unique_ptr<SurveyLog> log(new SurveyLog(path, fd));
-  if (text.empty()) {
-    if (absl::Status s = log->Write(header + "\n"); !s.ok()) return s;
-    return log;
-  }
   if (text.find('\n') == std::string::npos && header.rfind(text, 0) == 0) {
-    // The header itself was cut short by a crash: no measurement was logged.
+    // A new log, or one whose header a crash cut short (no measurement was logged).
     if (ftruncate(fd, 0) != 0) return ErrnoError("rewrite", path);
     if (absl::Status s = log->Write(header + "\n"); !s.ok()) return s;
-    return log;
-  }
-  const std::string first = text.substr(0, text.find('\n'));
-  if (first != header) {
+    text = header + "\n";
+  } else if (const std::string first = text.substr(0, text.find('\n')); first != header) {
     return absl::FailedPreconditionError(
         absl::StrCat(path, " is the log of another survey: its first line is '", first,
                      "', this survey's would be '", header, "'; give another log file"));
-  }
-  if (text.back() != '\n') {
+  } else if (text.back() != '\n') {
     // A line cut short by a crash mid-write: the planner never saw it, so it is dropped.
     text.erase(text.rfind('\n') + 1);
     if (ftruncate(fd, static_cast<off_t>(text.size())) != 0) {
       return ErrnoError("drop the unfinished last line of", path);
     }
   }
-  const std::string lines = text.substr(first.size() + 1);
-  for (char c : lines) log->replayed_lines_ += c == '\n';
-  log->replay_.str(lines);
+  for (char c : text) log->logged_ += c == '\n';
+  --log->logged_;  // The header.
+  log->replay_.str(text);
   return log;
 }
 

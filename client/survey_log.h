@@ -22,18 +22,19 @@ std::string FormatMeasurementLine(const Measurement& m);
 // line as FormatMeasurementLine writes it.
 class SurveyLog {
  public:
-  // Opens the log at `path`, creating it with `header` where it is missing or empty. A file that
-  // holds a log already must start with `header` (FAILED_PRECONDITION otherwise, quoting both
-  // first lines): its measurement lines are then replay()'s.
+  // Opens the log at `path`, creating it with `header` (a '#' line, which LineDetector skips)
+  // where it is missing or empty. A file that holds a log already must start with `header`
+  // (FAILED_PRECONDITION otherwise, quoting both first lines).
   static absl::StatusOr<std::unique_ptr<SurveyLog>> Open(const std::string& path,
                                                          const std::string& header);
   ~SurveyLog();
   SurveyLog(const SurveyLog&) = delete;
   SurveyLog& operator=(const SurveyLog&) = delete;
 
-  // The measurement lines logged before Open (empty for a new log).
+  // The file as Open found it, header first, for LineDetector::ReplayFirst.
   std::istream& replay() { return replay_; }
-  int replayed_lines() const { return replayed_lines_; }
+  // The measurements logged before Open (0 for a new log).
+  int logged() const { return logged_; }
   const std::string& path() const { return path_; }
 
   // Appends `m` and returns once it is on disk (fsync).
@@ -46,7 +47,7 @@ class SurveyLog {
   std::string path_;
   int fd_;
   std::istringstream replay_;
-  int replayed_lines_ = 0;
+  int logged_ = 0;
 };
 
 }  // namespace radsearch::client

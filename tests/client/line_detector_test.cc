@@ -93,12 +93,12 @@ TEST(LineDetectorTest, ABadLineNamesItsNumberAndAnEmptyInputHasNoFirstMeasuremen
 }
 
 TEST(LineDetectorTest, ReplayedLinesComeFirstUnpromptedAndUnrecorded) {
-  std::istringstream replay("0,0 25 1\n0,1 27 1\n");
+  std::istringstream replay("# the log's header\n0,0 25 1\n0,1 27 1\n");
   std::istringstream in("31\n");
   std::vector<Cell> prompts;
   std::vector<Measurement> recorded;
   LineDetector d(in, {0, 0}, 1.0, [&prompts](Cell c) { prompts.push_back(c); });
-  d.ReplayFirst(replay, "walk.log", 2);
+  d.ReplayFirst(replay, "walk.log");
   d.RecordWith([&recorded](const Measurement& m) {
     recorded.push_back(m);
     return absl::OkStatus();
@@ -124,10 +124,10 @@ TEST(LineDetectorTest, ReplayedLinesComeFirstUnpromptedAndUnrecorded) {
   EXPECT_EQ(recorded[0].counts, 31.0);
 
   // A bad replayed line names the log and its line; a record that fails is an error.
-  std::istringstream bad_replay("0,0 25 1\nlots\n");
+  std::istringstream bad_replay("# the log's header\n0,0 25 1\nlots\n");
   std::istringstream more("40\n");
   LineDetector b(more, {0, 0}, 1.0);
-  b.ReplayFirst(bad_replay, "walk.log", 2);
+  b.ReplayFirst(bad_replay, "walk.log");
   b.RecordWith([](const Measurement&) { return absl::UnavailableError("disk full"); });
   absl::StatusOr<Measurement> replayed = b.First();
   ASSERT_TRUE(replayed.ok());

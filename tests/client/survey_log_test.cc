@@ -42,8 +42,8 @@ TEST(SurveyLogTest, ALogIsWrittenAsItGoesAndReplayedWhenOpenedAgain) {
   {
     absl::StatusOr<std::unique_ptr<SurveyLog>> log = SurveyLog::Open(path, kHeader);
     ASSERT_TRUE(log.ok()) << log.status();
-    EXPECT_EQ((*log)->replayed_lines(), 0);
-    EXPECT_EQ(Replayed(**log), "");
+    EXPECT_EQ((*log)->logged(), 0);
+    EXPECT_EQ(Replayed(**log), std::string(kHeader) + "\n");
     ASSERT_TRUE((*log)->Append({{0, 0}, 25.0, 1.0}).ok());
     // On disk at once, not when the log closes.
     EXPECT_EQ(ReadFile(path), std::string(kHeader) + "\n0,0 25 1\n");
@@ -51,8 +51,8 @@ TEST(SurveyLogTest, ALogIsWrittenAsItGoesAndReplayedWhenOpenedAgain) {
   }
   absl::StatusOr<std::unique_ptr<SurveyLog>> again = SurveyLog::Open(path, kHeader);
   ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_EQ((*again)->replayed_lines(), 2);
-  EXPECT_EQ(Replayed(**again), "0,0 25 1\n0,1 27 0.5\n");
+  EXPECT_EQ((*again)->logged(), 2);
+  EXPECT_EQ(Replayed(**again), std::string(kHeader) + "\n0,0 25 1\n0,1 27 0.5\n");
   ASSERT_TRUE((*again)->Append({{1, 1}, 31.0, 1.0}).ok());
   EXPECT_EQ(ReadFile(path), std::string(kHeader) + "\n0,0 25 1\n0,1 27 0.5\n1,1 31 1\n");
 }
@@ -75,7 +75,7 @@ TEST(SurveyLogTest, ALineCutShortByACrashIsDropped) {
   std::ofstream(path) << kHeader << "\n0,0 25 1\n0,1 2";
   absl::StatusOr<std::unique_ptr<SurveyLog>> log = SurveyLog::Open(path, kHeader);
   ASSERT_TRUE(log.ok()) << log.status();
-  EXPECT_EQ(Replayed(**log), "0,0 25 1\n");
+  EXPECT_EQ(Replayed(**log), std::string(kHeader) + "\n0,0 25 1\n");
   ASSERT_TRUE((*log)->Append({{0, 1}, 27.0, 1.0}).ok());
   EXPECT_EQ(ReadFile(path), std::string(kHeader) + "\n0,0 25 1\n0,1 27 1\n");
   // So is a header cut short.
@@ -83,7 +83,7 @@ TEST(SurveyLogTest, ALineCutShortByACrashIsDropped) {
   std::ofstream(cut) << "# radsearch surv";
   log = SurveyLog::Open(cut, kHeader);
   ASSERT_TRUE(log.ok()) << log.status();
-  EXPECT_EQ((*log)->replayed_lines(), 0);
+  EXPECT_EQ((*log)->logged(), 0);
   EXPECT_EQ(ReadFile(cut), std::string(kHeader) + "\n");
 }
 
