@@ -2,8 +2,11 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -303,18 +306,31 @@ struct SurveyFlags {
   std::string log;
 };
 
-// The first line of a survey's log: every setting the planner's answers depend on, so that a
+// Every setting the planner's answers depend on, for the first line of the survey's log: a
 // log is replayed only into the survey it came from.
-std::string SurveyLogHeader(const PlanFlags& f, const Area& area, Cell start) {
-  std::string range = "default";
-  if (f.intensity_range.size() == 2) {
-    range = absl::StrCat(f.intensity_range[0], "-", f.intensity_range[1], " cps");
+SurveySettings SettingsOf(const PlanFlags& f, const Area& area, Cell start) {
+  SurveySettings s;
+  s.area_hash = area.Hash();
+  s.start = start;
+  s.policy = f.policy;
+  s.model = f.model;
+  s.model_version = f.model_version;
+  s.seed = f.seed;
+  s.background_cps = f.background;
+  s.max_steps = f.max_steps;
+  s.intensity_range = f.intensity_range;
+  return s;
+}
+
+// The last line of a survey or an estimate.
+void PrintFinalEstimate(const std::optional<SourceEstimate>& estimate) {
+  if (estimate && estimate->has_signal) {
+    const SourceEstimate& e = *estimate;
+    std::printf("final estimate: (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f +- %.0f cps\n", e.position.x,
+                e.position.y, e.sigma_x, e.sigma_y, e.intensity_cps, e.sigma_intensity);
+  } else {
+    std::printf("final estimate: none, the measurements hold no source signal\n");
   }
-  return absl::StrCat("# radsearch survey log: area ", area.Hash(), ", start ", start.x, ",",
-                      start.y, ", policy ", f.policy.empty() ? "default" : f.policy, ", model ",
-                      f.model.empty() ? "default" : f.model, " version ", f.model_version,
-                      ", seed ", f.seed, ", background ", f.background, " cps, max steps ",
-                      f.max_steps, ", intensity range ", range);
 }
 
 // Why a survey ended, from the planner's last answer.
@@ -340,7 +356,7 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
   std::unique_ptr<SurveyLog> log;
   if (!f.log.empty()) {
     absl::StatusOr<std::unique_ptr<SurveyLog>> opened =
-        SurveyLog::Open(f.log, SurveyLogHeader(f.plan, area, start));
+        SurveyLog::Open(f.log, SurveyLogHeader(SettingsOf(f.plan, area, start)));
     if (!opened.ok()) return Fail(opened.status());
     log = *std::move(opened);
     if (log->logged() > 0) {
@@ -381,13 +397,75 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
   std::printf("survey ended after %d moves with policy %s%s: %s.\n", moves,
               r->started.policy().c_str(), ModelNote(r->started).c_str(), SurveyEnd(r->last));
   PrintResumed(r->resumed);
-  if (r->estimate && r->estimate->has_signal) {
-    const SourceEstimate& e = *r->estimate;
-    std::printf("final estimate: (%.2f, %.2f) +- (%.2f, %.2f) m, %.0f +- %.0f cps\n", e.position.x,
-                e.position.y, e.sigma_x, e.sigma_y, e.intensity_cps, e.sigma_intensity);
-  } else {
-    std::printf("final estimate: none, the measurements hold no source signal\n");
+  PrintFinalEstimate(r->estimate);
+  return 0;
+}
+
+// --- estimate -----------------------------------------------------------------------------
+
+struct EstimateFlags {
+  std::string input = "-";
+  std::string layout = "empty";
+  double background = 25.0;
+  std::vector<double> intensity_range;
+  double dwell = 1.0;
+  bool json = false;
+};
+
+// The estimate a survey ends with, from its measurements alone and without a planner: the same
+// fit the planner makes at EndSearch (the running estimate, then RefineEstimate). The
+// background and intensity range are a log's own unless given.
+int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
+  absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
+  if (!area.ok()) return Fail(area.status());
+  std::ifstream file;
+  if (f.input != "-") {
+    file.open(f.input);
+    if (!file) {
+      return Fail(absl::Status(absl::ErrnoToStatusCode(errno),
+                               absl::StrCat("cannot read ", f.input, ": ", strerror(errno))));
+    }
   }
+  const std::string name = f.input == "-" ? "standard input" : f.input;
+  absl::StatusOr<SurveyRecord> record =
+      ReadSurvey(f.input == "-" ? std::cin : file, name, *area, f.dwell);
+  if (!record.ok()) return Fail(record.status());
+  if (!record->walk.started()) {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(name, " holds no measurements")));
+  }
+  if (record->dropped_unfinished_line) {
+    std::fprintf(stderr, "%s: dropped its last line, which a crash cut short\n", name.c_str());
+  }
+  const std::optional<SurveySettings>& logged = record->settings;
+  RunningEstimatorOptions o;
+  o.background_cps = background_given || !logged ? f.background : logged->background_cps;
+  const std::vector<double> range =
+      range_given || !logged ? f.intensity_range : logged->intensity_range;
+  if (range.size() == 2) {
+    if (range[0] >= range[1]) {
+      return Fail(absl::InvalidArgumentError(
+          absl::StrCat("the intensity range needs MIN < MAX, got ", range[0], ",", range[1])));
+    }
+    o.min_intensity_cps = range[0];
+    o.max_intensity_cps = range[1];
+  }
+  const RunningEstimate running = EstimateRunning(CandidateGrid(*area), record->walk, o);
+  absl::StatusOr<SourceEstimate> e = RefineEstimate(*area, record->walk.history(), o, &running);
+  if (!e.ok()) return Fail(e.status());
+  const int count = record->walk.steps() + 1;
+  if (f.json) {
+    PrintJson({{"measurements", count},
+               {"background_cps", o.background_cps},
+               {"intensity_range", range.size() == 2 ? nlohmann::json(range) : nullptr},
+               {"dropped_unfinished_line", record->dropped_unfinished_line},
+               {"estimate", EstimateToJson(*e)}});
+    return 0;
+  }
+  std::printf(
+      "%d measurements of %s, background %g cps, intensity range %s\n", count, name.c_str(),
+      o.background_cps,
+      range.size() == 2 ? absl::StrCat(range[0], "-", range[1], " cps").c_str() : "default");
+  PrintFinalEstimate(*e);
   return 0;
 }
 
@@ -671,6 +749,40 @@ int Main(int argc, char** argv) {
       "others; with --model-version 0 a version published in between may answer differently.\n\n" +
       std::string(kTlsFooter));
 
+  EstimateFlags ef;
+  CLI::App* estimate = app.add_subcommand(
+      "estimate",
+      "estimate the source from a survey's measurements, here and without a planner: the fit "
+      "the planner ends a survey with, e.g. from a survey's --log once it is over");
+  estimate
+      ->add_option("file", ef.input,
+                   "a survey's --log FILE, or lines of X,Y COUNTS [DWELL] in the walk's order; - "
+                   "or none: standard input")
+      ->capture_default_str();
+  estimate->add_option("--layout", ef.layout, LayoutHelp("the area surveyed"))
+      ->capture_default_str();
+  CLI::Option* estimate_background =
+      estimate->add_option("--background", ef.background, "background rate, cps")
+          ->default_str("the log's, else 25")
+          ->check(Positive());
+  CLI::Option* estimate_range =
+      estimate
+          ->add_option("--intensity-range", ef.intensity_range,
+                       "MIN,MAX cps the source's intensity is known to lie in; default: the "
+                       "log's, else none")
+          ->delimiter(',')
+          ->expected(2)
+          ->check(Positive());
+  estimate->add_option("--dwell", ef.dwell, "seconds of a measurement whose line gives no DWELL")
+      ->capture_default_str()
+      ->check(Positive());
+  estimate->add_flag("--json", ef.json, "print the estimate as JSON");
+  estimate->footer(
+      "A log's first line names the area and the settings of its survey: another area is "
+      "refused, and its background and intensity range are used unless given here. A last line "
+      "that a crash cut short is dropped, as a survey started again with the log drops it. "
+      "Example: radsearch estimate --layout one-wall walk.log");
+
   std::string server_planner = "127.0.0.1:50051";
   std::string server_trainer = "127.0.0.1:50052";
   bool json = false;
@@ -782,6 +894,9 @@ int Main(int argc, char** argv) {
     return on(sf.plan.server, [&](const ChannelPtr& c) { return Search(c, sf); });
   if (survey->parsed())
     return on(vf.plan.server, [&](const ChannelPtr& c) { return Survey(c, vf); });
+  if (estimate->parsed()) {
+    return Estimate(ef, estimate_background->count() > 0, estimate_range->count() > 0);
+  }
   if (policies->parsed())
     return on(server_planner, [&](const ChannelPtr& c) { return Policies(c, json); });
   if (models_list->parsed())

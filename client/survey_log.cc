@@ -9,8 +9,14 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <utility>
 
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "client/line_detector.h"
+#include "models/tools/lab_args.h"
 
 namespace radsearch::client {
 
@@ -29,7 +35,138 @@ absl::Status ErrnoError(const std::string& what, const std::string& path) {
                       absl::StrCat("cannot ", what, " ", path, ": ", strerror(error)));
 }
 
+constexpr char kHeaderStart[] = "# radsearch survey log: ";
+
+// `text` as a number, or nullopt.
+template <typename T>
+std::optional<T> Number(absl::string_view text) {
+  T v{};
+  bool ok = false;
+  if constexpr (std::is_floating_point_v<T>) {
+    ok = absl::SimpleAtod(text, &v);
+  } else {
+    ok = absl::SimpleAtoi(text, &v);
+  }
+  return ok ? std::optional<T>(v) : std::nullopt;
+}
+
+// `text` less `prefix` and `suffix`, or nullopt where it lacks either.
+std::optional<absl::string_view> Between(absl::string_view text, absl::string_view prefix,
+                                         absl::string_view suffix = "") {
+  if (!absl::ConsumePrefix(&text, prefix) || !absl::ConsumeSuffix(&text, suffix)) {
+    return std::nullopt;
+  }
+  return text;
+}
+
+// The header's fields, in the order SurveyLogHeader writes them; false where one is amiss.
+bool ParseHeaderFields(const std::vector<absl::string_view>& f, SurveySettings& s) {
+  if (f.size() != 8) return false;
+  std::optional<absl::string_view> v;
+  if (!(v = Between(f[0], "area ")) || v->empty()) return false;
+  s.area_hash = std::string(*v);
+  if (!(v = Between(f[1], "start "))) return false;
+  absl::StatusOr<Cell> start = ParseCell(std::string(*v));
+  if (!start.ok()) return false;
+  s.start = *start;
+  if (!(v = Between(f[2], "policy "))) return false;
+  s.policy = *v == "default" ? "" : std::string(*v);
+  const size_t version = f[3].rfind(" version ");
+  if (version == absl::string_view::npos || !(v = Between(f[3].substr(0, version), "model ")))
+    return false;
+  s.model = *v == "default" ? "" : std::string(*v);
+  std::optional<int> model_version = Number<int>(f[3].substr(version + 9));
+  std::optional<absl::string_view> seed = Between(f[4], "seed ");
+  std::optional<absl::string_view> background = Between(f[5], "background ", " cps");
+  std::optional<absl::string_view> max_steps = Between(f[6], "max steps ");
+  std::optional<absl::string_view> range = Between(f[7], "intensity range ");
+  if (!model_version || !seed || !background || !max_steps || !range) return false;
+  std::optional<std::uint64_t> seed_value = Number<std::uint64_t>(*seed);
+  std::optional<double> background_value = Number<double>(*background);
+  std::optional<int> max_steps_value = Number<int>(*max_steps);
+  if (!seed_value || !background_value || !max_steps_value) return false;
+  s.model_version = *model_version;
+  s.seed = *seed_value;
+  s.background_cps = *background_value;
+  s.max_steps = *max_steps_value;
+  s.intensity_range.clear();
+  if (*range == "default") return true;
+  if (!(range = Between(*range, "", " cps"))) return false;
+  // MIN-MAX, where either may have an exponent with a sign ("1e-05").
+  for (size_t dash = 1; dash < range->size(); ++dash) {
+    if ((*range)[dash] != '-' || (*range)[dash - 1] == 'e') continue;
+    std::optional<double> lo = Number<double>(range->substr(0, dash));
+    std::optional<double> hi = Number<double>(range->substr(dash + 1));
+    if (!lo || !hi) return false;
+    s.intensity_range = {*lo, *hi};
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+std::string SurveyLogHeader(const SurveySettings& s) {
+  const std::string range =
+      s.intensity_range.size() == 2
+          ? absl::StrCat(s.intensity_range[0], "-", s.intensity_range[1], " cps")
+          : "default";
+  return absl::StrCat(kHeaderStart, "area ", s.area_hash, ", start ", s.start.x, ",", s.start.y,
+                      ", policy ", s.policy.empty() ? "default" : s.policy, ", model ",
+                      s.model.empty() ? "default" : s.model, " version ", s.model_version,
+                      ", seed ", s.seed, ", background ", s.background_cps, " cps, max steps ",
+                      s.max_steps, ", intensity range ", range);
+}
+
+absl::StatusOr<SurveySettings> ParseSurveyLogHeader(const std::string& line) {
+  SurveySettings s;
+  std::optional<absl::string_view> fields = Between(line, kHeaderStart);
+  if (!fields || !ParseHeaderFields(absl::StrSplit(*fields, ", "), s)) {
+    return absl::InvalidArgumentError(absl::StrCat("'", line, "' is not a survey log's header"));
+  }
+  return s;
+}
+
+absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& name, const Area& area,
+                                        double dwell_seconds) {
+  // Where no planner said where to go, a line must name its node.
+  static constexpr Cell kUnnamed{-1, -1};
+  SurveyRecord record(area);
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::string where = absl::StrCat(name, " line ", number, ": ");
+    if (number == 1 && absl::StartsWith(line, kHeaderStart)) {
+      absl::StatusOr<SurveySettings> settings = ParseSurveyLogHeader(line);
+      if (!settings.ok())
+        return absl::InvalidArgumentError(absl::StrCat(where, settings.status().message()));
+      if (settings->area_hash != area.Hash()) {
+        return absl::FailedPreconditionError(
+            absl::StrCat(name, " is the log of a survey of area ", settings->area_hash,
+                         ", not of the area given (", area.Hash(), "); give its layout"));
+      }
+      record.settings = *std::move(settings);
+      continue;
+    }
+    if (record.settings && in.eof()) {
+      // No newline after it: a crash cut the line short as it was written.
+      record.dropped_unfinished_line = true;
+      break;
+    }
+    absl::StatusOr<std::optional<Measurement>> m =
+        ParseMeasurementLine(line, kUnnamed, dwell_seconds);
+    if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat(where, m.status().message()));
+    if (!m->has_value()) continue;
+    if ((*m)->position == kUnnamed && line.find(',') == std::string::npos) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, "'", line,
+                       "' does not say where it was taken: give every line as X,Y COUNTS [DWELL]"));
+    }
+    if (absl::Status s = record.walk.Observe(**m); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(where, s.message()));
+    }
+  }
+  return record;
+}
 
 std::string FormatMeasurementLine(const Measurement& m) {
   return absl::StrCat(m.position.x, ",", m.position.y, " ", Shortest(m.counts), " ",

@@ -5,11 +5,17 @@
 #ifndef RADSEARCH_CLIENT_SURVEY_LOG_H_
 #define RADSEARCH_CLIENT_SURVEY_LOG_H_
 
+#include <cstdint>
+#include <istream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/sim/area.h"
+#include "models/sim/geometry.h"
 #include "models/sim/search_state.h"
 
 namespace radsearch::client {
@@ -17,6 +23,45 @@ namespace radsearch::client {
 // "X,Y COUNTS DWELL", a line LineDetector reads back as the same measurement (the numbers in
 // their shortest form that parses back to the same double).
 std::string FormatMeasurementLine(const Measurement& m);
+
+// What a survey's answers depend on, as the first line of its log records them.
+struct SurveySettings {
+  std::string area_hash;  // Area::Hash() of the area searched.
+  Cell start;
+  std::string policy;  // Empty: the planner's default.
+  std::string model;   // Empty: the planner's choice.
+  int model_version = 0;
+  std::uint64_t seed = 1;
+  double background_cps = 25.0;
+  int max_steps = 100;
+  std::vector<double> intensity_range;  // MIN, MAX cps; empty: the policy's default.
+};
+
+// "# radsearch survey log: area HASH, start X,Y, policy P, model M version V, seed S,
+// background B cps, max steps N, intensity range MIN-MAX cps", with "default" for a policy,
+// model or range left to the planner; numbers to 6 significant digits.
+std::string SurveyLogHeader(const SurveySettings& s);
+// The settings in a line SurveyLogHeader wrote; INVALID_ARGUMENT for any other line.
+absl::StatusOr<SurveySettings> ParseSurveyLogHeader(const std::string& line);
+
+// A survey's walk read back whole, for an estimate after it: a log SurveyLog wrote, or any
+// lines of `X,Y COUNTS [DWELL]` (blank and '#' lines skipped), each naming the node it was
+// taken at, in the order of the walk.
+struct SurveyRecord {
+  explicit SurveyRecord(const Area& area) : walk(area) {}
+  std::optional<SurveySettings> settings;  // From a log's header.
+  SearchState walk;                        // The measurements.
+  // A log whose last line a crash cut short: that line was dropped (as SurveyLog::Open drops
+  // it).
+  bool dropped_unfinished_line = false;
+};
+
+// Reads `in` as a walk on `area`; errors name `name` and the line. Refused
+// (INVALID_ARGUMENT): a line that is no measurement or does not name its node, a node that
+// is not free or not next to the one before (SearchState::Observe); FAILED_PRECONDITION: the
+// log of a survey of another area.
+absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& name, const Area& area,
+                                        double dwell_seconds);
 
 // The file: its first line `header`, which says what survey it is, then one measurement per
 // line as FormatMeasurementLine writes it.

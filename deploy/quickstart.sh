@@ -72,6 +72,7 @@ The planner listens on $PLANNER_ADDR and the trainer on $TRAINER_ADDR (logs in $
 Try, in another terminal:
   $CLI search --server $PLANNER_ADDR --layout trap2 --source 1.5,8.5 --intensity 1000 --policy bayes
   $CLI survey --server $PLANNER_ADDR --layout one-wall --policy bayes --log walk.log   (type the counts)
+  $CLI estimate --layout one-wall walk.log   (that survey's estimate, afterwards, with no planner)
   $CLI bench --server $PLANNER_ADDR --sessions 64 --seconds 10
   $CLI finetune --server $TRAINER_ADDR --layout trap2 --wait
   $CLI jobs list --server $TRAINER_ADDR

@@ -117,6 +117,18 @@ struct RunningEstimate {
 RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
                                 const RunningEstimatorOptions& options, float* warm = nullptr);
 
+// The estimate a search ends with (the planner's EndSearch with refine_estimate, and `radsearch
+// estimate` from a survey's log): the maximum-likelihood fit of all `measurements`
+// (EstimateSource, with the background and intensity bounds of `options`). Its standard errors
+// come from the curvature at the maximum and cannot see a second mode as likely as the first (a
+// mirror image across a straight path); the running estimate's posterior spread covers every
+// candidate. So where `last` (the running estimate after the same measurements, or null) sees a
+// source too, the larger of the two stands. Fails as EstimateSource does (no measurements).
+absl::StatusOr<SourceEstimate> RefineEstimate(const Area& area,
+                                              const std::vector<Measurement>& measurements,
+                                              const RunningEstimatorOptions& options,
+                                              const RunningEstimate* last);
+
 }  // namespace radsearch
 
 #endif  // RADSEARCH_MODELS_ESTIMATE_RUNNING_ESTIMATOR_H_

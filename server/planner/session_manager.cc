@@ -262,20 +262,10 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
   r.steps = s->state.steps();
   if (s->last_running) r.final_estimate = s->last_running->estimate;
   if (refine && s->state.started()) {
-    MlEstimatorOptions mo;
-    mo.background_cps = s->estimator.background_cps;
-    mo.min_intensity_cps = s->estimator.min_intensity_cps;
-    mo.max_intensity_cps = s->estimator.max_intensity_cps;
-    absl::StatusOr<SourceEstimate> e = EstimateSource(s->state.area(), s->state.history(), mo);
+    const RunningEstimate* last = s->last_running ? &*s->last_running : nullptr;
+    absl::StatusOr<SourceEstimate> e =
+        RefineEstimate(s->state.area(), s->state.history(), s->estimator, last);
     if (e.ok()) {
-      // The ML estimate's standard errors come from the curvature at its maximum and cannot
-      // see a second mode as likely as the first (a mirror image across a straight path);
-      // the running estimate's posterior spread covers every candidate. The larger stands.
-      const std::optional<RunningEstimate>& last = s->last_running;
-      if (last && last->estimate.has_signal && e->has_signal) {
-        e->sigma_x = std::max(e->sigma_x, last->spread_x);
-        e->sigma_y = std::max(e->sigma_y, last->spread_y);
-      }
       r.final_estimate = *e;
       r.refined = true;
     }

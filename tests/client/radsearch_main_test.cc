@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "server/planner/planner_server.h"
 #include "server/trainer/trainer_server.h"
 #include "tests/support/run_command.h"
@@ -80,7 +82,7 @@ class RadsearchCliTest : public ::testing::Test {
 };
 
 TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
-  for (const char* cmd : {"", "search", "survey", "policies", "models", "models list",
+  for (const char* cmd : {"", "search", "survey", "estimate", "policies", "models", "models list",
                           "models show", "health", "finetune", "jobs", "jobs watch", "bench"}) {
     const Result r = Cli(std::string(cmd) + " --help");
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
@@ -90,8 +92,9 @@ TEST_F(RadsearchCliTest, HelpOnEveryCommand) {
   EXPECT_TRUE(testing::IsUsageError(none, "radsearch")) << none.err;
   const Result bad = Cli("fly");
   EXPECT_TRUE(testing::IsUsageError(bad, "radsearch")) << bad.err;
-  EXPECT_NE(bad.err.find("unknown command 'fly' (commands: search, survey, policies, models"),
-            std::string::npos)
+  EXPECT_NE(
+      bad.err.find("unknown command 'fly' (commands: search, survey, estimate, policies, models"),
+      std::string::npos)
       << bad.err;
   const Result version = Cli("--version");
   EXPECT_TRUE(testing::IsVersionLine(version, "radsearch")) << version.out << version.err;
@@ -279,6 +282,76 @@ TEST_F(RadsearchCliTest, ASurveyStartedAgainWithItsLogGoesOnWhereItStopped) {
   int lines = 0;
   for (std::string line; std::getline(in, line);) ++lines;
   EXPECT_EQ(lines, 4);  // The header and three measurements.
+}
+
+// Once a survey is over, its log gives the same final estimate without a planner.
+TEST_F(RadsearchCliTest, AnEstimateFromASurveysLogIsTheSurveysFinalEstimate) {
+  const std::string log = dir_.str() + "/walk.log";
+  const Result survey =
+      Cli("survey --layout one-wall --policy bayes --background 30 --json --log " + log +
+          planner_addr_ + Input("walk", "30\n40\n60\n90\n150\n"));
+  ASSERT_EQ(survey.code, 0) << survey.err;
+  const nlohmann::json surveyed = nlohmann::json::parse(survey.out);
+  ASSERT_FALSE(surveyed["estimate"].is_null()) << survey.out;
+  Result r = Cli("estimate --layout one-wall --json " + log);
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["measurements"], surveyed["path"].size());
+  EXPECT_EQ(j["background_cps"], 30.0);  // The log's.
+  EXPECT_TRUE(j["intensity_range"].is_null());
+  for (const char* field : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
+    const double want = surveyed["estimate"][field];
+    EXPECT_NEAR(j["estimate"][field].get<double>(), want, 1e-6 * std::abs(want)) << field;
+  }
+  // The settings given here stand over the log's.
+  r = Cli("estimate --layout one-wall --background 25 --intensity-range 450,550 --json " + log);
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["background_cps"], 25.0);
+  EXPECT_EQ(j["intensity_range"], nlohmann::json::array({450.0, 550.0}));
+  const double intensity = j["estimate"]["intensity"];
+  EXPECT_GE(intensity, 450.0);
+  EXPECT_LE(intensity, 550.0);
+  // A last line cut short by a crash is dropped, and said to be.
+  std::ofstream(log, std::ios::app) << "1,1 9";
+  r = Cli("estimate --layout one-wall " + log);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(
+      r.out.find(absl::StrCat(surveyed["path"].size(), " measurements of ", log,
+                              ", background 30 cps, intensity range default\nfinal estimate: (")),
+      std::string::npos)
+      << r.out;
+  EXPECT_NE(r.err.find("dropped its last line, which a crash cut short"), std::string::npos)
+      << r.err;
+  // Lines from elsewhere, on standard input: background only.
+  r = Cli("estimate --json" + Input("quiet", "0,0 25\n1,0 24\n1,1 26 1\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["measurements"], 3);
+  EXPECT_TRUE(j["estimate"].is_null());
+}
+
+TEST_F(RadsearchCliTest, AnEstimateRefusesWhatIsNoWalkOnItsArea) {
+  const std::string log = dir_.str() + "/walk.log";
+  ASSERT_EQ(Cli("survey --layout one-wall --log " + log + planner_addr_ + Input("w", "25\n")).code,
+            0);
+  const std::pair<std::string, std::string> cases[] = {
+      {"estimate " + log, "is the log of a survey of area"},  // The default layout is empty.
+      {"estimate" + Input("unplaced", "0,0 25\n27\n"),
+       "standard input line 2: '27' does not say where it was taken"},
+      {"estimate" + Input("jump", "0,0 25\n5,5 25\n"),
+       "standard input line 2: position (5, 5) is not reachable in one move from (0, 0)"},
+      {"estimate --layout one-wall" + Input("wall", "5,0 25\n"),
+       "line 1: position (5, 0) is a wall"},
+      {"estimate" + Input("none", "# nothing\n"), "standard input holds no measurements"},
+      {"estimate " + dir_.str() + "/missing.log", "cannot read"},
+      {"estimate --intensity-range 500,100" + Input("one", "0,0 25\n"),
+       "the intensity range needs MIN < MAX"}};
+  for (const auto& [args, error] : cases) {
+    const Result r = Cli(args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_NE(r.err.find(error), std::string::npos) << args << ": " << r.err;
+  }
 }
 
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {

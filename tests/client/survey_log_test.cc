@@ -4,8 +4,12 @@
 
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "client/line_detector.h"
 #include "tests/support/scratch_dir.h"
 
@@ -85,6 +89,122 @@ TEST(SurveyLogTest, ALineCutShortByACrashIsDropped) {
   ASSERT_TRUE(log.ok()) << log.status();
   EXPECT_EQ((*log)->logged(), 0);
   EXPECT_EQ(ReadFile(cut), std::string(kHeader) + "\n");
+}
+
+// The header the first logs were written with parses, and what it parses to writes it again.
+TEST(SurveyLogTest, AHeaderHoldsTheSurveysSettings) {
+  const std::string told =
+      "# radsearch survey log: area 3f2a, start 0,1, policy bayes, model default version 0, "
+      "seed 7, background 25.5 cps, max steps 60, intensity range 450-550 cps";
+  absl::StatusOr<SurveySettings> s = ParseSurveyLogHeader(told);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->area_hash, "3f2a");
+  EXPECT_EQ(s->start, (Cell{0, 1}));
+  EXPECT_EQ(s->policy, "bayes");
+  EXPECT_EQ(s->model, "");
+  EXPECT_EQ(s->model_version, 0);
+  EXPECT_EQ(s->seed, 7u);
+  EXPECT_EQ(s->background_cps, 25.5);
+  EXPECT_EQ(s->max_steps, 60);
+  EXPECT_EQ(s->intensity_range, (std::vector<double>{450.0, 550.0}));
+  EXPECT_EQ(SurveyLogHeader(*s), told);
+
+  SurveySettings untold;
+  untold.area_hash = "9c";
+  untold.model = "dqn-10x10";
+  untold.model_version = 2;
+  untold.intensity_range = {1e-05, 2e+06};
+  const std::string line = SurveyLogHeader(untold);
+  EXPECT_EQ(line,
+            "# radsearch survey log: area 9c, start 0,0, policy default, model dqn-10x10 version "
+            "2, seed 1, background 25 cps, max steps 100, intensity range 1e-05-2e+06 cps");
+  s = ParseSurveyLogHeader(line);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->policy, "");
+  EXPECT_EQ(s->model, "dqn-10x10");
+  EXPECT_EQ(s->model_version, 2);
+  EXPECT_EQ(s->intensity_range, untold.intensity_range);
+  untold.intensity_range.clear();
+  EXPECT_TRUE(ParseSurveyLogHeader(SurveyLogHeader(untold))->intensity_range.empty());
+
+  for (const std::string& bad :
+       {std::string("# radsearch survey log: test"), std::string("0,0 25 1"),
+        told.substr(0, told.size() - 4), absl::StrReplaceAll(told, {{"seed 7", "seed x"}}),
+        absl::StrReplaceAll(told, {{", max steps 60", ""}})}) {
+    EXPECT_TRUE(absl::IsInvalidArgument(ParseSurveyLogHeader(bad).status())) << bad;
+  }
+}
+
+class ReadSurveyTest : public ::testing::Test {
+ protected:
+  absl::StatusOr<SurveyRecord> Read(const std::string& text, const Area& area) {
+    std::istringstream in(text);
+    return ReadSurvey(in, "walk.log", area, 1.0);
+  }
+  // The status message of reading `text` on the empty area, which must fail with `code`.
+  std::string Refusal(const std::string& text, absl::StatusCode code) {
+    const absl::StatusOr<SurveyRecord> r = Read(text, area_);
+    EXPECT_EQ(r.status().code(), code) << text << ": " << r.status();
+    return std::string(r.status().message());
+  }
+  const Area area_ = Area::Empty(10, 10);
+  const std::string header_ = [this] {
+    SurveySettings s;
+    s.area_hash = area_.Hash();
+    s.background_cps = 30.0;
+    return SurveyLogHeader(s);
+  }();
+};
+
+TEST_F(ReadSurveyTest, ALogReadsBackAsItsSettingsAndItsWalk) {
+  const absl::StatusOr<SurveyRecord> r = Read(header_ + "\n0,0 25 1\n# a note\n\n0,1 27\n", area_);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->settings.has_value());
+  EXPECT_EQ(r->settings->background_cps, 30.0);
+  ASSERT_EQ(r->walk.history().size(), 2u);
+  EXPECT_EQ(r->walk.history()[1].position, (Cell{0, 1}));
+  EXPECT_EQ(r->walk.history()[1].counts, 27.0);
+  EXPECT_EQ(r->walk.history()[1].dwell_seconds, 1.0);
+  EXPECT_FALSE(r->dropped_unfinished_line);
+  // A line cut short by a crash is dropped, as SurveyLog::Open drops it.
+  const absl::StatusOr<SurveyRecord> cut = Read(header_ + "\n0,0 25 1\n0,1 2", area_);
+  ASSERT_TRUE(cut.ok()) << cut.status();
+  EXPECT_EQ(cut->walk.history().size(), 1u);
+  EXPECT_TRUE(cut->dropped_unfinished_line);
+  // Lines without a header are a walk too, the last one whole without its newline.
+  const absl::StatusOr<SurveyRecord> plain = Read("0,0 25 1\n1,0 26 2", area_);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  EXPECT_FALSE(plain->settings.has_value());
+  ASSERT_EQ(plain->walk.history().size(), 2u);
+  EXPECT_EQ(plain->walk.history()[1].dwell_seconds, 2.0);
+}
+
+TEST_F(ReadSurveyTest, WhatIsNoWalkOnTheAreaIsRefusedNamingTheLine) {
+  EXPECT_NE(Refusal("0,0 25\n25\n", absl::StatusCode::kInvalidArgument)
+                .find("walk.log line 2: '25' does not say where it was taken"),
+            std::string::npos);
+  EXPECT_NE(Refusal("0,0 25\n0,2 25\n", absl::StatusCode::kInvalidArgument)
+                .find("walk.log line 2: position (0, 2) is not reachable in one move from (0, 0)"),
+            std::string::npos);
+  EXPECT_NE(Refusal("-1,-1 25\n", absl::StatusCode::kInvalidArgument)
+                .find("walk.log line 1: position (-1, -1) lies off the 10 x 10 area"),
+            std::string::npos);
+  EXPECT_NE(Refusal("0,0 lots\n", absl::StatusCode::kInvalidArgument)
+                .find("walk.log line 1: COUNTS must be a number >= 0, got 'lots'"),
+            std::string::npos);
+  EXPECT_NE(
+      Refusal("# radsearch survey log: area\n0,0 25\n", absl::StatusCode::kInvalidArgument)
+          .find("walk.log line 1: '# radsearch survey log: area' is not a survey log's header"),
+      std::string::npos);
+  // The log of a survey of another area.
+  const Area walled = *Area::FromWalls(10, 10, {{5, 5}});
+  const absl::StatusOr<SurveyRecord> other = Read(header_ + "\n0,0 25 1\n", walled);
+  EXPECT_TRUE(absl::IsFailedPrecondition(other.status())) << other.status();
+  EXPECT_NE(other.status().message().find(absl::StrCat("walk.log is the log of a survey of area ",
+                                                       area_.Hash(), ", not of the area given (",
+                                                       walled.Hash(), ")")),
+            std::string::npos)
+      << other.status();
 }
 
 }  // namespace

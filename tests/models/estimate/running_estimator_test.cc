@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -287,6 +288,60 @@ TEST(RunningEstimatorTest, ReachesASourceAtACornerOfFourNodes) {
   // (2, 8) can.
   EXPECT_NEAR(r.estimate.position.x, source.x, 0.2);
   EXPECT_NEAR(r.estimate.position.y, source.y, 0.2);
+}
+
+// A path straight along row 5 cannot tell the source from its mirror image across the row: the
+// ML fit's errors see one mode, the running estimate's spread both, and the refined estimate
+// keeps the fit's position with the larger errors.
+TEST(RefineEstimateTest, KeepsTheFitWithErrorsNoSmallerThanTheRunningSpread) {
+  const Area area = Area::Empty(10, 10);
+  const CandidateGrid grid(area);
+  const Point source{6.2, 6.3};
+  SearchState state(area);
+  for (int x = 0; x <= 6; ++x) {
+    ASSERT_TRUE(state.Observe(Exact(area, {x, 5}, source, 1000.0)).ok());
+  }
+  const RunningEstimate last = EstimateRunning(grid, state, {});
+  ASSERT_TRUE(last.estimate.has_signal);
+  const absl::StatusOr<SourceEstimate> fit = EstimateSource(area, state.history(), {});
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  ASSERT_LT(fit->sigma_y, last.spread_y) << "the mirror image should show in the spread only";
+  const absl::StatusOr<SourceEstimate> refined = RefineEstimate(area, state.history(), {}, &last);
+  ASSERT_TRUE(refined.ok()) << refined.status();
+  EXPECT_TRUE(refined->has_signal);
+  EXPECT_DOUBLE_EQ(refined->position.x, fit->position.x);
+  EXPECT_DOUBLE_EQ(refined->position.y, fit->position.y);
+  EXPECT_DOUBLE_EQ(refined->intensity_cps, fit->intensity_cps);
+  EXPECT_DOUBLE_EQ(refined->sigma_x, std::max(fit->sigma_x, last.spread_x));
+  EXPECT_DOUBLE_EQ(refined->sigma_y, last.spread_y);
+  // Without a running estimate it is the fit itself.
+  const absl::StatusOr<SourceEstimate> alone = RefineEstimate(area, state.history(), {}, nullptr);
+  ASSERT_TRUE(alone.ok());
+  EXPECT_DOUBLE_EQ(alone->sigma_y, fit->sigma_y);
+}
+
+TEST(RefineEstimateTest, KeepsToTheBackgroundAndIntensityRangeItIsGiven) {
+  const Area area = Area::Empty(10, 10);
+  const Point source{1.2, 0.9};
+  std::vector<Measurement> spots;
+  for (Cell c : {Cell{0, 0}, Cell{1, 0}}) spots.push_back(Exact(area, c, source, 500.0));
+  RunningEstimatorOptions told;
+  told.min_intensity_cps = 450.0;
+  told.max_intensity_cps = 550.0;
+  const absl::StatusOr<SourceEstimate> r = RefineEstimate(area, spots, told, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GE(r->intensity_cps, 450.0);
+  EXPECT_LE(r->intensity_cps, 550.0);
+  // The counts are weighed against the background it is given: counts at that level show no
+  // source.
+  RunningEstimatorOptions louder;
+  louder.background_cps = kBackground + 15.0;
+  std::vector<Measurement> quiet;
+  for (int x = 0; x < 5; ++x) quiet.push_back({{x, 0}, kBackground + 15.0, 1.0});
+  const absl::StatusOr<SourceEstimate> none = RefineEstimate(area, quiet, louder, nullptr);
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_FALSE(none->has_signal);
+  EXPECT_FALSE(RefineEstimate(area, {}, {}, nullptr).ok());
 }
 
 }  // namespace
