@@ -674,7 +674,7 @@ int Main(int argc, char** argv) {
   server::SilenceGrpcLogs();
   CLI::App app{
       "radsearch: the client of the radsearch planner (search, survey, policies, models, health, "
-      "bench) and trainer (finetune, jobs) servers.\n"
+      "bench) and trainer (finetune, jobs) servers; estimate runs here, with no server.\n"
       "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
       "--server of the trainer (default 127.0.0.1:50052); RADSEARCH_PLANNER and RADSEARCH_TRAINER "
       "set them for every command. Calls are plaintext unless a --tls option is given (before "
