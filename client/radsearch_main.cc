@@ -461,6 +461,10 @@ int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
                {"estimate", EstimateToJson(*e)}});
     return 0;
   }
+  MapMarks marks;
+  marks.path = record->walk.history();
+  marks.estimate = *e;
+  std::printf("%s", DrawSearchMap(*area, marks).c_str());
   std::printf(
       "%d measurements of %s, background %g cps, intensity range %s\n", count, name.c_str(),
       o.background_cps,

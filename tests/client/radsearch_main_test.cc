@@ -323,6 +323,7 @@ TEST_F(RadsearchCliTest, AnEstimateFromASurveysLogIsTheSurveysFinalEstimate) {
       << r.out;
   EXPECT_NE(r.err.find("dropped its last line, which a crash cut short"), std::string::npos)
       << r.err;
+  EXPECT_NE(r.out.find("S start  D detector  o visited"), std::string::npos) << r.out;  // The map.
   // Lines from elsewhere, on standard input: background only.
   r = Cli("estimate --json" + Input("quiet", "0,0 25\n1,0 24\n1,1 26 1\n"));
   ASSERT_EQ(r.code, 0) << r.err;
