@@ -104,6 +104,14 @@ absl::StatusOr<std::optional<Measurement>> LineDetector::Read(Cell expected) {
   return ReadFrom(in_, line_number_, "line ", expected);
 }
 
+void LineDetector::OnStarted(std::function<absl::Status(const v1::StartSearchResponse&)> started) {
+  started_ = std::move(started);
+}
+
+absl::Status LineDetector::Started(const v1::StartSearchResponse& started) {
+  return started_ ? started_(started) : absl::OkStatus();
+}
+
 absl::Status LineDetector::Answered(const Measurement& m) {
   // The answers come in the order of the measurements, the replayed ones first.
   const bool replayed = answered_++ < replayed_;

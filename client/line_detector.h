@@ -35,9 +35,12 @@ class LineDetector final : public Detector {
   // `record` sees each measurement read from `in` (not those replayed) once the planner has
   // answered it; an error it returns ends the search with that error.
   void RecordWith(std::function<absl::Status(const Measurement&)> record);
+  // `started` sees the planner's start of the search (Detector::Started).
+  void OnStarted(std::function<absl::Status(const v1::StartSearchResponse&)> started);
 
   absl::StatusOr<Measurement> First() override;
   absl::StatusOr<std::optional<Measurement>> Next(Move move) override;
+  absl::Status Started(const v1::StartSearchResponse& started) override;
   absl::Status Answered(const Measurement& m) override;
 
  private:
@@ -59,6 +62,7 @@ class LineDetector final : public Detector {
   int replayed_ = 0;  // Measurements read from the replay.
   int answered_ = 0;
   std::function<absl::Status(const Measurement&)> record_;
+  std::function<absl::Status(const v1::StartSearchResponse&)> started_;
 };
 
 // Parses one measurement line (see LineDetector) taken at `expected` unless it names its node;

@@ -148,6 +148,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     client.EndSearch(session).IgnoreError();
     return s;
   };
+  if (absl::Status s = detector.Started(*started); !s.ok()) return fail(s);
   absl::StatusOr<Measurement> first = detector.First();
   if (!first.ok()) return fail(first.status());
   path.push_back(*first);

@@ -73,6 +73,11 @@ class Detector {
   // Makes `move`, the planner's, and measures where the detector then stands; nullopt when
   // it has no more measurements (the search ends there).
   virtual absl::StatusOr<std::optional<Measurement>> Next(Move move) = 0;
+  // The planner has started the search's first session, pinned to the model version in
+  // `started` (resumed sessions run on the same); called before First. An error ends the search.
+  virtual absl::Status Started(const v1::StartSearchResponse& /*started*/) {
+    return absl::OkStatus();
+  }
   // The planner has answered `m`, the last measurement; an error ends the search with it.
   virtual absl::Status Answered(const Measurement& /*m*/) { return absl::OkStatus(); }
 };

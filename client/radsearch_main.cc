@@ -353,6 +353,7 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
     std::fprintf(stderr, "counts at (%d, %d): ", c.x, c.y);
     std::fflush(stderr);
   });
+  RemoteSearchOptions options = PlanOptions(f.plan);
   std::unique_ptr<SurveyLog> log;
   if (!f.log.empty()) {
     absl::StatusOr<std::unique_ptr<SurveyLog>> opened =
@@ -365,6 +366,16 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
     }
     detector.ReplayFirst(log->replay(), f.log);
     detector.RecordWith([&log](const Measurement& m) { return log->Append(m); });
+    // The version the survey began on, whatever has been published since.
+    if (const std::optional<PinnedModel>& pinned = log->pinned()) {
+      options.model = pinned->model;
+      options.model_version = pinned->version;
+      std::fprintf(stderr, "%s pins model %s version %d, the one the survey began on\n",
+                   f.log.c_str(), pinned->model.c_str(), pinned->version);
+    }
+    detector.OnStarted([&log](const v1::StartSearchResponse& started) {
+      return log->Pin(started.model(), started.model_version());
+    });
   }
   auto on_step = [&f](const std::vector<Measurement>& path, const v1::Guidance& g) {
     if (f.plan.json) return;
@@ -378,7 +389,7 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
     std::fflush(stdout);
   };
   absl::StatusOr<DetectorSearch> r =
-      RunDetectorSearch(client, area, start, detector, PlanOptions(f.plan), on_step);
+      RunDetectorSearch(client, area, start, detector, options, on_step);
   if (!r.ok()) return Fail(r.status());
   const int moves = static_cast<int>(r->path.size()) - 1;
   if (f.plan.json) {
@@ -750,7 +761,8 @@ int Main(int argc, char** argv) {
       "'25\\n27\\n' | radsearch survey --layout one-wall --policy bayes\n\n"
       "With --log FILE a survey whose client died goes on: run the same command again and type "
       "the next line. FILE starts with the settings the survey was started with and refuses "
-      "others; with --model-version 0 a version published in between may answer differently.\n\n" +
+      "others. It also keeps the model version the planner chose, and the survey goes on with "
+      "that version, whatever has been published since (it fails where that version is gone).\n\n" +
       std::string(kTlsFooter));
 
   EstimateFlags ef;

@@ -36,6 +36,7 @@ absl::Status ErrnoError(const std::string& what, const std::string& path) {
 }
 
 constexpr char kHeaderStart[] = "# radsearch survey log: ";
+constexpr char kPinStart[] = "# pinned by the planner: model ";
 
 // `text` as a number, or nullopt.
 template <typename T>
@@ -198,8 +199,19 @@ absl::StatusOr<std::unique_ptr<SurveyLog>> SurveyLog::Open(const std::string& pa
       return ErrnoError("drop the unfinished last line of", path);
     }
   }
-  for (char c : text) log->logged_ += c == '\n';
-  --log->logged_;  // The header.
+  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    if (std::optional<absl::string_view> pin = Between(line, kPinStart)) {
+      const size_t at = pin->rfind(" version ");
+      std::optional<int> version =
+          at == absl::string_view::npos ? std::nullopt : Number<int>(pin->substr(at + 9));
+      if (!version) {
+        return absl::DataLossError(absl::StrCat(path, ": '", line, "' is no model version"));
+      }
+      log->pinned_ = PinnedModel{std::string(pin->substr(0, at)), *version};
+    } else if (line[0] != '#') {
+      ++log->logged_;
+    }
+  }
   log->replay_.str(text);
   return log;
 }
@@ -220,6 +232,14 @@ absl::Status SurveyLog::Write(const std::string& text) {
 
 absl::Status SurveyLog::Append(const Measurement& m) {
   return Write(FormatMeasurementLine(m) + "\n");
+}
+
+absl::Status SurveyLog::Pin(const std::string& model, int version) {
+  if (pinned_ || model.empty()) return absl::OkStatus();
+  if (absl::Status s = Write(absl::StrCat(kPinStart, model, " version ", version, "\n")); !s.ok())
+    return s;
+  pinned_ = PinnedModel{model, version};
+  return absl::OkStatus();
 }
 
 }  // namespace radsearch::client

@@ -63,8 +63,15 @@ struct SurveyRecord {
 absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& name, const Area& area,
                                         double dwell_seconds);
 
+// The model version the planner pinned a survey to (SurveyLog::Pin).
+struct PinnedModel {
+  std::string model;
+  int version = 0;
+};
+
 // The file: its first line `header`, which says what survey it is, then one measurement per
-// line as FormatMeasurementLine writes it.
+// line as FormatMeasurementLine writes it, and the '#' line of Pin once the planner has pinned
+// the survey's model version.
 class SurveyLog {
  public:
   // Opens the log at `path`, creating it with `header` (a '#' line, which LineDetector skips)
@@ -85,6 +92,13 @@ class SurveyLog {
   // Appends `m` and returns once it is on disk (fsync).
   absl::Status Append(const Measurement& m);
 
+  // The model version the log pins its survey to, once Pin has written one.
+  const std::optional<PinnedModel>& pinned() const { return pinned_; }
+  // Writes the model version the planner pinned the survey to (synced, as Append), so that
+  // the survey started again resumes on that version whatever has been published since. A
+  // no-op where the log pins one already or `model` is empty (a policy without a model).
+  absl::Status Pin(const std::string& model, int version);
+
  private:
   SurveyLog(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
   absl::Status Write(const std::string& text);
@@ -93,6 +107,7 @@ class SurveyLog {
   int fd_;
   std::istringstream replay_;
   int logged_ = 0;
+  std::optional<PinnedModel> pinned_;
 };
 
 }  // namespace radsearch::client

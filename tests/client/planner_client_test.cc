@@ -95,6 +95,43 @@ TEST_F(PlannerClientTest, ADetectorThatRefusesAnAnswerEndsTheSearch) {
   EXPECT_EQ(steps_seen, 1);  // The refused answer is not shown.
 }
 
+// Measures the background at the start only; keeps the session's start, or refuses it.
+class KeepsItsStart final : public Detector {
+ public:
+  explicit KeepsItsStart(bool refuse) : refuse_(refuse) {}
+  absl::Status Started(const v1::StartSearchResponse& started) override {
+    started_.push_back(started);
+    return refuse_ ? absl::DataLossError("cannot keep it") : absl::OkStatus();
+  }
+  absl::StatusOr<Measurement> First() override {
+    ++firsts_;
+    return Measurement{{0, 0}, 25.0, 1.0};
+  }
+  absl::StatusOr<std::optional<Measurement>> Next(Move) override {
+    return std::optional<Measurement>();
+  }
+  std::vector<v1::StartSearchResponse> started_;
+  int firsts_ = 0;
+
+ private:
+  bool refuse_;
+};
+
+TEST_F(PlannerClientTest, ADetectorSeesTheModelVersionItsSearchIsPinnedToBeforeMeasuring) {
+  KeepsItsStart keeps(false);
+  absl::StatusOr<DetectorSearch> r = RunDetectorSearch(*client_, OneWallArea(), {0, 0}, keeps, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(keeps.started_.size(), 1u);
+  EXPECT_EQ(keeps.started_[0].model(), r->started.model());
+  EXPECT_EQ(keeps.started_[0].model_version(), r->started.model_version());
+  EXPECT_GT(keeps.started_[0].model_version(), 0);
+  // A refusal ends the search before the first measurement.
+  KeepsItsStart refuses(true);
+  r = RunDetectorSearch(*client_, OneWallArea(), {0, 0}, refuses, {});
+  EXPECT_TRUE(absl::IsDataLoss(r.status())) << r.status();
+  EXPECT_EQ(refuses.firsts_, 0);
+}
+
 // The cells a search measured at, in order.
 std::vector<Cell> Cells(const RemoteSearch& r) {
   std::vector<Cell> cells;

@@ -355,6 +355,34 @@ TEST_F(RadsearchCliTest, AnEstimateRefusesWhatIsNoWalkOnItsArea) {
   }
 }
 
+// A survey started again with its log runs on the model version it began on, though a newer one
+// has been published since.
+TEST_F(RadsearchCliTest, ASurveyStartedAgainWithItsLogKeepsItsModelVersion) {
+  const std::string survey = "survey --layout one-wall --json" + planner_addr_;
+  const std::string log = " --log " + dir_.str() + "/walk.log";
+  Result r = Cli(survey + log + Input("first", "25\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["model_version"], 1);
+  ASSERT_TRUE(ModelStore(store_).Publish(kDefaultModelName, *LoadDefaultModel(), {}).ok());
+  int newest = 1;  // What a survey without a log gets, once the planner has loaded version 2.
+  for (int i = 0; i < 200 && newest == 1; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    r = Cli(survey + Input("fresh", "25\n"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    newest = nlohmann::json::parse(r.out)["model_version"];
+  }
+  ASSERT_EQ(newest, 2);
+  r = Cli(survey + log + Input("rest", "26\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json resumed = nlohmann::json::parse(r.out);
+  EXPECT_EQ(resumed["model_version"], 1);
+  EXPECT_EQ(resumed["steps"], 1);
+  EXPECT_NE(r.err.find(absl::StrCat("walk.log pins model ", kDefaultModelName,
+                                    " version 1, the one the survey began on")),
+            std::string::npos)
+      << r.err;
+}
+
 TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
   Result r = Cli("search --layout no-such-layout --source 1,1" + planner_addr_);
   EXPECT_EQ(r.code, 1);

@@ -91,6 +91,34 @@ TEST(SurveyLogTest, ALineCutShortByACrashIsDropped) {
   EXPECT_EQ(ReadFile(cut), std::string(kHeader) + "\n");
 }
 
+// The model version the planner chose is kept once, and read back when the log opens again.
+TEST(SurveyLogTest, ALogKeepsTheModelVersionItsSurveyIsPinnedTo) {
+  testing::ScratchDir dir;
+  const std::string path = dir.str() + "/walk.log";
+  {
+    absl::StatusOr<std::unique_ptr<SurveyLog>> log = SurveyLog::Open(path, kHeader);
+    ASSERT_TRUE(log.ok()) << log.status();
+    EXPECT_FALSE((*log)->pinned().has_value());
+    ASSERT_TRUE((*log)->Pin("", 0).ok());  // A policy without a model: nothing to pin.
+    EXPECT_FALSE((*log)->pinned().has_value());
+    ASSERT_TRUE((*log)->Pin("dqn-10x10", 2).ok());
+    ASSERT_TRUE((*log)->Append({{0, 0}, 25.0, 1.0}).ok());
+    ASSERT_TRUE((*log)->Pin("dqn-10x10", 3).ok());  // Pinned already: left as it was.
+  }
+  const std::string text =
+      std::string(kHeader) + "\n# pinned by the planner: model dqn-10x10 version 2\n0,0 25 1\n";
+  EXPECT_EQ(ReadFile(path), text);
+  absl::StatusOr<std::unique_ptr<SurveyLog>> again = SurveyLog::Open(path, kHeader);
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_TRUE((*again)->pinned().has_value());
+  EXPECT_EQ((*again)->pinned()->model, "dqn-10x10");
+  EXPECT_EQ((*again)->pinned()->version, 2);
+  EXPECT_EQ((*again)->logged(), 1);
+  EXPECT_EQ(Replayed(**again), text);  // LineDetector skips the '#' line.
+  std::ofstream(path, std::ios::app) << "# pinned by the planner: model dqn-10x10 version x\n";
+  EXPECT_TRUE(absl::IsDataLoss(SurveyLog::Open(path, kHeader).status()));
+}
+
 // The header the first logs were written with parses, and what it parses to writes it again.
 TEST(SurveyLogTest, AHeaderHoldsTheSurveysSettings) {
   const std::string told =
