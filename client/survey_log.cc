@@ -60,6 +60,27 @@ std::optional<absl::string_view> Between(absl::string_view text, absl::string_vi
   return text;
 }
 
+// "M version V": the model and version of the header's model field and of Pin's line.
+std::string ModelVersionText(const std::string& model, int version) {
+  return absl::StrCat(model, " version ", version);
+}
+std::optional<PinnedModel> ParseModelVersion(absl::string_view text) {
+  const size_t at = text.rfind(" version ");
+  if (at == absl::string_view::npos) return std::nullopt;
+  std::optional<int> version = Number<int>(text.substr(at + 9));
+  if (!version) return std::nullopt;
+  return PinnedModel{std::string(text.substr(0, at)), *version};
+}
+
+// Drops a last line without its newline, which a crash cut short as it was written (the
+// planner never saw it); true where there was one.
+bool DropUnfinishedLine(std::string& text) {
+  if (text.empty() || text.back() == '\n') return false;
+  const size_t end = text.rfind('\n');
+  text.erase(end == std::string::npos ? 0 : end + 1);
+  return true;
+}
+
 // The header's fields, in the order SurveyLogHeader writes them; false where one is amiss.
 bool ParseHeaderFields(const std::vector<absl::string_view>& f, SurveySettings& s) {
   if (f.size() != 8) return false;
@@ -72,21 +93,19 @@ bool ParseHeaderFields(const std::vector<absl::string_view>& f, SurveySettings& 
   s.start = *start;
   if (!(v = Between(f[2], "policy "))) return false;
   s.policy = *v == "default" ? "" : std::string(*v);
-  const size_t version = f[3].rfind(" version ");
-  if (version == absl::string_view::npos || !(v = Between(f[3].substr(0, version), "model ")))
-    return false;
-  s.model = *v == "default" ? "" : std::string(*v);
-  std::optional<int> model_version = Number<int>(f[3].substr(version + 9));
+  std::optional<PinnedModel> model;
+  if (!(v = Between(f[3], "model ")) || !(model = ParseModelVersion(*v))) return false;
+  s.model = model->model == "default" ? "" : model->model;
+  s.model_version = model->version;
   std::optional<absl::string_view> seed = Between(f[4], "seed ");
   std::optional<absl::string_view> background = Between(f[5], "background ", " cps");
   std::optional<absl::string_view> max_steps = Between(f[6], "max steps ");
   std::optional<absl::string_view> range = Between(f[7], "intensity range ");
-  if (!model_version || !seed || !background || !max_steps || !range) return false;
+  if (!seed || !background || !max_steps || !range) return false;
   std::optional<std::uint64_t> seed_value = Number<std::uint64_t>(*seed);
   std::optional<double> background_value = Number<double>(*background);
   std::optional<int> max_steps_value = Number<int>(*max_steps);
   if (!seed_value || !background_value || !max_steps_value) return false;
-  s.model_version = *model_version;
   s.seed = *seed_value;
   s.background_cps = *background_value;
   s.max_steps = *max_steps_value;
@@ -114,7 +133,7 @@ std::string SurveyLogHeader(const SurveySettings& s) {
           : "default";
   return absl::StrCat(kHeaderStart, "area ", s.area_hash, ", start ", s.start.x, ",", s.start.y,
                       ", policy ", s.policy.empty() ? "default" : s.policy, ", model ",
-                      s.model.empty() ? "default" : s.model, " version ", s.model_version,
+                      ModelVersionText(s.model.empty() ? "default" : s.model, s.model_version),
                       ", seed ", s.seed, ", background ", s.background_cps, " cps, max steps ",
                       s.max_steps, ", intensity range ", range);
 }
@@ -133,13 +152,18 @@ absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& nam
   // Where no planner said where to go, a line must name its node.
   static constexpr Cell kUnnamed{-1, -1};
   SurveyRecord record(area);
+  std::string text(std::istreambuf_iterator<char>(in), {});
+  // A log's last line may be cut short; another file's ends where it ends.
+  if (absl::StartsWith(text, kHeaderStart))
+    record.dropped_unfinished_line = DropUnfinishedLine(text);
+  std::istringstream lines(text);
   std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::string where = absl::StrCat(name, " line ", number, ": ");
+  for (int number = 1; std::getline(lines, line); ++number) {
+    auto where = [&name, number] { return absl::StrCat(name, " line ", number, ": "); };
     if (number == 1 && absl::StartsWith(line, kHeaderStart)) {
       absl::StatusOr<SurveySettings> settings = ParseSurveyLogHeader(line);
       if (!settings.ok())
-        return absl::InvalidArgumentError(absl::StrCat(where, settings.status().message()));
+        return absl::InvalidArgumentError(absl::StrCat(where(), settings.status().message()));
       if (settings->area_hash != area.Hash()) {
         return absl::FailedPreconditionError(
             absl::StrCat(name, " is the log of a survey of area ", settings->area_hash,
@@ -148,22 +172,17 @@ absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& nam
       record.settings = *std::move(settings);
       continue;
     }
-    if (record.settings && in.eof()) {
-      // No newline after it: a crash cut the line short as it was written.
-      record.dropped_unfinished_line = true;
-      break;
-    }
     absl::StatusOr<std::optional<Measurement>> m =
         ParseMeasurementLine(line, kUnnamed, dwell_seconds);
-    if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat(where, m.status().message()));
+    if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat(where(), m.status().message()));
     if (!m->has_value()) continue;
     if ((*m)->position == kUnnamed && line.find(',') == std::string::npos) {
       return absl::InvalidArgumentError(
-          absl::StrCat(where, "'", line,
+          absl::StrCat(where(), "'", line,
                        "' does not say where it was taken: give every line as X,Y COUNTS [DWELL]"));
     }
     if (absl::Status s = record.walk.Observe(**m); !s.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat(where, s.message()));
+      return absl::InvalidArgumentError(absl::StrCat(where(), s.message()));
     }
   }
   return record;
@@ -192,22 +211,17 @@ absl::StatusOr<std::unique_ptr<SurveyLog>> SurveyLog::Open(const std::string& pa
     return absl::FailedPreconditionError(
         absl::StrCat(path, " is the log of another survey: its first line is '", first,
                      "', this survey's would be '", header, "'; give another log file"));
-  } else if (text.back() != '\n') {
-    // A line cut short by a crash mid-write: the planner never saw it, so it is dropped.
-    text.erase(text.rfind('\n') + 1);
+  } else if (DropUnfinishedLine(text)) {
     if (ftruncate(fd, static_cast<off_t>(text.size())) != 0) {
       return ErrnoError("drop the unfinished last line of", path);
     }
   }
   for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
     if (std::optional<absl::string_view> pin = Between(line, kPinStart)) {
-      const size_t at = pin->rfind(" version ");
-      std::optional<int> version =
-          at == absl::string_view::npos ? std::nullopt : Number<int>(pin->substr(at + 9));
-      if (!version) {
+      log->pinned_ = ParseModelVersion(*pin);
+      if (!log->pinned_) {
         return absl::DataLossError(absl::StrCat(path, ": '", line, "' is no model version"));
       }
-      log->pinned_ = PinnedModel{std::string(pin->substr(0, at)), *version};
     } else if (line[0] != '#') {
       ++log->logged_;
     }
@@ -236,8 +250,10 @@ absl::Status SurveyLog::Append(const Measurement& m) {
 
 absl::Status SurveyLog::Pin(const std::string& model, int version) {
   if (pinned_ || model.empty()) return absl::OkStatus();
-  if (absl::Status s = Write(absl::StrCat(kPinStart, model, " version ", version, "\n")); !s.ok())
+  if (absl::Status s = Write(absl::StrCat(kPinStart, ModelVersionText(model, version), "\n"));
+      !s.ok()) {
     return s;
+  }
   pinned_ = PinnedModel{model, version};
   return absl::OkStatus();
 }

@@ -208,22 +208,18 @@ TEST_F(ReadSurveyTest, ALogReadsBackAsItsSettingsAndItsWalk) {
 }
 
 TEST_F(ReadSurveyTest, WhatIsNoWalkOnTheAreaIsRefusedNamingTheLine) {
-  EXPECT_NE(Refusal("0,0 25\n25\n", absl::StatusCode::kInvalidArgument)
-                .find("walk.log line 2: '25' does not say where it was taken"),
-            std::string::npos);
-  EXPECT_NE(Refusal("0,0 25\n0,2 25\n", absl::StatusCode::kInvalidArgument)
-                .find("walk.log line 2: position (0, 2) is not reachable in one move from (0, 0)"),
-            std::string::npos);
-  EXPECT_NE(Refusal("-1,-1 25\n", absl::StatusCode::kInvalidArgument)
-                .find("walk.log line 1: position (-1, -1) lies off the 10 x 10 area"),
-            std::string::npos);
-  EXPECT_NE(Refusal("0,0 lots\n", absl::StatusCode::kInvalidArgument)
-                .find("walk.log line 1: COUNTS must be a number >= 0, got 'lots'"),
-            std::string::npos);
-  EXPECT_NE(
-      Refusal("# radsearch survey log: area\n0,0 25\n", absl::StatusCode::kInvalidArgument)
-          .find("walk.log line 1: '# radsearch survey log: area' is not a survey log's header"),
-      std::string::npos);
+  const std::pair<const char*, const char*> cases[] = {
+      {"0,0 25\n25\n", "walk.log line 2: '25' does not say where it was taken"},
+      {"0,0 25\n0,2 25\n",
+       "walk.log line 2: position (0, 2) is not reachable in one move from (0, 0)"},
+      {"-1,-1 25\n", "walk.log line 1: position (-1, -1) lies off the 10 x 10 area"},
+      {"0,0 lots\n", "walk.log line 1: COUNTS must be a number >= 0, got 'lots'"},
+      {"# radsearch survey log: area\n0,0 25\n",
+       "walk.log line 1: '# radsearch survey log: area' is not a survey log's header"}};
+  for (const auto& [text, error] : cases) {
+    EXPECT_NE(Refusal(text, absl::StatusCode::kInvalidArgument).find(error), std::string::npos)
+        << text;
+  }
   // The log of a survey of another area.
   const Area walled = *Area::FromWalls(10, 10, {{5, 5}});
   const absl::StatusOr<SurveyRecord> other = Read(header_ + "\n0,0 25 1\n", walled);

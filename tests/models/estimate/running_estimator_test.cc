@@ -341,6 +341,7 @@ TEST(RefineEstimateTest, KeepsToTheBackgroundAndIntensityRangeItIsGiven) {
   const absl::StatusOr<SourceEstimate> none = RefineEstimate(area, quiet, louder, nullptr);
   ASSERT_TRUE(none.ok()) << none.status();
   EXPECT_FALSE(none->has_signal);
+  EXPECT_TRUE(RefineEstimate(area, quiet, {}, nullptr)->has_signal);  // Against 25 cps they do.
   EXPECT_FALSE(RefineEstimate(area, {}, {}, nullptr).ok());
 }
 
