@@ -8,7 +8,9 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   env_options.end_at_source = policy.StopsAtSource();
   SearchEnv env(env_options);
   if (absl::Status s = env.Reset(area, spec); !s.ok()) return s;
-  SearchSetup setup{spec.start, spec.source, policy_seed, env_options.background_cps};
+  const double told_background =
+      options.told_background_cps > 0.0 ? options.told_background_cps : env_options.background_cps;
+  SearchSetup setup{spec.start, spec.source, policy_seed, told_background};
   if (absl::Status s = policy.Reset(area, setup); !s.ok()) return s;
 
   SearchRecord record;
@@ -31,7 +33,7 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   record.found = env.found();
   if (options.estimate) {
     MlEstimatorOptions est_options = options.estimator;
-    est_options.background_cps = env_options.background_cps;
+    est_options.background_cps = told_background;
     absl::StatusOr<SourceEstimate> est = EstimateSource(area, state.history(), est_options);
     if (!est.ok()) return est.status();
     record.estimate = *est;

@@ -48,6 +48,7 @@ struct CommonFlags {
   std::uint64_t seed = 1;
   int max_steps = 100;
   double background = 25.0;
+  double told_background = 0.0;  // What the navigator and the estimate are told; 0 = background.
   double dwell = 1.0;
   bool json = false;
 };
@@ -147,6 +148,11 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
   cmd->add_option("--background", f->background, "Background rate b in cps")
       ->check(Positive())
       ->capture_default_str();
+  cmd->add_option("--told-background", f->told_background,
+                  "Background rate in cps that the navigator and the estimate are told, where it "
+                  "is not the true one (--background): how a search fares when the team's "
+                  "background figure is off (default: the true one)")
+      ->check(Positive());
   cmd->add_option("--dwell", f->dwell, "Seconds per measurement")
       ->check(CLI::Range(1e-3, 3600.0))
       ->capture_default_str();
@@ -179,6 +185,7 @@ PolicyOptions ToPolicyOptions(const CommonFlags& f) {
 SearchOptions ToSearchOptions(const CommonFlags& f) {
   SearchOptions o;
   o.env.background_cps = f.background;
+  o.told_background_cps = f.told_background;
   o.env.dwell_seconds = f.dwell;
   o.env.max_steps = f.max_steps;
   if (f.intensity_range.size() == 2) {

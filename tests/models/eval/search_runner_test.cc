@@ -27,6 +27,41 @@ TEST(SearchRunnerTest, RecordsEveryMeasurementAndEstimates) {
   EXPECT_NEAR(r->estimate->position.y, 3.1, 0.3);
 }
 
+// Records the background the policy was told at Reset.
+class BackgroundProbe : public Policy {
+ public:
+  std::string name() const override { return "probe"; }
+  absl::Status Reset(const Area&, const SearchSetup& setup) override {
+    told = setup.background_cps;
+    return absl::OkStatus();
+  }
+  std::optional<Move> NextMove(const SearchState&) override { return std::nullopt; }
+  double told = 0.0;
+};
+
+TEST(SearchRunnerTest, TellsThePolicyAndTheEstimateTheBackgroundTheyAreGiven) {
+  // The source is far and weak: the first measurement is almost background alone.
+  const EpisodeSpec spec{{0, 0}, {9.2, 9.1}, 10, 3};
+  SearchOptions o;
+  o.env.background_cps = 400.0;
+  o.env.max_steps = 1;
+  BackgroundProbe probe;
+  absl::StatusOr<SearchRecord> truth = RunSearch(Area::Empty(10, 10), spec, probe, 1, o);
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  EXPECT_EQ(probe.told, 400.0);
+  ASSERT_TRUE(truth->estimate.has_value());
+  EXPECT_FALSE(truth->estimate->has_signal);
+
+  // Told a background of 100 cps, the same 400-odd counts look like a strong source.
+  o.told_background_cps = 100.0;
+  absl::StatusOr<SearchRecord> told = RunSearch(Area::Empty(10, 10), spec, probe, 1, o);
+  ASSERT_TRUE(told.ok()) << told.status();
+  EXPECT_EQ(probe.told, 100.0);
+  EXPECT_EQ(told->path.front().counts, truth->path.front().counts);
+  ASSERT_TRUE(told->estimate.has_value());
+  EXPECT_TRUE(told->estimate->has_signal);
+}
+
 TEST(SearchRunnerTest, PassesErrorsThrough) {
   absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create("gradient");
   ASSERT_TRUE(p.ok());

@@ -65,6 +65,22 @@ TEST(RadsearchLabTest, AnIntensityRangeBoundsThePosteriorAndTheEstimate) {
   EXPECT_NE(other.out.find("takes no intensity range"), std::string::npos) << other.out;
 }
 
+TEST(RadsearchLabTest, AToldBackgroundChangesWhatTheSearchBelievesNotWhatItMeasures) {
+  const std::string common =
+      "simulate --layout empty --source 6.3,4.6 --intensity 500 --policy oracle --seed 2 --json";
+  const nlohmann::json truth = nlohmann::json::parse(RunLab(common).out);
+  const nlohmann::json low = nlohmann::json::parse(RunLab(common + " --told-background 12.5").out);
+  ASSERT_EQ(truth["path"].size(), low["path"].size());
+  for (size_t i = 0; i < truth["path"].size(); ++i) {
+    EXPECT_EQ(truth["path"][i]["counts"], low["path"][i]["counts"]) << i;
+  }
+  // The counts the told background leaves over are put down to the source.
+  EXPECT_GT(low["estimate"]["intensity"].get<double>(),
+            truth["estimate"]["intensity"].get<double>() * 1.1);
+  const RunResult bad = RunLab(common + " --told-background 0", /*merge_stderr=*/true);
+  EXPECT_NE(bad.exit_code, 0);
+}
+
 TEST(RadsearchLabTest, SimulateAcceptsEqualsFormAndNegativeCoordinates) {
   const RunResult r = RunLab(
       "simulate --layout=empty --source=-0.3,4 --intensity=800 --policy=gradient "
