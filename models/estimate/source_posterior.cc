@@ -8,6 +8,15 @@
 #include "models/sim/radiation_field.h"
 
 namespace radsearch {
+namespace {
+
+// How far log b may move from its prior's centre, in the prior's standard deviations: the
+// likelihood's quadratic form is not to be trusted further out.
+constexpr float kBackgroundReach = 3.0f;
+// Newton steps toward each hypothesis's most likely log b.
+constexpr int kBackgroundNewtonSteps = 3;
+
+}  // namespace
 
 SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions& options)
     : area_(area), options_(options), levels_(std::max(1, options.intensity_levels)) {
@@ -39,6 +48,10 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   seen_counts_.setZero(num_positions());
   exposure_.setZero(num_positions());
   seen_time_.setZero(num_positions());
+  if (options_.background_uncertainty > 0.0) {
+    inverse_rate_sum_.setZero(levels_, num_positions());
+    s2_.setZero(levels_, num_positions());
+  }
   gains_.resize(static_cast<size_t>(area.num_nodes()));
 }
 
@@ -74,8 +87,18 @@ void SourcePosterior::Observe(const Measurement& m) {
     scratch.matrix().noalias() = intensity * gain.segment(first, n);  // I g
     // log(1 + x) in place of log1p(x) spares log1p's division; rounding 1 + x costs at
     // most 6e-8 nats per count, far below anything the posterior resolves.
-    log_post_.middleCols(first, n) += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
+    if (options_.background_uncertainty > 0.0) {
+      thread_local Eigen::ArrayXXf relative, inverse;
+      relative = 1.0f + scratch * (1.0f / b);  // lambda0 / b
+      log_post_.middleCols(first, n) += y * relative.log() - t * scratch;
+      inverse = relative.inverse() * (1.0f / b);  // 1 / lambda0
+      inverse_rate_sum_.middleCols(first, n) += y * inverse;
+      s2_.middleCols(first, n) += y * inverse.square();
+    } else {
+      log_post_.middleCols(first, n) += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
+    }
   }
+  dwell_sum_ += m.dwell_seconds;
   if (options_.narrow_peaks) {  // The closed form's statistics.
     const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
     exposure_ += t * g_array;
@@ -85,7 +108,7 @@ void SourcePosterior::Observe(const Measurement& m) {
   dirty_ = true;
 }
 
-void SourcePosterior::NarrowPeaks() const {
+void SourcePosterior::NarrowPeaks(const Eigen::ArrayXXf& log_post) const {
   NarrowFit& f = narrow_;
   f.which.clear();
   for (auto* v : {&f.log_mass, &f.mean, &f.second}) v->clear();
@@ -113,7 +136,7 @@ void SourcePosterior::NarrowPeaks() const {
   t = from_lo - first;  // In [1, 3] where fitted.
   for (auto& l : level) l.resize(np);
   for (int i = 0; i < np; ++i) {
-    const float* column = log_post_.col(i).data() + static_cast<int>(first[i]);
+    const float* column = log_post.col(i).data() + static_cast<int>(first[i]);
     for (int j = 0; j < 4; ++j) level[j][i] = column[j];
   }
   // M = log L - Y s + A e^s at the four levels (in place), then its value and slope at
@@ -164,11 +187,38 @@ void SourcePosterior::Normalize() const {
   if (!dirty_) return;
   const int np = num_positions();
   Eigen::ArrayXXf& p = post_;
-  const float top = log_post_.maxCoeff();
-  p = (log_post_ - top).exp();  // Unnormalised; the masses below are divided by the total.
+  const bool uncertain = options_.background_uncertainty > 0.0;
+  // With an uncertain background: per hypothesis, log b's most likely shift beta (the
+  // likelihood taken quadratic in it; see the class comment) and the log posterior with b
+  // integrated out. Per thread, as a planner holds many posteriors.
+  thread_local Eigen::ArrayXXf beta, e, marginal;  // e = exp(beta)
+  if (uncertain) {
+    const float b0 = static_cast<float>(options_.background_cps);
+    const float u = static_cast<float>(options_.background_uncertainty);
+    const float prior = 1.0f / (u * u);                            // beta's prior precision.
+    const float background = b0 * static_cast<float>(dwell_sum_);  // T b0
+    thread_local Eigen::ArrayXXf h1, h2, curvature;
+    h1 = b0 * inverse_rate_sum_;
+    h2 = (h1 - b0 * b0 * s2_).max(0.0f) - prior;  // The log term's, and the prior's.
+    beta.setZero(levels_, num_positions());
+    e.setOnes(levels_, num_positions());
+    for (int step = 0; step < kBackgroundNewtonSteps; ++step) {
+      curvature = (h2 - background * e).min(-prior);
+      beta = (beta - (h1 + h2 * beta - background * e) / curvature)
+                 .max(-kBackgroundReach * u)
+                 .min(kBackgroundReach * u);
+      e = beta.exp();
+    }
+    curvature = (h2 - background * e).min(-prior);
+    marginal = log_post_ + h1 * beta + 0.5f * h2 * beta.square() - background * (e - 1.0f) -
+               0.5f * (curvature * (-1.0f / prior)).log();
+  }
+  const Eigen::ArrayXXf& log_post = uncertain ? marginal : log_post_;
+  const float top = log_post.maxCoeff();
+  p = (log_post - top).exp();  // Unnormalised; the masses below are divided by the total.
   // Column sums as a vector-matrix product (vectorised; colwise().sum() is not).
   const Eigen::RowVectorXf sums = Eigen::RowVectorXf::Ones(levels_) * p.matrix();
-  NarrowPeaks();
+  NarrowPeaks(log_post);
   // Each position's mass in units of post_'s columns: their sums, or the closed form's.
   Eigen::ArrayXd weight = sums.transpose().cast<double>();
   grid_scale_ = 1.0;
@@ -197,6 +247,25 @@ void SourcePosterior::Normalize() const {
     node_mass_[position_node_[i]] += position_mass_[i];
   }
   grid_scale_ *= scale;
+  background_mean_ = options_.background_cps;
+  node_background_.assign(static_cast<size_t>(area_.num_nodes()), options_.background_cps);
+  if (uncertain) {
+    // Per position, b's mean over its levels (by their grid weights), then over the
+    // positions of each node and of the area by their masses.
+    const Eigen::RowVectorXf shifted = Eigen::RowVectorXf::Ones(levels_) * (p * e).matrix();
+    background_mean_ = 0.0;
+    std::fill(node_background_.begin(), node_background_.end(), 0.0);
+    for (int i = 0; i < np; ++i) {
+      if (!(sums[i] > 0.0f)) continue;
+      const double b = position_mass_[i] * options_.background_cps * shifted[i] / sums[i];
+      background_mean_ += b;
+      node_background_[position_node_[i]] += b;
+    }
+    for (size_t j = 0; j < node_background_.size(); ++j) {
+      node_background_[j] =
+          node_mass_[j] > 0.0 ? node_background_[j] / node_mass_[j] : options_.background_cps;
+    }
+  }
   moments_ready_ = false;
   node_moments_ready_ = false;
   dirty_ = false;
@@ -222,6 +291,16 @@ void SourcePosterior::Moments() const {
     }
   }
   moments_ready_ = true;
+}
+
+double SourcePosterior::BackgroundMean() const {
+  Normalize();
+  return background_mean_;
+}
+
+const std::vector<double>& SourcePosterior::NodeBackgroundMean() const {
+  Normalize();
+  return node_background_;
 }
 
 const std::vector<double>& SourcePosterior::NodeMass() const {

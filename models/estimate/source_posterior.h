@@ -15,8 +15,12 @@
 namespace radsearch {
 
 struct SourcePosteriorOptions {
-  double background_cps = 25.0;  // Known background b.
-  double spacing = 0.1;          // Position grid spacing in metres (a divisor of 1 works best).
+  double background_cps = 25.0;  // The background b, known, or the centre of its prior (below).
+  // The standard deviation of a normal prior on log b about log background_cps, for a
+  // background known only roughly (0.3: to within about 30 %); 0 = b known exactly. Where it
+  // is above 0 each hypothesis's likelihood is integrated over b (see SourcePosterior).
+  double background_uncertainty = 0.0;
+  double spacing = 0.1;  // Position grid spacing in metres (a divisor of 1 works best).
   double min_intensity_cps = 10.0;
   double max_intensity_cps = 100000.0;
   int intensity_levels = 24;  // Log-spaced between min and max.
@@ -52,6 +56,18 @@ struct SourcePosteriorOptions {
 // position is Gamma(Y', A) distributed. It is used where the peak's standard deviation 1 / sqrt(Y')
 // is at most half a step, the peak lies within half a step of the anchor and 4 standard deviations
 // inside the grid's range; elsewhere the levels' sum is accurate.
+//
+// A background known only roughly (options.background_uncertainty u > 0): b = b0 e^beta with
+// beta ~ N(0, u^2), integrated out per hypothesis. Its log-likelihood in beta is
+// sum y log(b0 e^beta + s) - T b0 e^beta + const, s its source's counts rate at each
+// measurement and T the total dwell. The second term is exact; the first, convex in beta, is
+// taken quadratic about 0 from the sums S1 = sum y / lambda0 and S2 = sum y / lambda0^2
+// (lambda0 = b0 + s, kept per hypothesis in the same pass as the likelihood): slope H1 =
+// b0 S1, curvature H2 = H1 - b0^2 S2. A few Newton steps find the most likely beta*
+// (within 3 u of 0), and the hypothesis's log mass gains the log-likelihood's rise there,
+// less the prior's cost, less half the log of the curvature relative to the prior's
+// (Laplace). Counts above b0 everywhere then raise b rather than rule out every position a
+// wall hides.
 class SourcePosterior {
  public:
   SourcePosterior(const Area& area, const SourcePosteriorOptions& options);
@@ -74,6 +90,12 @@ class SourcePosterior {
   // grid); has_signal when the position is pinned to within 1 m (sqrt(var x + var y)).
   SourceEstimate Estimate() const;
 
+  // The posterior mean of the background b in cps: options.background_cps where it is known.
+  double BackgroundMean() const;
+  // Per node j: the posterior mean of b given that the source's nearest node is j
+  // (options.background_cps where b is known or j has no mass).
+  const std::vector<double>& NodeBackgroundMean() const;
+
   // Per node j (Area::Index order): the posterior mean and variance of the intensity given
   // that the source's nearest node is j (0 where j has no mass). Cached until the next
   // Observe.
@@ -84,8 +106,9 @@ class SourcePosterior {
   const std::vector<float>& Gains(Cell node) const;
   void Normalize() const;  // post_ (unnormalised), masses, narrow_.
   // narrow_: the positions the closed form applies to (see the class comment), its log
-  // mass (in the levels' sum's units) and the intensity's moments.
-  void NarrowPeaks() const;
+  // mass (in the levels' sum's units) and the intensity's moments, from the log posterior
+  // `log_post` (log_post_, or with an uncertain background its integral over b).
+  void NarrowPeaks(const Eigen::ArrayXXf& log_post) const;
   void Moments() const;      // m1_, m2_.
   void NodeMoments() const;  // node_intensity_mean_, node_intensity_var_.
 
@@ -103,10 +126,16 @@ class SourcePosterior {
   Eigen::ArrayXf seen_counts_;
   Eigen::ArrayXf exposure_;   // A per position.
   Eigen::ArrayXf seen_time_;  // T per position: the dwell of the measurements in Y.
+  // With an uncertain background (levels x positions): S1 and S2, and the measurements'
+  // total dwell T.
+  Eigen::ArrayXXf inverse_rate_sum_, s2_;
+  double dwell_sum_ = 0.0;
   mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;
   mutable Eigen::ArrayXXf post_;
+  mutable double background_mean_ = 0.0;
+  mutable std::vector<double> node_background_;
   mutable std::vector<double> node_mass_;
   mutable std::vector<double> position_mass_;
   mutable double grid_scale_ = 1.0;  // post_ * grid_scale_: normalised masses.

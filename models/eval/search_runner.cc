@@ -10,7 +10,8 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   if (absl::Status s = env.Reset(area, spec); !s.ok()) return s;
   const double told_background =
       options.told_background_cps > 0.0 ? options.told_background_cps : env_options.background_cps;
-  SearchSetup setup{spec.start, spec.source, policy_seed, told_background};
+  SearchSetup setup{spec.start, spec.source, policy_seed, told_background,
+                    options.background_uncertainty};
   if (absl::Status s = policy.Reset(area, setup); !s.ok()) return s;
 
   SearchRecord record;

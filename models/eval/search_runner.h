@@ -23,6 +23,8 @@ struct SearchOptions {
   // one the simulated counts have (env.background_cps): a survey team's background figure is
   // a measurement of its own, and may be off. 0 = the true one.
   double told_background_cps = 0.0;
+  // How well the policy is told it knows the background (SearchSetup); 0 = exactly.
+  double background_uncertainty = 0.0;
 };
 
 struct SearchRecord {

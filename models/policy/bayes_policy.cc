@@ -30,6 +30,7 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
   if (absl::Status s = CheckBackground(setup, "bayes"); !s.ok()) return s;
   SourcePosteriorOptions posterior_options = options_.posterior;
   posterior_options.background_cps = setup.background_cps;
+  posterior_options.background_uncertainty = setup.background_uncertainty;
   posterior_.emplace(area, posterior_options);
   observed_ = 0;
   paths_.clear();
@@ -91,7 +92,7 @@ double BayesPolicy::NetSignal(Cell here, const std::vector<double>& mass) {
 
 double BayesPolicy::WeightFor(double net, const std::vector<double>& mass) {
   if (options_.spread_weight <= 0.0) return 0.0;
-  if (net <= options_.spread_signal_ratio * posterior_->options().background_cps) {
+  if (net <= options_.spread_signal_ratio * posterior_->BackgroundMean()) {
     return options_.spread_weight;
   }
   return options_.strong_spread_weight > 0.0 && NodeSpread(mass) > options_.strong_spread_min
@@ -101,7 +102,7 @@ double BayesPolicy::WeightFor(double net, const std::vector<double>& mass) {
 
 bool BayesPolicy::PowerFor(double net) const {
   return options_.distance_power != 1.0 &&
-         net > options_.power_signal_ratio * posterior_->options().background_cps;
+         net > options_.power_signal_ratio * posterior_->BackgroundMean();
 }
 
 double BayesPolicy::SpreadWeight(const SearchState& state) {
@@ -133,10 +134,11 @@ BayesPolicy::Preview BayesPolicy::PreviewAt(Cell node, const std::vector<double>
   u_sd_.resize(n);
   weight_.resize(n);
   const double t = next_dwell_;
-  const double b = posterior_->options().background_cps;
+  const std::vector<double>& background = posterior_->NodeBackgroundMean();
   for (int k = 0; k < n; ++k) {
     const int c = active_[k];
     const size_t j = static_cast<size_t>(area.Index(gains_->node(c)));
+    const double b = background[j];
     // Counts given the source's node j (the grid's gain, averaged over the node's square).
     const double mean = t * (b + g[c] * intensity[j]);
     const double var = t * t * g[c] * g[c] * intensity_var[j];

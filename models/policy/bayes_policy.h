@@ -83,8 +83,8 @@ class BayesPolicy final : public Policy {
   }
 
   struct Options {
-    // The posterior's grids and intensity prior; its background_cps is replaced by the
-    // search's (SearchSetup::background_cps) at every Reset.
+    // The posterior's grids and intensity prior; its background_cps and
+    // background_uncertainty are replaced by the search's (SearchSetup) at every Reset.
     SourcePosteriorOptions posterior = DefaultPosterior();
     double distance_power = 1.0;       // p above; 1 = the posterior-expected path length.
     double power_signal_ratio = 0.3;   // Net signal / background above which p applies.

@@ -25,13 +25,22 @@ struct SearchSetup {
   // The known background rate b of the measurements (cps), for policies that model the
   // counts (bayes; dqn with a source-plane model).
   double background_cps = 25.0;
+  // How well that rate is known: the standard deviation of log b about log background_cps
+  // (0.3: to within about 30 %), for policies that can learn it from the counts (bayes);
+  // 0 = known exactly.
+  double background_uncertainty = 0.0;
 };
 
 // OK when setup.background_cps is finite and above 0, as a policy that models the counts
 // needs it; else INVALID_ARGUMENT naming `who`.
 inline absl::Status CheckBackground(const SearchSetup& setup, const std::string& who) {
-  if (setup.background_cps > 0.0 && std::isfinite(setup.background_cps)) return absl::OkStatus();
-  return absl::InvalidArgumentError(who + " needs a finite background rate above 0 cps");
+  if (!(setup.background_cps > 0.0 && std::isfinite(setup.background_cps))) {
+    return absl::InvalidArgumentError(who + " needs a finite background rate above 0 cps");
+  }
+  if (!(setup.background_uncertainty >= 0.0 && setup.background_uncertainty <= 1.0)) {
+    return absl::InvalidArgumentError(who + " needs a background uncertainty in 0..1");
+  }
+  return absl::OkStatus();
 }
 
 // A navigator. A policy never knows whether its measurements came from the simulator

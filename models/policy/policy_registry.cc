@@ -25,7 +25,8 @@ PolicyRegistry MakeBuiltins() {
               "posterior-expected shortest path to the source, looking one measurement "
               "ahead and preferring informative "
               "measurements while the signal is weak (no training)",
-              /*evaluation_only=*/false, /*uses_model=*/false, /*takes_intensity_range=*/true},
+              /*evaluation_only=*/false, /*uses_model=*/false, /*takes_intensity_range=*/true,
+              /*learns_background=*/true},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo;
                if (o.distance_power) {

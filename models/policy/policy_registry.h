@@ -72,6 +72,9 @@ struct PolicyInfo {
   bool uses_model = false;       // Runs a trained network (PolicyOptions::network).
   // Models the source's intensity and takes PolicyOptions::min/max_intensity_cps.
   bool takes_intensity_range = false;
+  // Learns the background from the counts where it is uncertain
+  // (SearchSetup::background_uncertainty); other policies take it as known.
+  bool learns_background = false;
   // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
   // the model.)
 };

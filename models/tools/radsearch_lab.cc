@@ -49,6 +49,7 @@ struct CommonFlags {
   int max_steps = 100;
   double background = 25.0;
   double told_background = 0.0;  // What the navigator and the estimate are told; 0 = background.
+  double background_uncertainty = 0.0;  // bayes: how well it knows the told background.
   double dwell = 1.0;
   bool json = false;
 };
@@ -153,6 +154,11 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "is not the true one (--background): how a search fares when the team's "
                   "background figure is off (default: the true one)")
       ->check(Positive());
+  cmd->add_option("--background-uncertainty", f->background_uncertainty,
+                  "bayes: how well the background is known, the standard deviation of log b "
+                  "about the told one (0.3: to within about 30 %); the navigator learns b from "
+                  "the counts (default 0: known exactly)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--dwell", f->dwell, "Seconds per measurement")
       ->check(CLI::Range(1e-3, 3600.0))
       ->capture_default_str();
@@ -186,6 +192,7 @@ SearchOptions ToSearchOptions(const CommonFlags& f) {
   SearchOptions o;
   o.env.background_cps = f.background;
   o.told_background_cps = f.told_background;
+  o.background_uncertainty = f.background_uncertainty;
   o.env.dwell_seconds = f.dwell;
   o.env.max_steps = f.max_steps;
   if (f.intensity_range.size() == 2) {
@@ -193,6 +200,17 @@ SearchOptions ToSearchOptions(const CommonFlags& f) {
     o.estimator.max_intensity_cps = f.intensity_range[1];
   }
   return o;
+}
+
+// --background-uncertainty is for the navigators that learn the background.
+absl::Status CheckBackgroundUncertainty(const CommonFlags& f) {
+  const PolicyInfo* info = PolicyRegistry::Global().Find(f.policy);
+  if (f.background_uncertainty == 0.0 || info == nullptr || info->learns_background) {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("policy '", f.policy,
+                   "' takes the background as known; --background-uncertainty is for bayes"));
 }
 
 // A one-line error and exit code 1.
@@ -232,6 +250,7 @@ int RunSimulate(const CommonFlags& f, const std::string& source_text) {
   absl::StatusOr<std::unique_ptr<Policy>> policy =
       PolicyRegistry::Global().Create(f.policy, ToPolicyOptions(f));
   if (!policy.ok()) return Fail(policy.status());
+  if (absl::Status s = CheckBackgroundUncertainty(f); !s.ok()) return Fail(s);
   EpisodeSpec spec{loaded->start, *source, f.intensity, DeriveSeed(f.seed, 1)};
   const SearchOptions options = ToSearchOptions(f);
   absl::StatusOr<SearchRecord> record =
@@ -282,6 +301,7 @@ absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Area
     }
     scenarios.emplace(loaded.area, loaded.start, f.intensity, *source);
   }
+  if (absl::Status s = CheckBackgroundUncertainty(f); !s.ok()) return s;
   EvaluationOptions options;
   options.policy = f.policy;
   options.policy_options = ToPolicyOptions(f);

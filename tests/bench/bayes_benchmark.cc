@@ -11,23 +11,13 @@
 namespace radsearch {
 namespace {
 
-// Plays searches on an empty side x side area with a 1000 cps source; each iteration is
-// one measurement taken in and one move chosen. Second argument 0: the plain distance rule
-// (no look-ahead, spread_weight 0), 1: the default rule, 2: the default rule without its
-// strong-signal term (strong_spread_weight 0), 3: the default rule without its look-ahead;
-// third: the posterior's intensity levels (0 = its default).
-void BM_BayesDecision(benchmark::State& state) {
-  const int side = static_cast<int>(state.range(0));
+// Plays searches with `options` on an empty side x side area with a 1000 cps source, the
+// background known to within `background_uncertainty`; each iteration is one measurement
+// taken in and one move chosen. Returns the posterior's number of hypotheses.
+int PlayDecisions(benchmark::State& state, int side, const BayesPolicy::Options& options,
+                  double background_uncertainty) {
   const Area area = Area::Empty(side, side);
   const TestScenarios gen(area, {0, 0}, 1000.0);
-  BayesPolicy::Options options;
-  if (state.range(1) == 0) {
-    options.lookahead = false;
-    options.spread_weight = 0.0;
-  }
-  if (state.range(1) == 2) options.strong_spread_weight = 0.0;
-  if (state.range(1) == 3) options.lookahead = false;
-  if (state.range(2) > 0) options.posterior.intensity_levels = static_cast<int>(state.range(2));
   BayesPolicy policy(options);
   SearchEnvOptions o;
   o.max_steps = 4 * side;
@@ -37,7 +27,9 @@ void BM_BayesDecision(benchmark::State& state) {
   auto reset = [&] {
     const Scenario sc = gen.Generate(episode++);
     (void)env.Reset(sc.area, sc.spec);
-    (void)policy.Reset(sc.area, {sc.spec.start, std::nullopt, 1});
+    SearchSetup setup{sc.spec.start, std::nullopt, 1};
+    setup.background_uncertainty = background_uncertainty;
+    (void)policy.Reset(sc.area, setup);
     s.Reset(sc.area);
     (void)s.Observe(env.first_measurement());
   };
@@ -50,7 +42,25 @@ void BM_BayesDecision(benchmark::State& state) {
     if (env.done()) reset();
     state.ResumeTiming();
   }
-  state.SetLabel(std::to_string(policy.posterior().num_hypotheses()) + " hypotheses, " +
+  return policy.posterior().num_hypotheses();
+}
+
+// Second argument 0: the plain distance rule (no look-ahead, spread_weight 0), 1: the default
+// rule, 2: the default rule without its strong-signal term (strong_spread_weight 0), 3: the
+// default rule without its look-ahead; third: the posterior's intensity levels (0 = its
+// default).
+void BM_BayesDecision(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  BayesPolicy::Options options;
+  if (state.range(1) == 0) {
+    options.lookahead = false;
+    options.spread_weight = 0.0;
+  }
+  if (state.range(1) == 2) options.strong_spread_weight = 0.0;
+  if (state.range(1) == 3) options.lookahead = false;
+  if (state.range(2) > 0) options.posterior.intensity_levels = static_cast<int>(state.range(2));
+  const int hypotheses = PlayDecisions(state, side, options, 0.0);
+  state.SetLabel(std::to_string(hypotheses) + " hypotheses, " +
                  std::array<const char*, 4>{"plain distance rule", "default rule",
                                             "no strong-signal term",
                                             "no look-ahead"}[state.range(1)]);
@@ -69,6 +79,17 @@ BENCHMARK(BM_BayesDecision)
     ->Args({64, 2, 0})
     ->Args({64, 3, 0})
     ->Args({64, 1, 16})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+// The default rule with the background known to within about 20 % (background_uncertainty
+// 0.2): the posterior integrates each hypothesis's likelihood over it.
+void BM_BayesDecisionUncertainBackground(benchmark::State& state) {
+  PlayDecisions(state, static_cast<int>(state.range(0)), {}, 0.2);
+}
+BENCHMARK(BM_BayesDecisionUncertainBackground)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BayesDecisionUncertainBackground)
+    ->Arg(64)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 

@@ -157,6 +157,50 @@ TEST(SourcePosteriorTest, OccludedMeasurementsSayNothingAboutPositionsBehindTheW
   EXPECT_GT(std::abs(after[c] / after[a] - before[c] / before[a]), 0.1);
 }
 
+// A survey team's background figure 28 % low: the counts left of one-wall's wall, where the
+// source (behind it) adds nothing, all exceed it. Told b exactly, the posterior can only put
+// the excess down to a source in view, and rules out the ground behind the wall; with the
+// background uncertain it learns b from the counts and keeps that ground.
+TEST(SourcePosteriorTest, AnUncertainBackgroundIsLearnedFromTheCounts) {
+  const Area area = OneWallArea();
+  const RadiationField field(area, {8.3, 2.2}, 1000.0, 25.0);
+  std::vector<Measurement> walk;
+  Rng rng(5);
+  for (int y = 0; y <= 4; ++y) {
+    for (int x = 0; x <= 4; ++x) {
+      ASSERT_EQ(field.Rate({x, y}), 25.0);  // Hidden by the wall.
+      walk.push_back({{x, y}, static_cast<double>(std::poisson_distribution<int>(25.0)(rng)), 1.0});
+    }
+  }
+  auto mass_behind_the_wall = [&](double told_background, double uncertainty,
+                                  double* background_mean) {
+    SourcePosteriorOptions o;
+    o.background_cps = told_background;
+    o.background_uncertainty = uncertainty;
+    SourcePosterior post(area, o);
+    for (const Measurement& m : walk) post.Observe(m);
+    if (background_mean != nullptr) *background_mean = post.BackgroundMean();
+    double mass = 0.0;
+    for (Cell c : area.FreeCells()) {
+      if (c.x > 5 && c.y <= 5) mass += post.NodeMass()[area.Index(c)];
+    }
+    return mass;
+  };
+  double mean = 0.0;
+  const double truth = mass_behind_the_wall(25.0, 0.0, &mean);
+  EXPECT_EQ(mean, 25.0);
+  EXPECT_GT(truth, 0.5);
+  EXPECT_LT(mass_behind_the_wall(18.0, 0.0, nullptr), 0.01);
+  const double learned = mass_behind_the_wall(18.0, 0.3, &mean);
+  std::printf("behind the wall: %.3f told 25 cps, %.3f told 18 +- 30 %% (b %.2f)\n", truth, learned,
+              mean);
+  EXPECT_GT(learned, 0.8 * truth);
+  EXPECT_NEAR(mean, 25.0, 2.5);
+  // Told the true figure, an uncertain background costs little.
+  EXPECT_GT(mass_behind_the_wall(25.0, 0.3, &mean), 0.8 * truth);
+  EXPECT_NEAR(mean, 25.0, 2.5);
+}
+
 // Counts from a single spot tell the source's distance only as far as they tell its
 // intensity: 45 counts over a 25 cps background at (0, 0) fit 500 cps at 5 m as well as
 // 2,000 cps at 10 m. Known to lie between 450 and 550 cps, the source's node lies 3.5 to

@@ -79,6 +79,17 @@ TEST(RadsearchLabTest, AToldBackgroundChangesWhatTheSearchBelievesNotWhatItMeasu
             truth["estimate"]["intensity"].get<double>() * 1.1);
   const RunResult bad = RunLab(common + " --told-background 0", /*merge_stderr=*/true);
   EXPECT_NE(bad.exit_code, 0);
+  // Only a navigator that learns the background takes an uncertainty about it.
+  const RunResult known = RunLab(
+      "simulate --layout empty --source 6.3,4.6 --policy gradient --background-uncertainty 0.2",
+      /*merge_stderr=*/true);
+  EXPECT_NE(known.exit_code, 0);
+  EXPECT_NE(known.out.find("takes the background as known"), std::string::npos) << known.out;
+  const RunResult learned = RunLab(
+      "simulate --layout empty --source 6.3,4.6 --policy bayes --told-background 18 "
+      "--background-uncertainty 0.2 --json");
+  ASSERT_EQ(learned.exit_code, 0) << learned.out;
+  EXPECT_TRUE(nlohmann::json::parse(learned.out)["found"].get<bool>());
 }
 
 TEST(RadsearchLabTest, SimulateAcceptsEqualsFormAndNegativeCoordinates) {
