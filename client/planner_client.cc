@@ -98,6 +98,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   start.set_seed(options.policy_seed);
   start.set_min_intensity_cps(options.min_intensity_cps);
   start.set_max_intensity_cps(options.max_intensity_cps);
+  start.set_background_uncertainty(options.background_uncertainty);
   DetectorSearch out;
   absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start);
   if (!started.ok()) return started.status();

@@ -56,6 +56,8 @@ struct RemoteSearchOptions {
   // policy plans with it and the planner's estimates keep to it.
   double min_intensity_cps = 0;
   double max_intensity_cps = 0;
+  // bayes only: how well env.background_cps is known (StartSearchRequest); 0 = exactly.
+  double background_uncertainty = 0;
   bool refine_estimate = true;  // Ask EndSearch for the full ML estimate.
   // How long a search tries to resume when the planner loses its session (a restart: NOT_FOUND,
   // or CANCELLED in flight) or cannot be reached (UNAVAILABLE): it starts a new session pinned to

@@ -131,6 +131,7 @@ struct PlanFlags {
   std::string model;
   int model_version = 0;
   double background = 25.0;
+  double background_uncertainty = 0.0;  // bayes: log b's standard deviation; 0 = known.
   int max_steps = 100;
   std::uint64_t seed = 1;
   std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
@@ -153,6 +154,13 @@ void AddPlanOptions(CLI::App* command, PlanFlags& f, const std::string& seed_hel
   command->add_option("--background", f.background, "background rate, cps")
       ->capture_default_str()
       ->check(Positive());
+  command
+      ->add_option("--background-uncertainty", f.background_uncertainty,
+                   "bayes only: how well --background is known, as the standard deviation of "
+                   "log b (0.2: to within about 20 %); the policy learns the background from the "
+                   "counts. A background stated too low otherwise rules out the ground that "
+                   "walls hide (default 0: known exactly)")
+      ->check(CLI::Range(0.0, 1.0));
   command->add_option("--max-steps", f.max_steps, "moves at most")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -180,6 +188,7 @@ RemoteSearchOptions PlanOptions(const PlanFlags& f) {
   o.model = f.model;
   o.model_version = f.model_version;
   o.env.background_cps = f.background;
+  o.background_uncertainty = f.background_uncertainty;
   o.env.max_steps = f.max_steps;
   o.policy_seed = f.seed;
   o.resume_seconds = f.resume_seconds;
@@ -317,6 +326,7 @@ SurveySettings SettingsOf(const PlanFlags& f, const Area& area, Cell start) {
   s.model_version = f.model_version;
   s.seed = f.seed;
   s.background_cps = f.background;
+  s.background_uncertainty = f.background_uncertainty;
   s.max_steps = f.max_steps;
   s.intensity_range = f.intensity_range;
   return s;
@@ -496,11 +506,13 @@ int Policies(const ChannelPtr& channel, bool json) {
       j.push_back({{"name", p.name()},
                    {"description", p.description()},
                    {"uses_model", p.uses_model()},
-                   {"takes_intensity_range", p.takes_intensity_range()}});
+                   {"takes_intensity_range", p.takes_intensity_range()},
+                   {"learns_background", p.learns_background()}});
     } else {
-      std::printf("%-10s %s%s%s\n", p.name().c_str(), p.description().c_str(),
+      std::printf("%-10s %s%s%s%s\n", p.name().c_str(), p.description().c_str(),
                   p.uses_model() ? " [model]" : "",
-                  p.takes_intensity_range() ? " [--intensity-range]" : "");
+                  p.takes_intensity_range() ? " [--intensity-range]" : "",
+                  p.learns_background() ? " [--background-uncertainty]" : "");
     }
   }
   if (json) PrintJson(j);

@@ -37,6 +37,7 @@ absl::Status ErrnoError(const std::string& what, const std::string& path) {
 
 constexpr char kHeaderStart[] = "# radsearch survey log: ";
 constexpr char kPinStart[] = "# pinned by the planner: model ";
+constexpr char kUncertaintyStart[] = "background uncertainty ";
 
 // `text` as a number, or nullopt.
 template <typename T>
@@ -82,7 +83,15 @@ bool DropUnfinishedLine(std::string& text) {
 }
 
 // The header's fields, in the order SurveyLogHeader writes them; false where one is amiss.
-bool ParseHeaderFields(const std::vector<absl::string_view>& f, SurveySettings& s) {
+bool ParseHeaderFields(std::vector<absl::string_view> f, SurveySettings& s) {
+  s.background_uncertainty = 0.0;
+  if (f.size() == 9) {
+    std::optional<absl::string_view> u = Between(f[8], kUncertaintyStart);
+    std::optional<double> value;
+    if (!u || !(value = Number<double>(*u))) return false;
+    s.background_uncertainty = *value;
+    f.pop_back();
+  }
   if (f.size() != 8) return false;
   std::optional<absl::string_view> v;
   if (!(v = Between(f[0], "area ")) || v->empty()) return false;
@@ -135,7 +144,10 @@ std::string SurveyLogHeader(const SurveySettings& s) {
                       ", policy ", s.policy.empty() ? "default" : s.policy, ", model ",
                       ModelVersionText(s.model.empty() ? "default" : s.model, s.model_version),
                       ", seed ", s.seed, ", background ", s.background_cps, " cps, max steps ",
-                      s.max_steps, ", intensity range ", range);
+                      s.max_steps, ", intensity range ", range,
+                      s.background_uncertainty > 0.0
+                          ? absl::StrCat(", ", kUncertaintyStart, s.background_uncertainty)
+                          : "");
 }
 
 absl::StatusOr<SurveySettings> ParseSurveyLogHeader(const std::string& line) {

@@ -35,11 +35,14 @@ struct SurveySettings {
   double background_cps = 25.0;
   int max_steps = 100;
   std::vector<double> intensity_range;  // MIN, MAX cps; empty: the policy's default.
+  double background_uncertainty = 0.0;  // 0: the background is known.
 };
 
 // "# radsearch survey log: area HASH, start X,Y, policy P, model M version V, seed S,
-// background B cps, max steps N, intensity range MIN-MAX cps", with "default" for a policy,
-// model or range left to the planner; numbers to 6 significant digits.
+// background B cps, max steps N, intensity range MIN-MAX cps[, background uncertainty U]",
+// with "default" for a policy, model or range left to the planner, and the last field only
+// where the background is uncertain (so a log of a known background reads as before);
+// numbers to 6 significant digits.
 std::string SurveyLogHeader(const SurveySettings& s);
 // The settings in a line SurveyLogHeader wrote; INVALID_ARGUMENT for any other line.
 absl::StatusOr<SurveySettings> ParseSurveyLogHeader(const std::string& line);

@@ -25,6 +25,7 @@ absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& r
   p.max_steps = request.max_steps();
   p.min_intensity_cps = request.min_intensity_cps();
   p.max_intensity_cps = request.max_intensity_cps();
+  p.background_uncertainty = request.background_uncertainty();
   p.seed = request.seed();
   return p;
 }
@@ -233,6 +234,7 @@ grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerConte
     info->set_description(p.description);
     info->set_uses_model(p.uses_model);
     info->set_takes_intensity_range(p.takes_intensity_range);
+    info->set_learns_background(p.learns_background);
   }
   return Reply(ctx, "ListPolicies", absl::OkStatus());
 }

@@ -119,6 +119,17 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
     return absl::NotFoundError(
         absl::StrCat("unknown policy '", policy_name, "'; served policies: ", names));
   }
+  if (!(params.background_uncertainty >= 0.0 && params.background_uncertainty <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("background_uncertainty must be in 0..1 (0 = the background is known), got ",
+                     params.background_uncertainty));
+  }
+  if (params.background_uncertainty != 0.0 && !info->learns_background) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("policy '", policy_name,
+                     "' takes the background as known; leave background_uncertainty 0 or use a "
+                     "policy that learns it (radsearch policies)"));
+  }
   if (!info->uses_model && (!params.model.empty() || params.model_version != 0)) {
     return absl::InvalidArgumentError(
         absl::StrCat("policy '", policy_name, "' uses no model; leave model empty"));
@@ -156,6 +167,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   setup.start = params.start;
   setup.seed = params.seed;
   setup.background_cps = background;
+  setup.background_uncertainty = params.background_uncertainty;
   if (absl::Status s = (*policy)->Reset(area, setup); !s.ok()) return s;
 
   session->policy = *std::move(policy);
@@ -197,12 +209,16 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   }
   const bool intensity_range = popts.min_intensity_cps || popts.max_intensity_cps;
   spdlog::info(
-      "session {} started: policy {}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
+      "session {} started: policy {}{}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
       result.session_id, policy_name,
       session->model ? absl::StrCat(", model ", result.model, "/", result.model_version) : "",
       intensity_range ? absl::StrCat(", intensity ", IntensityEnd(params.min_intensity_cps), " to ",
                                      IntensityEnd(params.max_intensity_cps), " cps")
                       : "",
+      params.background_uncertainty > 0.0
+          ? absl::StrCat(", background ", background, " cps, log sd ",
+                         params.background_uncertainty)
+          : "",
       area.width(), area.height(), area.num_walls(), area.Hash(), params.start.x, params.start.y);
   return result;
 }

@@ -41,6 +41,9 @@ struct StartParams {
   // policy plans with it and the planner's estimates keep to it.
   double min_intensity_cps = 0;
   double max_intensity_cps = 0;
+  // Policies that learn the background (bayes): the standard deviation of log b about the
+  // log of the background, 0..1; 0 = known exactly.
+  double background_uncertainty = 0;
 };
 
 struct StartResult {

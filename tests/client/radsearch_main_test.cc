@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "server/planner/planner_server.h"
 #include "server/trainer/trainer_server.h"
@@ -195,6 +196,21 @@ TEST_F(RadsearchCliTest, ASurveyTakesItsMeasurementsFromTheInput) {
   EXPECT_NE(r.out.find("final estimate: none"), std::string::npos) << r.out;
 
   // The planner ends it at the step limit, whatever lines are left.
+  // A background known roughly goes to the planner, and into the log's header.
+  const std::string log = dir_.str() + "/uncertain.log";
+  r =
+      Cli("survey --layout one-wall --policy bayes --background 18 --background-uncertainty 0.2 "
+          "--log " +
+          log + planner_addr_ + Input("rough", "25\n27\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream written(log);
+  std::string header;
+  std::getline(written, header);
+  EXPECT_TRUE(absl::EndsWith(header,
+                             ", background 18 cps, max steps 100, intensity range "
+                             "default, background uncertainty 0.2"))
+      << header;
+
   r = Cli("survey --layout empty --policy bayes --max-steps 2 --json" + planner_addr_ +
           Input("five", "25\n25\n25\n25\n25\n"));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -396,6 +412,10 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
           planner_addr_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("intensity range"), std::string::npos) << r.err;
+  r = Cli("search --layout one-wall --source 8,2 --policy dqn --background-uncertainty 0.2" +
+          planner_addr_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("takes the background as known"), std::string::npos) << r.err;
   // Nothing listens there: the error says what to check.
   r = Cli("health --server 127.0.0.1:1");
   EXPECT_EQ(r.code, 1);
@@ -492,6 +512,7 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   EXPECT_GE(policies.size(), 6u);
   for (const nlohmann::json& p : policies) {
     EXPECT_EQ(p["takes_intensity_range"].get<bool>(), p["name"] == "bayes") << p;
+    EXPECT_EQ(p["learns_background"].get<bool>(), p["name"] == "bayes") << p;
   }
   r = Cli("health" + planner_addr_);
   EXPECT_EQ(r.code, 0);

@@ -135,7 +135,13 @@ TEST(SurveyLogTest, AHeaderHoldsTheSurveysSettings) {
   EXPECT_EQ(s->background_cps, 25.5);
   EXPECT_EQ(s->max_steps, 60);
   EXPECT_EQ(s->intensity_range, (std::vector<double>{450.0, 550.0}));
+  EXPECT_EQ(s->background_uncertainty, 0.0);
   EXPECT_EQ(SurveyLogHeader(*s), told);
+  // An uncertain background adds a last field; a known one leaves the header as it was.
+  s->background_uncertainty = 0.2;
+  const std::string uncertain = SurveyLogHeader(*s);
+  EXPECT_EQ(uncertain, told + ", background uncertainty 0.2");
+  EXPECT_EQ(ParseSurveyLogHeader(uncertain)->background_uncertainty, 0.2);
 
   SurveySettings untold;
   untold.area_hash = "9c";
@@ -158,7 +164,8 @@ TEST(SurveyLogTest, AHeaderHoldsTheSurveysSettings) {
   for (const std::string& bad :
        {std::string("# radsearch survey log: test"), std::string("0,0 25 1"),
         told.substr(0, told.size() - 4), absl::StrReplaceAll(told, {{"seed 7", "seed x"}}),
-        absl::StrReplaceAll(told, {{", max steps 60", ""}})}) {
+        absl::StrReplaceAll(told, {{", max steps 60", ""}}), told + ", background uncertainty x",
+        told + ", seed 8"}) {
     EXPECT_TRUE(absl::IsInvalidArgument(ParseSurveyLogHeader(bad).status())) << bad;
   }
 }

@@ -242,11 +242,13 @@ int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& 
 }
 
 std::unique_ptr<Policy> ResetBayes(const Area& area, const PolicyOptions& o,
-                                   double background_cps = 25.0) {
+                                   double background_cps = 25.0,
+                                   double background_uncertainty = 0.0) {
   absl::StatusOr<std::unique_ptr<Policy>> policy = PolicyRegistry::Global().Create("bayes", o);
   EXPECT_TRUE(policy.ok()) << policy.status();
   SearchSetup setup;
   setup.background_cps = background_cps;
+  setup.background_uncertainty = background_uncertainty;
   EXPECT_TRUE((*policy)->Reset(area, setup).ok());
   return *std::move(policy);
 }
@@ -266,6 +268,40 @@ TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
   auto right = ResetBayes(p.area, {}, 100.0);
   auto wrong = ResetBayes(p.area, {}, 25.0);
   EXPECT_GT(MovesOffTheWrongPolicy(m.get(), id, env, *right, *wrong), 0);
+}
+
+TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
+  // Told 18 cps to within about 20 % over a true 25 cps, the planner's bayes moves are those
+  // of a bayes policy told so, and not those of one that takes 18 cps as known.
+  auto m = Make();
+  StartParams p = Params("bayes");
+  p.area = OneWallArea();
+  p.background_cps = 18.0;
+  p.background_uncertainty = 0.2;
+  absl::StatusOr<StartResult> started = m->StartSearch(p);
+  ASSERT_TRUE(started.ok()) << started.status();
+  SearchEnvOptions eo;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {8.3, 2.2}, 1000.0, 4}).ok());
+  auto right = ResetBayes(p.area, {}, 18.0, 0.2);
+  auto wrong = ResetBayes(p.area, {}, 18.0, 0.0);
+  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), started->session_id, env, *right, *wrong), 0);
+
+  // An uncertainty for a policy that takes the background as known, or out of 0..1, is
+  // refused.
+  StartParams dqn = Params("dqn");
+  dqn.background_uncertainty = 0.2;
+  absl::Status s = m->StartSearch(dqn).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("takes the background as known"), std::string::npos) << s.message();
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    p.background_uncertainty = bad;
+    s = m->StartSearch(p).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(s.message().find("background_uncertainty must be in 0..1"), std::string::npos)
+        << s.message();
+  }
 }
 
 TEST_F(SessionManagerTest, BayesSessionsTakeAnIntensityRange) {
