@@ -241,6 +241,20 @@ int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& 
   return differ;
 }
 
+// Starts a session with `p` and plays it, with MovesOffTheWrongPolicy, against a 1000 cps
+// source at `source` over a true background of `background_cps`.
+int MovesOffTheWrongPolicyFor(SessionManager* m, const StartParams& p, Point source,
+                              double background_cps, Policy& right, Policy& wrong) {
+  absl::StatusOr<StartResult> started = m->StartSearch(p);
+  EXPECT_TRUE(started.ok()) << started.status();
+  SearchEnvOptions eo;
+  eo.background_cps = background_cps;
+  eo.end_at_source = false;
+  SearchEnv env(eo);
+  if (!started.ok() || !env.Reset(p.area, {p.start, source, 1000.0, 4}).ok()) return -1;
+  return MovesOffTheWrongPolicy(m, started->session_id, env, right, wrong);
+}
+
 std::unique_ptr<Policy> ResetBayes(const Area& area, const PolicyOptions& o,
                                    double background_cps = 25.0,
                                    double background_uncertainty = 0.0) {
@@ -259,15 +273,9 @@ TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
   auto m = Make();
   StartParams p = Params("bayes");
   p.background_cps = 100.0;
-  const std::string id = m->StartSearch(p)->session_id;
-  SearchEnvOptions eo;
-  eo.background_cps = 100.0;
-  eo.end_at_source = false;
-  SearchEnv env(eo);
-  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {6.3, 7.6}, 1000.0, 4}).ok());
   auto right = ResetBayes(p.area, {}, 100.0);
   auto wrong = ResetBayes(p.area, {}, 25.0);
-  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), id, env, *right, *wrong), 0);
+  EXPECT_GT(MovesOffTheWrongPolicyFor(m.get(), p, {6.3, 7.6}, 100.0, *right, *wrong), 0);
 }
 
 TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
@@ -275,18 +283,11 @@ TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
   // of a bayes policy told so, and not those of one that takes 18 cps as known.
   auto m = Make();
   StartParams p = Params("bayes");
-  p.area = OneWallArea();
   p.background_cps = 18.0;
   p.background_uncertainty = 0.2;
-  absl::StatusOr<StartResult> started = m->StartSearch(p);
-  ASSERT_TRUE(started.ok()) << started.status();
-  SearchEnvOptions eo;
-  eo.end_at_source = false;
-  SearchEnv env(eo);
-  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {8.3, 2.2}, 1000.0, 4}).ok());
   auto right = ResetBayes(p.area, {}, 18.0, 0.2);
   auto wrong = ResetBayes(p.area, {}, 18.0, 0.0);
-  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), started->session_id, env, *right, *wrong), 0);
+  EXPECT_GT(MovesOffTheWrongPolicyFor(m.get(), p, {8.3, 2.2}, 25.0, *right, *wrong), 0);
 
   // An uncertainty for a policy that takes the background as known, or out of 0..1, is
   // refused.
@@ -311,18 +312,12 @@ TEST_F(SessionManagerTest, BayesSessionsTakeAnIntensityRange) {
   StartParams p = Params("bayes");
   p.min_intensity_cps = 800.0;
   p.max_intensity_cps = 1250.0;
-  absl::StatusOr<StartResult> started = m->StartSearch(p);
-  ASSERT_TRUE(started.ok()) << started.status();
-  SearchEnvOptions eo;
-  eo.end_at_source = false;
-  SearchEnv env(eo);
-  ASSERT_TRUE(env.Reset(p.area, {{0, 0}, {6.3, 7.6}, 1000.0, 4}).ok());
   PolicyOptions told;
   told.min_intensity_cps = 800.0;
   told.max_intensity_cps = 1250.0;
   auto right = ResetBayes(p.area, told);
   auto wrong = ResetBayes(p.area, {});
-  EXPECT_GT(MovesOffTheWrongPolicy(m.get(), started->session_id, env, *right, *wrong), 0);
+  EXPECT_GT(MovesOffTheWrongPolicyFor(m.get(), p, {6.3, 7.6}, 25.0, *right, *wrong), 0);
 
   // A range for a policy that has none, or one that is empty, is refused.
   StartParams dqn = Params("dqn");
