@@ -15,6 +15,8 @@ namespace {
 constexpr float kBackgroundReach = 3.0f;
 // Newton steps toward each hypothesis's most likely log b.
 constexpr int kBackgroundNewtonSteps = 3;
+// Newton steps of the joint fit of intensity and b at a position the closed form holds.
+constexpr int kJointNewtonSteps = 6;
 
 }  // namespace
 
@@ -99,6 +101,7 @@ void SourcePosterior::Observe(const Measurement& m) {
     }
   }
   dwell_sum_ += m.dwell_seconds;
+  if (options_.background_uncertainty > 0.0) history_.push_back(m);
   if (options_.narrow_peaks) {  // The closed form's statistics.
     const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
     exposure_ += t * g_array;
@@ -250,14 +253,39 @@ void SourcePosterior::Normalize() const {
   background_mean_ = options_.background_cps;
   node_background_.assign(static_cast<size_t>(area_.num_nodes()), options_.background_cps);
   if (uncertain) {
-    // Per position, b's mean over its levels (by their grid weights), then over the
-    // positions of each node and of the area by their masses.
+    // Per position, b's mean over its levels by their grid weights, then over the positions
+    // of each node and of the area by their masses. Where the closed form holds a position's
+    // mass, the levels each miss its intensity by up to half a step, and b makes up for the
+    // miss near the source: there b comes from a fit of intensity and b together, once per
+    // node at its heaviest such position.
     const Eigen::RowVectorXf shifted = Eigen::RowVectorXf::Ones(levels_) * (p * e).matrix();
+    thread_local std::vector<int> heaviest;  // Per node: its heaviest closed-form position.
+    heaviest.assign(static_cast<size_t>(area_.num_nodes()), -1);
+    for (size_t c = 0; c < narrow_.which.size(); ++c) {
+      const int i = narrow_.which[c];
+      int& h = heaviest[static_cast<size_t>(position_node_[i])];
+      if (h < 0 || position_mass_[i] > position_mass_[narrow_.which[static_cast<size_t>(h)]]) {
+        h = static_cast<int>(c);
+      }
+    }
+    thread_local std::vector<double> fitted;  // Per node: b / b0 from the fit; < 0: not yet.
+    fitted.assign(static_cast<size_t>(area_.num_nodes()), -1.0);
     background_mean_ = 0.0;
     std::fill(node_background_.begin(), node_background_.end(), 0.0);
     for (int i = 0; i < np; ++i) {
-      if (!(sums[i] > 0.0f)) continue;
-      const double b = position_mass_[i] * options_.background_cps * shifted[i] / sums[i];
+      if (position_mass_[i] == 0.0) continue;
+      float level_mean = 0.0f;
+      if (narrow_of_[static_cast<size_t>(i)] >= 0) {
+        const size_t j = static_cast<size_t>(position_node_[i]);
+        if (fitted[j] < 0.0) {
+          const size_t c = static_cast<size_t>(heaviest[j]);
+          fitted[j] = FitBackground(narrow_.which[c], narrow_.mean[c]) / options_.background_cps;
+        }
+        level_mean = static_cast<float>(fitted[j]);
+      } else if (sums[i] > 0.0f) {
+        level_mean = shifted[i] / sums[i];
+      }
+      const double b = position_mass_[i] * options_.background_cps * level_mean;
       background_mean_ += b;
       node_background_[position_node_[i]] += b;
     }
@@ -291,6 +319,44 @@ void SourcePosterior::Moments() const {
     }
   }
   moments_ready_ = true;
+}
+
+double SourcePosterior::FitBackground(int position, double intensity) const {
+  const double b0 = options_.background_cps;
+  const double prior = 1.0 / std::pow(options_.background_uncertainty, 2);
+  const double reach = kBackgroundReach * options_.background_uncertainty;
+  double s = std::log(intensity);  // log I
+  double beta = 0.0;               // log(b / b0)
+  for (int step = 0; step < kJointNewtonSteps; ++step) {
+    const double b = b0 * std::exp(beta);
+    const double source = std::exp(s);
+    double fs = 0, fb = -beta * prior, fss = 0, fbb = -prior, fsb = 0;
+    for (const Measurement& m : history_) {
+      const double t = m.dwell_seconds;
+      const double rate = source * Gains(m.position)[static_cast<size_t>(position)];  // I g
+      const double lambda = b + rate;
+      const double excess = m.counts / lambda - t;
+      const double curve = m.counts / (lambda * lambda);
+      fs += excess * rate;
+      fb += excess * b;
+      fss += excess * rate - curve * rate * rate;
+      fbb += excess * b - curve * b * b;
+      fsb -= curve * rate * b;
+    }
+    // A Newton step where the Hessian is negative definite, else one along the gradient.
+    const double det = fss * fbb - fsb * fsb;
+    double ds = 0, db = 0;
+    if (fss < 0 && det > 0) {
+      ds = -(fbb * fs - fsb * fb) / det;
+      db = -(fss * fb - fsb * fs) / det;
+    } else {
+      ds = fs / (std::fabs(fss) + 1.0);
+      db = fb / (std::fabs(fbb) + prior);
+    }
+    s += std::clamp(ds, -0.5, 0.5);
+    beta = std::clamp(beta + std::clamp(db, -0.5, 0.5), -reach, reach);
+  }
+  return b0 * std::exp(beta);
 }
 
 double SourcePosterior::BackgroundMean() const {

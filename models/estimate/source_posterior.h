@@ -91,6 +91,9 @@ class SourcePosterior {
   SourceEstimate Estimate() const;
 
   // The posterior mean of the background b in cps: options.background_cps where it is known.
+  // Each position's b is its levels' mean, except where the closed form holds its mass: the
+  // levels there miss the intensity by up to half a step, which b would make up for, so b is
+  // fitted with the intensity to every measurement (a few Newton steps, once per node).
   double BackgroundMean() const;
   // Per node j: the posterior mean of b given that the source's nearest node is j
   // (options.background_cps where b is known or j has no mass).
@@ -109,7 +112,10 @@ class SourcePosterior {
   // mass (in the levels' sum's units) and the intensity's moments, from the log posterior
   // `log_post` (log_post_, or with an uncertain background its integral over b).
   void NarrowPeaks(const Eigen::ArrayXXf& log_post) const;
-  void Moments() const;      // m1_, m2_.
+  void Moments() const;  // m1_, m2_.
+  // The most likely b at `position`, fitted with its intensity (from `intensity`) to every
+  // measurement, with b's prior (an uncertain background only).
+  double FitBackground(int position, double intensity) const;
   void NodeMoments() const;  // node_intensity_mean_, node_intensity_var_.
 
   Area area_;
@@ -130,6 +136,7 @@ class SourcePosterior {
   // total dwell T.
   Eigen::ArrayXXf inverse_rate_sum_, s2_;
   double dwell_sum_ = 0.0;
+  std::vector<Measurement> history_;                                // For FitBackground.
   mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;

@@ -34,7 +34,7 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   record.found = env.found();
   if (options.estimate) {
     MlEstimatorOptions est_options = options.estimator;
-    est_options.background_cps = told_background;
+    est_options.background_cps = policy.LearnedBackground(state).value_or(told_background);
     absl::StatusOr<SourceEstimate> est = EstimateSource(area, state.history(), est_options);
     if (!est.ok()) return est.status();
     record.estimate = *est;

@@ -15,10 +15,12 @@
 namespace radsearch {
 
 struct SearchOptions {
-  SearchEnvOptions env;          // Physics and episode limits (end_at_source is overridden
-                                 // by the policy's StopsAtSource()).
-  bool estimate = true;          // Run the maximum-likelihood estimate after the search.
-  MlEstimatorOptions estimator;  // Its background is the one told (below).
+  SearchEnvOptions env;  // Physics and episode limits (end_at_source is overridden
+                         // by the policy's StopsAtSource()).
+  bool estimate = true;  // Run the maximum-likelihood estimate after the search.
+  // Its background is the one told (below), or the one the policy learned
+  // (Policy::LearnedBackground).
+  MlEstimatorOptions estimator;
   // The background rate the policy and the estimate are told, in cps, where it is not the
   // one the simulated counts have (env.background_cps): a survey team's background figure is
   // a measurement of its own, and may be off. 0 = the true one.

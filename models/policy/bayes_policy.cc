@@ -58,6 +58,12 @@ const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
   return *slot;
 }
 
+std::optional<double> BayesPolicy::LearnedBackground(const SearchState& state) {
+  if (!(posterior_->options().background_uncertainty > 0.0)) return std::nullopt;
+  CatchUp(state);
+  return posterior_->BackgroundMean();
+}
+
 bool BayesPolicy::SourceReached(const SearchState& state) {
   CatchUp(state);
   return posterior_->MassWithin(CenterOf(state.position()), options_.reach_radius) >=

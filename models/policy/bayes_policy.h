@@ -110,6 +110,8 @@ class BayesPolicy final : public Policy {
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return true; }
+  // The posterior mean of the background, where it is uncertain (after taking in `state`).
+  std::optional<double> LearnedBackground(const SearchState& state) override;
 
   const Options& options() const { return options_; }
 

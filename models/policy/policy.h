@@ -69,6 +69,13 @@ class Policy {
   // True when the policy keeps a posterior over the source for its search (hundreds of
   // KB, not a few): a planner caps how many such searches it holds. Valid after Reset.
   virtual bool KeepsPosterior() const { return false; }
+
+  // The background rate (cps) the policy has learned from the measurements in `state`, for a
+  // search whose background it was told only roughly (SearchSetup::background_uncertainty);
+  // nullopt where it takes the told one as known. A planner gives it to its estimates.
+  virtual std::optional<double> LearnedBackground(const SearchState& /*state*/) {
+    return std::nullopt;
+  }
 };
 
 }  // namespace radsearch

@@ -199,6 +199,16 @@ TEST(SourcePosteriorTest, AnUncertainBackgroundIsLearnedFromTheCounts) {
   // Told the true figure, an uncertain background costs little.
   EXPECT_GT(mass_behind_the_wall(25.0, 0.3, &mean), 0.8 * truth);
   EXPECT_NEAR(mean, 25.0, 2.5);
+
+  // Where thousands of counts pin the source (the closed form of the intensity holds its
+  // mass), b is still learned there.
+  SourcePosteriorOptions o;
+  o.background_uncertainty = 0.2;
+  SourcePosterior strong(Area::Empty(10, 10), o);
+  MeasureEveryFreeNode(&strong, {6.3, 2.2}, 20000.0, 4);
+  EXPECT_GT(strong.NodeMass()[strong.area().Index({6, 2})], 0.95);
+  EXPECT_NEAR(strong.BackgroundMean(), 25.0, 5.0);
+  EXPECT_NEAR(strong.NodeBackgroundMean()[strong.area().Index({6, 2})], 25.0, 5.0);
 }
 
 // Counts from a single spot tell the source's distance only as far as they tell its

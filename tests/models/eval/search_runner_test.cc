@@ -36,7 +36,9 @@ class BackgroundProbe : public Policy {
     return absl::OkStatus();
   }
   std::optional<Move> NextMove(const SearchState&) override { return std::nullopt; }
+  std::optional<double> LearnedBackground(const SearchState&) override { return learned; }
   double told = 0.0;
+  std::optional<double> learned;  // What it says it has learned.
 };
 
 TEST(SearchRunnerTest, TellsThePolicyAndTheEstimateTheBackgroundTheyAreGiven) {
@@ -60,6 +62,13 @@ TEST(SearchRunnerTest, TellsThePolicyAndTheEstimateTheBackgroundTheyAreGiven) {
   EXPECT_EQ(told->path.front().counts, truth->path.front().counts);
   ASSERT_TRUE(told->estimate.has_value());
   EXPECT_TRUE(told->estimate->has_signal);
+
+  // A policy that has learned the background gives it to the estimate.
+  probe.learned = 400.0;
+  absl::StatusOr<SearchRecord> learned = RunSearch(Area::Empty(10, 10), spec, probe, 1, o);
+  ASSERT_TRUE(learned.ok()) << learned.status();
+  ASSERT_TRUE(learned->estimate.has_value());
+  EXPECT_FALSE(learned->estimate->has_signal);
 }
 
 TEST(SearchRunnerTest, PassesErrorsThrough) {
