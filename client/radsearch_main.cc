@@ -411,6 +411,7 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
                {"search_ended", r->last.search_ended()},
                {"source_reached", r->last.source_reached()},
                {"estimate", EstimateToJson(r->estimate)},
+               {"background_cps", r->last.background_cps()},
                {"session_id", r->started.session_id()},
                {"resumed_sessions", r->resumed}});
     return 0;
@@ -418,6 +419,10 @@ int Survey(const ChannelPtr& channel, const SurveyFlags& f) {
   std::printf("survey ended after %d moves with policy %s%s: %s.\n", moves,
               r->started.policy().c_str(), ModelNote(r->started).c_str(), SurveyEnd(r->last));
   PrintResumed(r->resumed);
+  if (f.plan.background_uncertainty > 0.0) {
+    std::printf("background learned from the counts: %.1f cps (told %.1f cps)\n",
+                r->last.background_cps(), f.plan.background);
+  }
   PrintFinalEstimate(r->estimate);
   return 0;
 }

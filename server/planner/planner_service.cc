@@ -44,6 +44,7 @@ void GuidanceToProto(const GuidanceResult& g, v1::Guidance* response) {
   response->set_steps(g.steps);
   response->set_search_ended(g.ended);
   response->set_source_probability(g.source_probability);
+  response->set_background_cps(g.background_cps);
 }
 
 namespace {

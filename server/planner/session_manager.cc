@@ -241,6 +241,10 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   s->last_active = options_.clock();
 
   GuidanceResult g;
+  // A background told only roughly: the estimates take the one the policy has learned.
+  const std::optional<double> learned = s->policy->LearnedBackground(s->state);
+  if (learned) s->estimator.background_cps = *learned;
+  g.background_cps = s->estimator.background_cps;
   const RunningEstimate running = EstimateRunning(*s->grid, s->state, s->estimator, s->warm.get());
   g.estimate = running.estimate;
   s->last_running = running;
@@ -251,10 +255,11 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   g.ended = !g.next_move.has_value();
   if (g.ended) {
     s->ended = true;
-    spdlog::info("session {} search ended after {} moves ({})", session_id, g.steps,
+    spdlog::info("session {} search ended after {} moves ({}){}", session_id, g.steps,
                  g.source_reached          ? "source reached"
                  : g.steps >= s->max_steps ? "step limit"
-                                           : "the policy has finished");
+                                           : "the policy has finished",
+                 learned ? absl::StrFormat(", background learned: %.1f cps", *learned) : "");
   }
   return g;
 }

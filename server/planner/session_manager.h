@@ -60,6 +60,7 @@ struct GuidanceResult {
   bool source_reached = false;
   bool ended = false;
   int steps = 0;
+  double background_cps = 0.0;  // What the estimate took: told, or learned by the policy.
 };
 
 struct EndResult {

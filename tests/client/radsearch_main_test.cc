@@ -203,6 +203,8 @@ TEST_F(RadsearchCliTest, ASurveyTakesItsMeasurementsFromTheInput) {
           "--log " +
           log + planner_addr_ + Input("rough", "25\n27\n"));
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("background learned from the counts: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" cps (told 18.0 cps)"), std::string::npos) << r.out;
   std::ifstream written(log);
   std::string header;
   std::getline(written, header);

@@ -289,6 +289,26 @@ TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
   auto wrong = ResetBayes(p.area, {}, 18.0, 0.0);
   EXPECT_GT(MovesOffTheWrongPolicyFor(m.get(), p, {8.3, 2.2}, 25.0, *right, *wrong), 0);
 
+  // Its answers, and the estimates in them, take the background it learns: 25 counts a second
+  // wherever it goes. Told as known, the background stays the told one.
+  for (double uncertainty : {0.2, 0.0}) {
+    p.background_uncertainty = uncertainty;
+    const std::string id = m->StartSearch(p)->session_id;
+    Cell at = p.start;
+    absl::StatusOr<GuidanceResult> g;
+    for (int i = 0; i < 12; ++i) {
+      g = m->Observe(id, {at, 25, 1.0});
+      ASSERT_TRUE(g.ok() && g->next_move) << g.status();
+      at = Neighbor(at, *g->next_move);
+    }
+    if (uncertainty > 0.0) {
+      EXPECT_NEAR(g->background_cps, 25.0, 2.5);
+    } else {
+      EXPECT_EQ(g->background_cps, 18.0);
+    }
+    ASSERT_TRUE(m->EndSearch(id, false).ok());
+  }
+
   // An uncertainty for a policy that takes the background as known, or out of 0..1, is
   // refused.
   StartParams dqn = Params("dqn");
