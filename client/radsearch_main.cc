@@ -22,6 +22,7 @@
 #include "models/estimate/running_estimator.h"
 #include "models/eval/search_json.h"
 #include "models/eval/text_map.h"
+#include "models/policy/policy_registry.h"
 #include "models/tools/lab_args.h"
 #include "server/common/grpc_server.h"
 #include "server/common/proto_convert.h"
@@ -433,15 +434,38 @@ struct EstimateFlags {
   std::string input = "-";
   std::string layout = "empty";
   double background = 25.0;
+  double background_uncertainty = 0.0;
   std::vector<double> intensity_range;
   double dwell = 1.0;
   bool json = false;
 };
 
+// The background a bayes session told `background_cps` to within `uncertainty` learns from
+// `walk`, as the planner gives it to its estimates (Policy::LearnedBackground).
+absl::StatusOr<double> LearnedBackground(const Area& area, const SearchState& walk,
+                                         double background_cps, double uncertainty,
+                                         const std::vector<double>& range) {
+  PolicyOptions options;
+  if (range.size() == 2) {
+    options.min_intensity_cps = range[0];
+    options.max_intensity_cps = range[1];
+  }
+  absl::StatusOr<std::unique_ptr<Policy>> bayes = PolicyRegistry::Global().Create("bayes", options);
+  if (!bayes.ok()) return bayes.status();
+  SearchSetup setup;
+  setup.start = walk.history().front().position;
+  setup.background_cps = background_cps;
+  setup.background_uncertainty = uncertainty;
+  if (absl::Status s = (*bayes)->Reset(area, setup); !s.ok()) return s;
+  return (*bayes)->LearnedBackground(walk).value_or(background_cps);
+}
+
 // The estimate a survey ends with, from its measurements alone and without a planner: the same
 // fit the planner makes at EndSearch (the running estimate, then RefineEstimate). The
-// background and intensity range are a log's own unless given.
-int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
+// background, how well it is known and the intensity range are a log's own unless given; a
+// background known only roughly is learned from the counts, as the survey's bayes session did.
+int Estimate(const EstimateFlags& f, bool background_given, bool uncertainty_given,
+             bool range_given) {
   absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
   if (!area.ok()) return Fail(area.status());
   std::ifstream file;
@@ -464,7 +488,9 @@ int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
   }
   const std::optional<SurveySettings>& logged = record->settings;
   RunningEstimatorOptions o;
-  o.background_cps = background_given || !logged ? f.background : logged->background_cps;
+  const double told = background_given || !logged ? f.background : logged->background_cps;
+  const double uncertainty =
+      uncertainty_given || !logged ? f.background_uncertainty : logged->background_uncertainty;
   const std::vector<double> range =
       range_given || !logged ? f.intensity_range : logged->intensity_range;
   if (range.size() == 2) {
@@ -475,6 +501,13 @@ int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
     o.min_intensity_cps = range[0];
     o.max_intensity_cps = range[1];
   }
+  o.background_cps = told;
+  if (uncertainty > 0.0) {
+    absl::StatusOr<double> learned =
+        LearnedBackground(*area, record->walk, told, uncertainty, range);
+    if (!learned.ok()) return Fail(learned.status());
+    o.background_cps = *learned;
+  }
   const RunningEstimate running = EstimateRunning(CandidateGrid(*area), record->walk, o);
   absl::StatusOr<SourceEstimate> e = RefineEstimate(*area, record->walk.history(), o, &running);
   if (!e.ok()) return Fail(e.status());
@@ -482,6 +515,8 @@ int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
   if (f.json) {
     PrintJson({{"measurements", count},
                {"background_cps", o.background_cps},
+               {"told_background_cps", told},
+               {"background_uncertainty", uncertainty},
                {"intensity_range", range.size() == 2 ? nlohmann::json(range) : nullptr},
                {"dropped_unfinished_line", record->dropped_unfinished_line},
                {"estimate", EstimateToJson(*e)}});
@@ -491,9 +526,13 @@ int Estimate(const EstimateFlags& f, bool background_given, bool range_given) {
   marks.path = record->walk.history();
   marks.estimate = *e;
   std::printf("%s", DrawSearchMap(*area, marks).c_str());
+  const std::string background =
+      uncertainty > 0.0 ? absl::StrFormat("%.1f cps learned from the counts (told %g cps)",
+                                          o.background_cps, told)
+                        : absl::StrFormat("%g cps", o.background_cps);
   std::printf(
-      "%d measurements of %s, background %g cps, intensity range %s\n", count, name.c_str(),
-      o.background_cps,
+      "%d measurements of %s, background %s, intensity range %s\n", count, name.c_str(),
+      background.c_str(),
       range.size() == 2 ? absl::StrCat(range[0], "-", range[1], " cps").c_str() : "default");
   PrintFinalEstimate(*e);
   return 0;
@@ -806,13 +845,21 @@ int Main(int argc, char** argv) {
           ->delimiter(',')
           ->expected(2)
           ->check(Positive());
+  CLI::Option* estimate_uncertainty =
+      estimate
+          ->add_option("--background-uncertainty", ef.background_uncertainty,
+                       "how well the background is known (as survey's option): above 0 it is "
+                       "learned from the counts, as the survey's bayes session learned it")
+          ->default_str("the log's, else 0")
+          ->check(CLI::Range(0.0, 1.0));
   estimate->add_option("--dwell", ef.dwell, "seconds of a measurement whose line gives no DWELL")
       ->capture_default_str()
       ->check(Positive());
   estimate->add_flag("--json", ef.json, "print the estimate as JSON");
   estimate->footer(
       "A log's first line names the area and the settings of its survey: another area is "
-      "refused, and its background and intensity range are used unless given here. A last line "
+      "refused, and its background, background uncertainty and intensity range are used unless "
+      "given here. A last line "
       "that a crash cut short is dropped, as a survey started again with the log drops it. "
       "Example: radsearch estimate --layout one-wall walk.log");
 
@@ -928,7 +975,8 @@ int Main(int argc, char** argv) {
   if (survey->parsed())
     return on(vf.plan.server, [&](const ChannelPtr& c) { return Survey(c, vf); });
   if (estimate->parsed()) {
-    return Estimate(ef, estimate_background->count() > 0, estimate_range->count() > 0);
+    return Estimate(ef, estimate_background->count() > 0, estimate_uncertainty->count() > 0,
+                    estimate_range->count() > 0);
   }
   if (policies->parsed())
     return on(server_planner, [&](const ChannelPtr& c) { return Policies(c, json); });

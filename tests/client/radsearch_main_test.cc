@@ -342,6 +342,31 @@ TEST_F(RadsearchCliTest, AnEstimateFromASurveysLogIsTheSurveysFinalEstimate) {
   EXPECT_NE(r.err.find("dropped its last line, which a crash cut short"), std::string::npos)
       << r.err;
   EXPECT_NE(r.out.find("S start  D detector  o visited"), std::string::npos) << r.out;  // The map.
+  // A survey told its background roughly learned it; its log's estimate learns it alike.
+  const std::string rough = dir_.str() + "/rough.log";
+  const Result learned =
+      Cli("survey --layout one-wall --policy bayes --background 18 --background-uncertainty 0.2 "
+          "--json --log " +
+          rough + planner_addr_ + Input("rough", "25\n30\n45\n70\n120\n200\n"));
+  ASSERT_EQ(learned.code, 0) << learned.err;
+  const nlohmann::json rough_survey = nlohmann::json::parse(learned.out);
+  ASSERT_FALSE(rough_survey["estimate"].is_null()) << learned.out;
+  r = Cli("estimate --layout one-wall --json " + rough);
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["told_background_cps"], 18.0);
+  EXPECT_EQ(j["background_uncertainty"], 0.2);
+  EXPECT_NEAR(j["background_cps"].get<double>(), rough_survey["background_cps"].get<double>(),
+              1e-9);
+  EXPECT_NE(j["background_cps"].get<double>(), 18.0);  // Learned, not taken as told.
+  for (const char* field : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
+    const double want = rough_survey["estimate"][field];
+    EXPECT_NEAR(j["estimate"][field].get<double>(), want, 1e-6 * std::abs(want)) << field;
+  }
+  // Told it as known here, the estimate takes it as known.
+  r = Cli("estimate --layout one-wall --background-uncertainty 0 --json " + rough);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["background_cps"], 18.0);
   // Lines from elsewhere, on standard input: background only.
   r = Cli("estimate --json" + Input("quiet", "0,0 25\n1,0 24\n1,1 26 1\n"));
   ASSERT_EQ(r.code, 0) << r.err;
