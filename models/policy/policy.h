@@ -32,7 +32,7 @@ struct SearchSetup {
 };
 
 // OK when setup.background_cps is finite and above 0, as a policy that models the counts
-// needs it; else INVALID_ARGUMENT naming `who`.
+// needs it, and its uncertainty in 0..1; else INVALID_ARGUMENT naming `who`.
 inline absl::Status CheckBackground(const SearchSetup& setup, const std::string& who) {
   if (!(setup.background_cps > 0.0 && std::isfinite(setup.background_cps))) {
     return absl::InvalidArgumentError(who + " needs a finite background rate above 0 cps");
