@@ -161,15 +161,28 @@ absl::StatusOr<std::unique_ptr<Policy>> PolicyRegistry::Create(const std::string
   }
   if ((options.min_intensity_cps || options.max_intensity_cps) &&
       !it->second.info.takes_intensity_range) {
-    std::vector<std::string> takers;
-    for (const auto& [n, e] : entries_) {
-      if (e.info.takes_intensity_range) takers.push_back(n);
-    }
-    return absl::InvalidArgumentError(absl::StrCat(
-        "policy '", name,
-        "' takes no intensity range; policies that do: ", absl::StrJoin(takers, ", ")));
+    return absl::InvalidArgumentError(absl::StrCat("policy '", name,
+                                                   "' takes no intensity range; policies that do: ",
+                                                   NamesWith(&PolicyInfo::takes_intensity_range)));
   }
   return it->second.factory(options);
+}
+
+std::string PolicyRegistry::NamesWith(bool PolicyInfo::*flag) const {
+  std::vector<std::string> names;
+  for (const auto& [n, e] : entries_) {
+    if (e.info.*flag) names.push_back(n);
+  }
+  return absl::StrJoin(names, ", ");
+}
+
+absl::Status PolicyRegistry::CheckBackgroundUncertainty(const std::string& name,
+                                                        double uncertainty) const {
+  const PolicyInfo* info = Find(name);
+  if (uncertainty == 0.0 || info == nullptr || info->learns_background) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("policy '", name, "' takes the background as known; policies that learn it: ",
+                   NamesWith(&PolicyInfo::learns_background)));
 }
 
 std::vector<PolicyInfo> PolicyRegistry::List() const {

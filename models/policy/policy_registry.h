@@ -90,6 +90,10 @@ class PolicyRegistry {
   absl::StatusOr<std::unique_ptr<Policy>> Create(const std::string& name,
                                                  const PolicyOptions& options = {}) const;
 
+  // OK unless `uncertainty` (SearchSetup::background_uncertainty) is above 0 for a known
+  // policy that takes the background as known: INVALID_ARGUMENT naming those that learn it.
+  absl::Status CheckBackgroundUncertainty(const std::string& name, double uncertainty) const;
+
   std::vector<PolicyInfo> List() const;
   // The policies a live session may use (not evaluation_only), as "a, b, c": all of them, or
   // only those that do (true) or do not (false) run a trained model.
@@ -104,6 +108,8 @@ class PolicyRegistry {
   void Register(PolicyInfo info, PolicyFactory factory);
 
  private:
+  // The registered names whose info has `flag` set, comma-separated.
+  std::string NamesWith(bool PolicyInfo::*flag) const;
   struct Entry {
     PolicyInfo info;
     PolicyFactory factory;

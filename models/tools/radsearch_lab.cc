@@ -202,17 +202,6 @@ SearchOptions ToSearchOptions(const CommonFlags& f) {
   return o;
 }
 
-// --background-uncertainty is for the navigators that learn the background.
-absl::Status CheckBackgroundUncertainty(const CommonFlags& f) {
-  const PolicyInfo* info = PolicyRegistry::Global().Find(f.policy);
-  if (f.background_uncertainty == 0.0 || info == nullptr || info->learns_background) {
-    return absl::OkStatus();
-  }
-  return absl::InvalidArgumentError(
-      absl::StrCat("policy '", f.policy,
-                   "' takes the background as known; --background-uncertainty is for bayes"));
-}
-
 // A one-line error and exit code 1.
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "radsearch-lab: %s\n", std::string(status.message()).c_str());
@@ -250,7 +239,11 @@ int RunSimulate(const CommonFlags& f, const std::string& source_text) {
   absl::StatusOr<std::unique_ptr<Policy>> policy =
       PolicyRegistry::Global().Create(f.policy, ToPolicyOptions(f));
   if (!policy.ok()) return Fail(policy.status());
-  if (absl::Status s = CheckBackgroundUncertainty(f); !s.ok()) return Fail(s);
+  if (absl::Status s =
+          PolicyRegistry::Global().CheckBackgroundUncertainty(f.policy, f.background_uncertainty);
+      !s.ok()) {
+    return Fail(s);
+  }
   EpisodeSpec spec{loaded->start, *source, f.intensity, DeriveSeed(f.seed, 1)};
   const SearchOptions options = ToSearchOptions(f);
   absl::StatusOr<SearchRecord> record =
@@ -301,7 +294,11 @@ absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Area
     }
     scenarios.emplace(loaded.area, loaded.start, f.intensity, *source);
   }
-  if (absl::Status s = CheckBackgroundUncertainty(f); !s.ok()) return s;
+  if (absl::Status s =
+          PolicyRegistry::Global().CheckBackgroundUncertainty(f.policy, f.background_uncertainty);
+      !s.ok()) {
+    return s;
+  }
   EvaluationOptions options;
   options.policy = f.policy;
   options.policy_options = ToPolicyOptions(f);

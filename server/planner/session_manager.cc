@@ -124,11 +124,10 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
         absl::StrCat("background_uncertainty must be in 0..1 (0 = the background is known), got ",
                      params.background_uncertainty));
   }
-  if (params.background_uncertainty != 0.0 && !info->learns_background) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("policy '", policy_name,
-                     "' takes the background as known; leave background_uncertainty 0 or use a "
-                     "policy that learns it (radsearch policies)"));
+  if (absl::Status s =
+          policies.CheckBackgroundUncertainty(policy_name, params.background_uncertainty);
+      !s.ok()) {
+    return s;
   }
   if (!info->uses_model && (!params.model.empty() || params.model_version != 0)) {
     return absl::InvalidArgumentError(

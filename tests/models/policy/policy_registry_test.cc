@@ -170,6 +170,25 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityRange) {
   EXPECT_GE(refused, 5);  // dqn, gradient, oracle, uniform1-3.
 }
 
+TEST(PolicyRegistryTest, OnlyAPolicyThatLearnsTheBackgroundTakesAnUncertaintyAboutIt) {
+  const PolicyRegistry& r = PolicyRegistry::Global();
+  int refused = 0;
+  for (const PolicyInfo& info : r.List()) {
+    EXPECT_TRUE(r.CheckBackgroundUncertainty(info.name, 0.0).ok()) << info.name;
+    const absl::Status s = r.CheckBackgroundUncertainty(info.name, 0.2);
+    if (info.learns_background) {
+      EXPECT_TRUE(s.ok()) << info.name << ": " << s;
+      continue;
+    }
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << info.name;
+    EXPECT_NE(s.message().find("takes the background as known; policies that learn it: bayes"),
+              std::string::npos)
+        << s.message();
+    ++refused;
+  }
+  EXPECT_GE(refused, 5);
+}
+
 TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
   // A weak and a strong measurement in the middle of a corridor (background 25 cps): the
   // first leaves the weak-signal weight in force, the second the strong-signal one.
