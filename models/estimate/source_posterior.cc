@@ -54,6 +54,9 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
     inverse_rate_sum_.setZero(levels_, num_positions());
     s2_.setZero(levels_, num_positions());
   }
+  // Where b is known these stay as they are; Normalize updates them where it is not.
+  background_mean_ = options_.background_cps;
+  node_background_.assign(static_cast<size_t>(area.num_nodes()), options_.background_cps);
   gains_.resize(static_cast<size_t>(area.num_nodes()));
 }
 
@@ -89,19 +92,18 @@ void SourcePosterior::Observe(const Measurement& m) {
     scratch.matrix().noalias() = intensity * gain.segment(first, n);  // I g
     // log(1 + x) in place of log1p(x) spares log1p's division; rounding 1 + x costs at
     // most 6e-8 nats per count, far below anything the posterior resolves.
-    if (options_.background_uncertainty > 0.0) {
-      thread_local Eigen::ArrayXXf relative, inverse;
-      relative = 1.0f + scratch * (1.0f / b);  // lambda0 / b
-      log_post_.middleCols(first, n) += y * relative.log() - t * scratch;
-      inverse = relative.inverse() * (1.0f / b);  // 1 / lambda0
+    log_post_.middleCols(first, n) += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
+    if (options_.background_uncertainty > 0.0) {  // S1 and S2 (see the class comment).
+      thread_local Eigen::ArrayXXf inverse;
+      inverse = (b + scratch).inverse();  // 1 / lambda0
       inverse_rate_sum_.middleCols(first, n) += y * inverse;
       s2_.middleCols(first, n) += y * inverse.square();
-    } else {
-      log_post_.middleCols(first, n) += y * (1.0f + scratch * (1.0f / b)).log() - t * scratch;
     }
   }
-  dwell_sum_ += m.dwell_seconds;
-  if (options_.background_uncertainty > 0.0) history_.push_back(m);
+  if (options_.background_uncertainty > 0.0) {
+    dwell_sum_ += m.dwell_seconds;
+    history_.push_back(m);
+  }
   if (options_.narrow_peaks) {  // The closed form's statistics.
     const Eigen::Map<const Eigen::ArrayXf> g_array(g.data(), np);
     exposure_ += t * g_array;
@@ -250,8 +252,6 @@ void SourcePosterior::Normalize() const {
     node_mass_[position_node_[i]] += position_mass_[i];
   }
   grid_scale_ *= scale;
-  background_mean_ = options_.background_cps;
-  node_background_.assign(static_cast<size_t>(area_.num_nodes()), options_.background_cps);
   if (uncertain) {
     // Per position, b's mean over its levels by their grid weights, then over the positions
     // of each node and of the area by their masses. Where the closed form holds a position's
