@@ -196,30 +196,43 @@ void SourcePosterior::Normalize() const {
   // With an uncertain background: per hypothesis, log b's most likely shift beta (the
   // likelihood taken quadratic in it; see the class comment) and the log posterior with b
   // integrated out. Per thread, as a planner holds many posteriors.
-  thread_local Eigen::ArrayXXf beta, e, marginal;  // e = exp(beta)
+  thread_local Eigen::ArrayXXf e, marginal;             // e = exp(beta)
+  float top = -std::numeric_limits<float>::infinity();  // The largest log mass.
   if (uncertain) {
     const float b0 = static_cast<float>(options_.background_cps);
     const float u = static_cast<float>(options_.background_uncertainty);
     const float prior = 1.0f / (u * u);                            // beta's prior precision.
     const float background = b0 * static_cast<float>(dwell_sum_);  // T b0
-    thread_local Eigen::ArrayXXf h1, h2, curvature;
-    h1 = b0 * inverse_rate_sum_;
-    h2 = (h1 - b0 * b0 * s2_).max(0.0f) - prior;  // The log term's, and the prior's.
-    beta.setZero(levels_, num_positions());
-    e.setOnes(levels_, num_positions());
-    for (int step = 0; step < kBackgroundNewtonSteps; ++step) {
-      curvature = (h2 - background * e).min(-prior);
-      beta = (beta - (h1 + h2 * beta - background * e) / curvature)
-                 .max(-kBackgroundReach * u)
-                 .min(kBackgroundReach * u);
-      e = beta.exp();
+    e.resize(levels_, np);
+    marginal.resize(levels_, np);
+    // In blocks of positions whose temporaries stay in the cache: every step below is
+    // elementwise, so the blocks give the same figures as one pass over the whole grid.
+    constexpr int kBlock = 128;
+    thread_local Eigen::ArrayXXf h1, h2, beta, curvature;
+    for (int first = 0; first < np; first += kBlock) {
+      const int n = std::min(kBlock, np - first);
+      auto eb = e.middleCols(first, n);
+      h1 = b0 * inverse_rate_sum_.middleCols(first, n);
+      h2 = (h1 - b0 * b0 * s2_.middleCols(first, n)).max(0.0f) - prior;  // Log term, prior.
+      beta.setZero(levels_, n);
+      eb.setOnes();
+      for (int step = 0; step < kBackgroundNewtonSteps; ++step) {
+        curvature = (h2 - background * eb).min(-prior);
+        beta = (beta - (h1 + h2 * beta - background * eb) / curvature)
+                   .max(-kBackgroundReach * u)
+                   .min(kBackgroundReach * u);
+        eb = beta.exp();
+      }
+      curvature = (h2 - background * eb).min(-prior);
+      auto block = marginal.middleCols(first, n);
+      block = log_post_.middleCols(first, n) + h1 * beta + 0.5f * h2 * beta.square() -
+              background * (eb - 1.0f) - 0.5f * (curvature * (-1.0f / prior)).log();
+      top = std::max(top, block.maxCoeff());
     }
-    curvature = (h2 - background * e).min(-prior);
-    marginal = log_post_ + h1 * beta + 0.5f * h2 * beta.square() - background * (e - 1.0f) -
-               0.5f * (curvature * (-1.0f / prior)).log();
+  } else {
+    top = log_post_.maxCoeff();
   }
   const Eigen::ArrayXXf& log_post = uncertain ? marginal : log_post_;
-  const float top = log_post.maxCoeff();
   p = (log_post - top).exp();  // Unnormalised; the masses below are divided by the total.
   // Column sums as a vector-matrix product (vectorised; colwise().sum() is not).
   const Eigen::RowVectorXf sums = Eigen::RowVectorXf::Ones(levels_) * p.matrix();
