@@ -20,6 +20,7 @@
 #include "client/survey_log.h"
 #include "client/trainer_client.h"
 #include "models/estimate/running_estimator.h"
+#include "models/estimate/source_plane.h"
 #include "models/eval/search_json.h"
 #include "models/eval/text_map.h"
 #include "models/policy/policy_registry.h"
@@ -132,7 +133,7 @@ struct PlanFlags {
   std::string model;
   int model_version = 0;
   double background = 25.0;
-  double background_uncertainty = 0.0;  // bayes: log b's standard deviation; 0 = known.
+  double background_uncertainty = 0.0;  // bayes, dqn: log b's standard deviation; 0 = known.
   int max_steps = 100;
   std::uint64_t seed = 1;
   std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
@@ -157,10 +158,11 @@ void AddPlanOptions(CLI::App* command, PlanFlags& f, const std::string& seed_hel
       ->check(Positive());
   command
       ->add_option("--background-uncertainty", f.background_uncertainty,
-                   "bayes only: how well --background is known, as the standard deviation of "
-                   "log b (0.2: to within about 20 %); the policy learns the background from the "
-                   "counts. A background stated too low otherwise rules out the ground that "
-                   "walls hide (default 0: known exactly)")
+                   "bayes, and dqn with a source-plane model (the shipped one): how well "
+                   "--background is known, as the standard deviation of log b (0.2: to within "
+                   "about 20 %); the policy learns the background from the counts. A background "
+                   "stated too low otherwise rules out the ground that walls hide (default 0: "
+                   "known exactly)")
       ->check(CLI::Range(0.0, 1.0));
   command->add_option("--max-steps", f.max_steps, "moves at most")
       ->capture_default_str()
@@ -440,11 +442,18 @@ struct EstimateFlags {
   bool json = false;
 };
 
-// The background a bayes session told `background_cps` to within `uncertainty` learns from
-// `walk`, as the planner gives it to its estimates (Policy::LearnedBackground).
+// The background a session told `background_cps` to within `uncertainty` learns from `walk`,
+// as the planner gives it to its estimates (Policy::LearnedBackground): from the source
+// plane's posterior where a model ran the survey (dqn; `ran_model`), else from bayes's.
 absl::StatusOr<double> LearnedBackground(const Area& area, const SearchState& walk,
                                          double background_cps, double uncertainty,
-                                         const std::vector<double>& range) {
+                                         const std::vector<double>& range, bool ran_model) {
+  if (ran_model) {  // The plane's posterior does not depend on the network's weights.
+    SourcePlane plane;
+    plane.Reset(area, background_cps, uncertainty);
+    plane.CatchUp(walk);
+    return plane.BackgroundMean();
+  }
   PolicyOptions options;
   if (range.size() == 2) {
     options.min_intensity_cps = range[0];
@@ -463,7 +472,7 @@ absl::StatusOr<double> LearnedBackground(const Area& area, const SearchState& wa
 // The estimate a survey ends with, from its measurements alone and without a planner: the same
 // fit the planner makes at EndSearch (the running estimate, then RefineEstimate). The
 // background, how well it is known and the intensity range are a log's own unless given; a
-// background known only roughly is learned from the counts, as the survey's bayes session did.
+// background known only roughly is learned from the counts, as the survey's session did.
 int Estimate(const EstimateFlags& f, bool background_given, bool uncertainty_given,
              bool range_given) {
   absl::StatusOr<Area> area = LoadLayout(f.layout, ShippedLayoutDir());
@@ -503,8 +512,8 @@ int Estimate(const EstimateFlags& f, bool background_given, bool uncertainty_giv
   }
   o.background_cps = told;
   if (uncertainty > 0.0) {
-    absl::StatusOr<double> learned =
-        LearnedBackground(*area, record->walk, told, uncertainty, range);
+    absl::StatusOr<double> learned = LearnedBackground(*area, record->walk, told, uncertainty,
+                                                       range, record->pinned.has_value());
     if (!learned.ok()) return Fail(learned.status());
     o.background_cps = *learned;
   }
@@ -849,7 +858,7 @@ int Main(int argc, char** argv) {
       estimate
           ->add_option("--background-uncertainty", ef.background_uncertainty,
                        "how well the background is known (as survey's option): above 0 it is "
-                       "learned from the counts, as the survey's bayes session learned it")
+                       "learned from the counts, as the survey's session learned it")
           ->default_str("the log's, else 0")
           ->check(CLI::Range(0.0, 1.0));
   estimate->add_option("--dwell", ef.dwell, "seconds of a measurement whose line gives no DWELL")

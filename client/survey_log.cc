@@ -184,6 +184,14 @@ absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& nam
       record.settings = *std::move(settings);
       continue;
     }
+    if (std::optional<absl::string_view> pin = Between(line, kPinStart)) {
+      record.pinned = ParseModelVersion(*pin);
+      if (!record.pinned) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where(), "'", line, "' is no model version"));
+      }
+      continue;
+    }
     absl::StatusOr<std::optional<Measurement>> m =
         ParseMeasurementLine(line, kUnnamed, dwell_seconds);
     if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat(where(), m.status().message()));

@@ -47,13 +47,21 @@ std::string SurveyLogHeader(const SurveySettings& s);
 // The settings in a line SurveyLogHeader wrote; INVALID_ARGUMENT for any other line.
 absl::StatusOr<SurveySettings> ParseSurveyLogHeader(const std::string& line);
 
+// The model version the planner pinned a survey to (SurveyLog::Pin).
+struct PinnedModel {
+  std::string model;
+  int version = 0;
+};
+
 // A survey's walk read back whole, for an estimate after it: a log SurveyLog wrote, or any
 // lines of `X,Y COUNTS [DWELL]` (blank and '#' lines skipped), each naming the node it was
 // taken at, in the order of the walk.
 struct SurveyRecord {
   explicit SurveyRecord(const Area& area) : walk(area) {}
   std::optional<SurveySettings> settings;  // From a log's header.
-  SearchState walk;                        // The measurements.
+  // From a log's pin line: the survey ran a model (policy dqn).
+  std::optional<PinnedModel> pinned;
+  SearchState walk;  // The measurements.
   // A log whose last line a crash cut short: that line was dropped (as SurveyLog::Open drops
   // it).
   bool dropped_unfinished_line = false;
@@ -65,12 +73,6 @@ struct SurveyRecord {
 // log of a survey of another area.
 absl::StatusOr<SurveyRecord> ReadSurvey(std::istream& in, const std::string& name, const Area& area,
                                         double dwell_seconds);
-
-// The model version the planner pinned a survey to (SurveyLog::Pin).
-struct PinnedModel {
-  std::string model;
-  int version = 0;
-};
 
 // The file: its first line `header`, which says what survey it is, then one measurement per
 // line as FormatMeasurementLine writes it, and the '#' line of Pin once the planner has pinned

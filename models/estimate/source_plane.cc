@@ -13,9 +13,10 @@ SourcePosteriorOptions SourcePlane::PosteriorOptions() {
   return o;
 }
 
-void SourcePlane::Reset(const Area& area, double background_cps) {
+void SourcePlane::Reset(const Area& area, double background_cps, double background_uncertainty) {
   SourcePosteriorOptions o = PosteriorOptions();
   o.background_cps = background_cps;
+  o.background_uncertainty = background_uncertainty;
   posterior_.emplace(area, o);
   observed_ = 0;
   values_ready_ = false;

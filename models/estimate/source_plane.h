@@ -26,8 +26,10 @@ class SourcePlane {
   static constexpr int kPlanes = SearchState::kLogRatePlanes + 1;
   static SourcePosteriorOptions PosteriorOptions();
 
-  // Starts over on `area`, with measurements over a background of `background_cps`.
-  void Reset(const Area& area, double background_cps);
+  // Starts over on `area`, with measurements over a background of `background_cps`, known
+  // to within `background_uncertainty` (SourcePosteriorOptions::background_uncertainty; 0 =
+  // exactly), in which case the posterior learns it from the counts.
+  void Reset(const Area& area, double background_cps, double background_uncertainty = 0.0);
   // Adds the measurements of `state` not yet seen (the state must be the same search).
   void CatchUp(const SearchState& state);
   // Measurements taken in so far.
@@ -35,6 +37,8 @@ class SourcePlane {
 
   // Node values 0..255, row-major like Area::Index (requires Reset).
   const std::vector<std::uint8_t>& Values();
+  // The posterior mean of the background (cps): the told one where it is known.
+  double BackgroundMean() const { return posterior_->BackgroundMean(); }
 
   // Writes node values of `area` (row-major, area.num_nodes() of them) as one plane of
   // out_width x out_height floats in [0, 1], placed like SearchState::WriteNetworkInput

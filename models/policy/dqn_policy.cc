@@ -35,11 +35,16 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
         "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
   source_plane_.reset();
+  background_uncertainty_ = setup.background_uncertainty;
   if (planes == SourcePlane::kPlanes) {
     if (absl::Status s = CheckBackground(setup, "a dqn model with the source plane"); !s.ok()) {
       return s;
     }
-    source_plane_.emplace().Reset(area, setup.background_cps);
+    source_plane_.emplace().Reset(area, setup.background_cps, setup.background_uncertainty);
+  } else if (setup.background_uncertainty > 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "this dqn model takes the background as known: only a model with the source plane (",
+        SourcePlane::kPlanes, " input planes) learns it from the counts"));
   }
   return absl::OkStatus();
 }
@@ -67,6 +72,12 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
                     scratch.input.data());
   const float* q = network_->Forward(scratch.input.data(), 1, &scratch.ws);
   return {q[0], q[1], q[2], q[3]};
+}
+
+std::optional<double> DqnPolicy::LearnedBackground(const SearchState& state) {
+  if (!source_plane_ || !(background_uncertainty_ > 0.0)) return std::nullopt;
+  source_plane_->CatchUp(state);
+  return source_plane_->BackgroundMean();
 }
 
 std::optional<Move> DqnPolicy::NextMove(const SearchState& state) {

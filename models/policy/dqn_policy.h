@@ -20,7 +20,9 @@ namespace radsearch {
 // a forward pass belong to the calling thread, so an idle policy holds no memory beyond
 // its pointer (a planner keeps thousands of them), except with a model that takes the
 // source plane: the policy then keeps that plane's posterior for its search (about 0.3 MB
-// on 10 x 10, updated once per measurement).
+// on 10 x 10, updated once per measurement), which learns a background told only roughly
+// (SearchSetup::background_uncertainty) as bayes's does. A model without the plane takes the
+// background as known.
 class DqnPolicy final : public Policy {
  public:
   // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
@@ -38,6 +40,8 @@ class DqnPolicy final : public Policy {
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return source_plane_.has_value(); }
+  // With the source plane and an uncertain background: the plane's posterior mean of b.
+  std::optional<double> LearnedBackground(const SearchState& state) override;
 
   // Q-values of the four moves (indexed by Move) for `state` (of the search Reset began,
   // when the model takes the source plane).
@@ -51,6 +55,7 @@ class DqnPolicy final : public Policy {
   std::shared_ptr<const nn::QNetwork> network_;
   float revisit_penalty_;
   std::optional<SourcePlane> source_plane_;  // Models with the source plane only.
+  double background_uncertainty_ = 0.0;      // SearchSetup::background_uncertainty.
 };
 
 // The index of the largest of `q` among the moves from `position` that stay on free

@@ -26,8 +26,8 @@ struct SearchSetup {
   // counts (bayes; dqn with a source-plane model).
   double background_cps = 25.0;
   // How well that rate is known: the standard deviation of log b about log background_cps
-  // (0.3: to within about 30 %), for policies that can learn it from the counts (bayes);
-  // 0 = known exactly.
+  // (0.3: to within about 30 %), for policies that can learn it from the counts (bayes; dqn
+  // with a source-plane model); 0 = known exactly.
   double background_uncertainty = 0.0;
 };
 

@@ -68,7 +68,8 @@ PolicyRegistry MakeBuiltins() {
              });
   r.Register(
       {"dqn", "the learned double-Q-network navigator (the paper's QL)",
-       /*evaluation_only=*/false, /*uses_model=*/true},
+       /*evaluation_only=*/false, /*uses_model=*/true, /*takes_intensity_range=*/false,
+       /*learns_background=*/true},
       [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
         std::shared_ptr<const nn::QNetwork> net = o.network;
         if (!net) {

@@ -73,7 +73,8 @@ struct PolicyInfo {
   // Models the source's intensity and takes PolicyOptions::min/max_intensity_cps.
   bool takes_intensity_range = false;
   // Learns the background from the counts where it is uncertain
-  // (SearchSetup::background_uncertainty); other policies take it as known.
+  // (SearchSetup::background_uncertainty); other policies take it as known. (dqn: only with
+  // a model that reads the source plane; its Reset refuses an uncertainty for another.)
   bool learns_background = false;
   // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
   // the model.)

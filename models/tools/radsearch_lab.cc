@@ -49,7 +49,7 @@ struct CommonFlags {
   int max_steps = 100;
   double background = 25.0;
   double told_background = 0.0;  // What the navigator and the estimate are told; 0 = background.
-  double background_uncertainty = 0.0;  // bayes: how well it knows the told background.
+  double background_uncertainty = 0.0;  // bayes, dqn: how well it knows the told background.
   double dwell = 1.0;
   bool json = false;
 };
@@ -155,9 +155,9 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
                   "background figure is off (default: the true one)")
       ->check(Positive());
   cmd->add_option("--background-uncertainty", f->background_uncertainty,
-                  "bayes: how well the background is known, the standard deviation of log b "
-                  "about the told one (0.3: to within about 30 %); the navigator learns b from "
-                  "the counts (default 0: known exactly)")
+                  "bayes, and dqn with a source-plane model: how well the background is known, "
+                  "the standard deviation of log b about the told one (0.3: to within about "
+                  "30 %); the navigator learns b from the counts (default 0: known exactly)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--dwell", f->dwell, "Seconds per measurement")
       ->check(CLI::Range(1e-3, 3600.0))

@@ -342,27 +342,35 @@ TEST_F(RadsearchCliTest, AnEstimateFromASurveysLogIsTheSurveysFinalEstimate) {
   EXPECT_NE(r.err.find("dropped its last line, which a crash cut short"), std::string::npos)
       << r.err;
   EXPECT_NE(r.out.find("S start  D detector  o visited"), std::string::npos) << r.out;  // The map.
-  // A survey told its background roughly learned it; its log's estimate learns it alike.
-  const std::string rough = dir_.str() + "/rough.log";
-  const Result learned =
-      Cli("survey --layout one-wall --policy bayes --background 18 --background-uncertainty 0.2 "
-          "--json --log " +
-          rough + planner_addr_ + Input("rough", "25\n30\n45\n70\n120\n200\n"));
-  ASSERT_EQ(learned.code, 0) << learned.err;
-  const nlohmann::json rough_survey = nlohmann::json::parse(learned.out);
-  ASSERT_FALSE(rough_survey["estimate"].is_null()) << learned.out;
-  r = Cli("estimate --layout one-wall --json " + rough);
-  ASSERT_EQ(r.code, 0) << r.err;
-  j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["told_background_cps"], 18.0);
-  EXPECT_EQ(j["background_uncertainty"], 0.2);
-  EXPECT_NEAR(j["background_cps"].get<double>(), rough_survey["background_cps"].get<double>(),
-              1e-9);
-  EXPECT_NE(j["background_cps"].get<double>(), 18.0);  // Learned, not taken as told.
-  for (const char* field : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
-    const double want = rough_survey["estimate"][field];
-    EXPECT_NEAR(j["estimate"][field].get<double>(), want, 1e-6 * std::abs(want)) << field;
+  // A survey told its background roughly learned it; its log's estimate learns it alike, with
+  // the posterior the survey's policy learned it with (dqn: its source plane's).
+  const auto rough_log = [this](const std::string& policy) {
+    return dir_.str() + "/rough-" + policy + ".log";
+  };
+  for (const std::string policy : {"bayes", "dqn"}) {
+    const Result learned =
+        Cli("survey --layout one-wall --policy " + policy +
+            " --background 18 --background-uncertainty 0.2 --json --log " + rough_log(policy) +
+            planner_addr_ + Input("rough", "25\n30\n45\n70\n120\n200\n"));
+    ASSERT_EQ(learned.code, 0) << learned.err;
+    const nlohmann::json rough_survey = nlohmann::json::parse(learned.out);
+    ASSERT_FALSE(rough_survey["estimate"].is_null()) << learned.out;
+    r = Cli("estimate --layout one-wall --json " + rough_log(policy));
+    ASSERT_EQ(r.code, 0) << r.err;
+    j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["told_background_cps"], 18.0);
+    EXPECT_EQ(j["background_uncertainty"], 0.2);
+    EXPECT_NEAR(j["background_cps"].get<double>(), rough_survey["background_cps"].get<double>(),
+                1e-9)
+        << policy;
+    EXPECT_NE(j["background_cps"].get<double>(), 18.0);  // Learned, not taken as told.
+    for (const char* field : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
+      const double want = rough_survey["estimate"][field];
+      EXPECT_NEAR(j["estimate"][field].get<double>(), want, 1e-6 * std::abs(want))
+          << policy << " " << field;
+    }
   }
+  const std::string rough = rough_log("bayes");
   // Told it as known here, the estimate takes it as known.
   r = Cli("estimate --layout one-wall --background-uncertainty 0 --json " + rough);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -439,7 +447,7 @@ TEST_F(RadsearchCliTest, BadInputIsAOneLineError) {
           planner_addr_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("intensity range"), std::string::npos) << r.err;
-  r = Cli("search --layout one-wall --source 8,2 --policy dqn --background-uncertainty 0.2" +
+  r = Cli("search --layout one-wall --source 8,2 --policy gradient --background-uncertainty 0.2" +
           planner_addr_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("takes the background as known"), std::string::npos) << r.err;
@@ -539,7 +547,7 @@ TEST_F(RadsearchCliTest, ModelsPoliciesHealth) {
   EXPECT_GE(policies.size(), 6u);
   for (const nlohmann::json& p : policies) {
     EXPECT_EQ(p["takes_intensity_range"].get<bool>(), p["name"] == "bayes") << p;
-    EXPECT_EQ(p["learns_background"].get<bool>(), p["name"] == "bayes") << p;
+    EXPECT_EQ(p["learns_background"].get<bool>(), p["name"] == "bayes" || p["name"] == "dqn") << p;
   }
   r = Cli("health" + planner_addr_);
   EXPECT_EQ(r.code, 0);

@@ -201,6 +201,14 @@ TEST_F(ReadSurveyTest, ALogReadsBackAsItsSettingsAndItsWalk) {
   EXPECT_EQ(r->walk.history()[1].counts, 27.0);
   EXPECT_EQ(r->walk.history()[1].dwell_seconds, 1.0);
   EXPECT_FALSE(r->dropped_unfinished_line);
+  EXPECT_FALSE(r->pinned.has_value());
+  // The model version the planner pinned the survey to: it ran a model.
+  const absl::StatusOr<SurveyRecord> pinned =
+      Read(header_ + "\n0,0 25 1\n# pinned by the planner: model dqn-10x10 version 2\n", area_);
+  ASSERT_TRUE(pinned.ok()) << pinned.status();
+  ASSERT_TRUE(pinned->pinned.has_value());
+  EXPECT_EQ(pinned->pinned->model, "dqn-10x10");
+  EXPECT_EQ(pinned->pinned->version, 2);
   // A line cut short by a crash is dropped, as SurveyLog::Open drops it.
   const absl::StatusOr<SurveyRecord> cut = Read(header_ + "\n0,0 25 1\n0,1 2", area_);
   ASSERT_TRUE(cut.ok()) << cut.status();
@@ -222,7 +230,10 @@ TEST_F(ReadSurveyTest, WhatIsNoWalkOnTheAreaIsRefusedNamingTheLine) {
       {"-1,-1 25\n", "walk.log line 1: position (-1, -1) lies off the 10 x 10 area"},
       {"0,0 lots\n", "walk.log line 1: COUNTS must be a number >= 0, got 'lots'"},
       {"# radsearch survey log: area\n0,0 25\n",
-       "walk.log line 1: '# radsearch survey log: area' is not a survey log's header"}};
+       "walk.log line 1: '# radsearch survey log: area' is not a survey log's header"},
+      {"0,0 25\n# pinned by the planner: model dqn-10x10 version x\n",
+       "walk.log line 2: '# pinned by the planner: model dqn-10x10 version x' is no model "
+       "version"}};
   for (const auto& [text, error] : cases) {
     EXPECT_NE(Refusal(text, absl::StatusCode::kInvalidArgument).find(error), std::string::npos)
         << text;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include "models/sim/radiation_field.h"
@@ -87,6 +89,38 @@ TEST(SourcePlaneTest, ReadsCountsAgainstItsBackground) {
   EXPECT_EQ(at_100[area.Index({5, 5})], 255);
   EXPECT_LT(at_100[area.Index({1, 0})], at_100[area.Index({5, 5})] / 4);
   EXPECT_GT(at_25[area.Index({1, 0})], at_25[area.Index({5, 5})]);
+}
+
+TEST(SourcePlaneTest, LearnsABackgroundToldOnlyRoughly) {
+  // Twelve measurements of 25 cps, along the bottom to (5, 0) and up to (5, 6), told 18 cps. Taken
+  // as known, the excess is a source next to the walk; told 18 to within about 20 %, the plane
+  // learns the background and is near the one told the right figure.
+  const Area area = Area::Empty(10, 10);
+  SearchState state(area);
+  for (int i = 0; i < 12; ++i) {
+    ASSERT_TRUE(state.Observe({i < 6 ? Cell{i, 0} : Cell{5, i - 5}, 25.0, 1.0}).ok());
+  }
+  auto plane = [&](double told, double uncertainty) {
+    auto p = std::make_unique<SourcePlane>();
+    p->Reset(area, told, uncertainty);
+    p->CatchUp(state);
+    return p;
+  };
+  const auto known = plane(18.0, 0.0);
+  const auto rough = plane(18.0, 0.2);
+  const auto right = plane(25.0, 0.0);
+  EXPECT_EQ(known->BackgroundMean(), 18.0);
+  EXPECT_NEAR(rough->BackgroundMean(), 25.0, 2.5);
+  auto distance = [](const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+    int sum = 0;
+    for (size_t i = 0; i < a.size(); ++i) sum += std::abs(int{a[i]} - int{b[i]});
+    return sum;
+  };
+  const std::vector<std::uint8_t>& to_right = right->Values();
+  EXPECT_LT(distance(rough->Values(), to_right), distance(known->Values(), to_right) / 4);
+  // Taken as known, the excess is a source beside the walk, and the far corner, from where no
+  // source lifts every node of the walk alike by 7 cps, is nearly ruled out.
+  EXPECT_LT(2 * known->Values()[area.Index({9, 9})], rough->Values()[area.Index({9, 9})]);
 }
 
 TEST(SourcePlaneTest, WritesPlanesWhereTheStateWritesItsOwn) {

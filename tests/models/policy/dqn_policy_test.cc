@@ -91,6 +91,45 @@ TEST(DqnPolicyTest, AFivePlaneModelSeesThePosteriorOfItsOwnSearch) {
   EXPECT_EQ(p.Reset(area, no_background).code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(DqnPolicyTest, AFivePlaneModelLearnsABackgroundToldOnlyRoughly) {
+  // Told 18 cps to within about 20 % over counts of 25 cps, the policy feeds the network the
+  // source plane of a posterior that learns the background, and hands that background on.
+  const std::shared_ptr<const nn::QNetwork> net = Network(2, SourcePlane::kPlanes);
+  const Area area = Area::Empty(10, 10);
+  SearchState s(area);
+  for (int i = 0; i < 12; ++i) {
+    ASSERT_TRUE(s.Observe({i < 6 ? Cell{i, 0} : Cell{5, i - 5}, 25, 1}).ok());
+  }
+  SearchSetup rough;
+  rough.background_cps = 18.0;
+  rough.background_uncertainty = 0.2;
+  DqnPolicy p(net);
+  ASSERT_TRUE(p.Reset(area, rough).ok());
+  SourcePlane plane;
+  plane.Reset(area, 18.0, 0.2);
+  plane.CatchUp(s);
+  std::vector<float> in(net->input_size());
+  WriteNetworkInput(s, plane.Values().data(), {12, 12, SourcePlane::kPlanes}, in.data());
+  nn::QNetwork::Workspace ws;
+  const float* q = net->Forward(in.data(), 1, &ws);
+  EXPECT_EQ(p.QValues(s), (std::array<float, kNumMoves>{q[0], q[1], q[2], q[3]}));
+  ASSERT_TRUE(p.LearnedBackground(s).has_value());
+  EXPECT_NEAR(*p.LearnedBackground(s), 25.0, 2.5);
+  EXPECT_EQ(*p.LearnedBackground(s), plane.BackgroundMean());
+  // Told it as known, the policy learns nothing.
+  rough.background_uncertainty = 0.0;
+  ASSERT_TRUE(p.Reset(area, rough).ok());
+  EXPECT_FALSE(p.LearnedBackground(s).has_value());
+  // A model without the source plane has no posterior to learn it with.
+  for (int planes : {SearchState::kNumPlanes, SearchState::kLogRatePlanes}) {
+    DqnPolicy plain(Network(1, planes));
+    rough.background_uncertainty = 0.2;
+    const absl::Status status = plain.Reset(area, rough);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << planes;
+    EXPECT_NE(status.message().find("takes the background as known"), std::string::npos) << status;
+  }
+}
+
 TEST(DqnPolicyTest, ModelsOfOtherPlaneCountsAreRefused) {
   DqnPolicy p(Network(1, 6));
   const absl::Status s = p.Reset(Area::Empty(10, 10), {});

@@ -181,7 +181,7 @@ TEST(PolicyRegistryTest, OnlyAPolicyThatLearnsTheBackgroundTakesAnUncertaintyAbo
       continue;
     }
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << info.name;
-    EXPECT_NE(s.message().find("takes the background as known; policies that learn it: bayes"),
+    EXPECT_NE(s.message().find("takes the background as known; policies that learn it: bayes, dqn"),
               std::string::npos)
         << s.message();
     ++refused;

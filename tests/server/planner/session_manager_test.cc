@@ -278,6 +278,24 @@ TEST_F(SessionManagerTest, BayesSessionsModelTheSearchsBackground) {
   EXPECT_GT(MovesOffTheWrongPolicyFor(m.get(), p, {6.3, 7.6}, 100.0, *right, *wrong), 0);
 }
 
+// The background the last of 12 answers took (Guidance.background_cps) in a session `p` that
+// measures 25 cps wherever it goes.
+double BackgroundAfterFlatCounts(SessionManager* m, const StartParams& p) {
+  absl::StatusOr<StartResult> started = m->StartSearch(p);
+  EXPECT_TRUE(started.ok()) << started.status();
+  if (!started.ok()) return 0.0;
+  Cell at = p.start;
+  absl::StatusOr<GuidanceResult> g;
+  for (int i = 0; i < 12; ++i) {
+    g = m->Observe(started->session_id, {at, 25, 1.0});
+    EXPECT_TRUE(g.ok() && g->next_move) << g.status();
+    if (!g.ok() || !g->next_move) return 0.0;
+    at = Neighbor(at, *g->next_move);
+  }
+  EXPECT_TRUE(m->EndSearch(started->session_id, false).ok());
+  return g->background_cps;
+}
+
 TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
   // Told 18 cps to within about 20 % over a true 25 cps, the planner's bayes moves are those
   // of a bayes policy told so, and not those of one that takes 18 cps as known.
@@ -291,29 +309,15 @@ TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
 
   // Its answers, and the estimates in them, take the background it learns: 25 counts a second
   // wherever it goes. Told as known, the background stays the told one.
-  for (double uncertainty : {0.2, 0.0}) {
-    p.background_uncertainty = uncertainty;
-    const std::string id = m->StartSearch(p)->session_id;
-    Cell at = p.start;
-    absl::StatusOr<GuidanceResult> g;
-    for (int i = 0; i < 12; ++i) {
-      g = m->Observe(id, {at, 25, 1.0});
-      ASSERT_TRUE(g.ok() && g->next_move) << g.status();
-      at = Neighbor(at, *g->next_move);
-    }
-    if (uncertainty > 0.0) {
-      EXPECT_NEAR(g->background_cps, 25.0, 2.5);
-    } else {
-      EXPECT_EQ(g->background_cps, 18.0);
-    }
-    ASSERT_TRUE(m->EndSearch(id, false).ok());
-  }
+  EXPECT_NEAR(BackgroundAfterFlatCounts(m.get(), p), 25.0, 2.5);
+  p.background_uncertainty = 0.0;
+  EXPECT_EQ(BackgroundAfterFlatCounts(m.get(), p), 18.0);
 
   // An uncertainty for a policy that takes the background as known, or out of 0..1, is
   // refused.
-  StartParams dqn = Params("dqn");
-  dqn.background_uncertainty = 0.2;
-  absl::Status s = m->StartSearch(dqn).status();
+  StartParams gradient = Params("gradient");
+  gradient.background_uncertainty = 0.2;
+  absl::Status s = m->StartSearch(gradient).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("takes the background as known"), std::string::npos) << s.message();
   for (double bad : {-0.1, 1.5, std::nan("")}) {
@@ -323,6 +327,29 @@ TEST_F(SessionManagerTest, BayesSessionsLearnAnUncertainBackground) {
     EXPECT_NE(s.message().find("background_uncertainty must be in 0..1"), std::string::npos)
         << s.message();
   }
+}
+
+TEST_F(SessionManagerTest, DqnSessionsWithTheSourcePlaneLearnAnUncertainBackground) {
+  // The shipped model reads the source plane, whose posterior learns the background as
+  // bayes's does; a model without it takes the background as known, and says so.
+  auto m = Make();
+  StartParams p = Params("dqn");
+  p.background_cps = 18.0;
+  p.background_uncertainty = 0.2;
+  EXPECT_NEAR(BackgroundAfterFlatCounts(m.get(), p), 25.0, 3.0);
+  p.background_uncertainty = 0.0;
+  EXPECT_EQ(BackgroundAfterFlatCounts(m.get(), p), 18.0);
+  nn::NetworkSpec spec;
+  spec.input_channels = SearchState::kNumPlanes;
+  nn::QNetwork net = *nn::QNetwork::Create(spec);
+  net.Init(1);
+  ASSERT_TRUE(ModelStore(store_dir_).Publish("three-planes", net, nlohmann::json::object()).ok());
+  registry_->Refresh();
+  p.model = "three-planes";
+  p.background_uncertainty = 0.2;
+  const absl::Status s = m->StartSearch(p).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("takes the background as known"), std::string::npos) << s.message();
 }
 
 TEST_F(SessionManagerTest, BayesSessionsTakeAnIntensityRange) {
