@@ -54,8 +54,8 @@ struct PinnedModel {
 };
 
 // A survey's walk read back whole, for an estimate after it: a log SurveyLog wrote, or any
-// lines of `X,Y COUNTS [DWELL]` (blank and '#' lines skipped), each naming the node it was
-// taken at, in the order of the walk.
+// lines of `X,Y COUNTS [DWELL]` (blank and '#' lines skipped, but for a log's header and pin
+// line), each naming the node it was taken at, in the order of the walk.
 struct SurveyRecord {
   explicit SurveyRecord(const Area& area) : walk(area) {}
   std::optional<SurveySettings> settings;  // From a log's header.

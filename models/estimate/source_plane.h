@@ -37,7 +37,9 @@ class SourcePlane {
 
   // Node values 0..255, row-major like Area::Index (requires Reset).
   const std::vector<std::uint8_t>& Values();
-  // The posterior mean of the background (cps): the told one where it is known.
+  // Whether the background was told only roughly (Reset's uncertainty above 0), and its
+  // posterior mean in cps (the told one where it is known).
+  bool LearnsBackground() const { return posterior_->options().background_uncertainty > 0.0; }
   double BackgroundMean() const { return posterior_->BackgroundMean(); }
 
   // Writes node values of `area` (row-major, area.num_nodes() of them) as one plane of

@@ -35,7 +35,6 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
         "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
   source_plane_.reset();
-  background_uncertainty_ = setup.background_uncertainty;
   if (planes == SourcePlane::kPlanes) {
     if (absl::Status s = CheckBackground(setup, "a dqn model with the source plane"); !s.ok()) {
       return s;
@@ -75,7 +74,7 @@ std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
 }
 
 std::optional<double> DqnPolicy::LearnedBackground(const SearchState& state) {
-  if (!source_plane_ || !(background_uncertainty_ > 0.0)) return std::nullopt;
+  if (!source_plane_ || !source_plane_->LearnsBackground()) return std::nullopt;
   source_plane_->CatchUp(state);
   return source_plane_->BackgroundMean();
 }

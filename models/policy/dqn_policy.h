@@ -55,7 +55,6 @@ class DqnPolicy final : public Policy {
   std::shared_ptr<const nn::QNetwork> network_;
   float revisit_penalty_;
   std::optional<SourcePlane> source_plane_;  // Models with the source plane only.
-  double background_uncertainty_ = 0.0;      // SearchSetup::background_uncertainty.
 };
 
 // The index of the largest of `q` among the moves from `position` that stay on free

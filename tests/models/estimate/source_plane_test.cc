@@ -109,6 +109,8 @@ TEST(SourcePlaneTest, LearnsABackgroundToldOnlyRoughly) {
   const auto known = plane(18.0, 0.0);
   const auto rough = plane(18.0, 0.2);
   const auto right = plane(25.0, 0.0);
+  EXPECT_FALSE(known->LearnsBackground());
+  EXPECT_TRUE(rough->LearnsBackground());
   EXPECT_EQ(known->BackgroundMean(), 18.0);
   EXPECT_NEAR(rough->BackgroundMean(), 25.0, 2.5);
   auto distance = [](const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
