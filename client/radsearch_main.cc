@@ -857,8 +857,8 @@ int Main(int argc, char** argv) {
   CLI::Option* estimate_uncertainty =
       estimate
           ->add_option("--background-uncertainty", ef.background_uncertainty,
-                       "how well the background is known (as survey's option): above 0 it is "
-                       "learned from the counts, as the survey's session learned it")
+                       "how well the background is known, as for survey: above 0 it is learned "
+                       "from the counts, as the survey's session learned it")
           ->default_str("the log's, else 0")
           ->check(CLI::Range(0.0, 1.0));
   estimate->add_option("--dwell", ef.dwell, "seconds of a measurement whose line gives no DWELL")
