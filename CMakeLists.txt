@@ -45,6 +45,7 @@ find_package(gRPC CONFIG REQUIRED)
 set(RADSEARCH_LAYOUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models/layouts")
 
 add_subdirectory(proto)
+add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(server)
 add_subdirectory(client)

@@ -3,8 +3,8 @@ add_library(radsearch_client line_detector.cc load_generator.cc planner_client.c
   survey_log.cc trainer_client.cc)
 target_include_directories(radsearch_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radsearch_client PUBLIC radsearch_server_common radsearch_eval
-  radsearch_tools_args gRPC::grpc++ absl::strings)
+  radsearch_command_line gRPC::grpc++ absl::strings)
 
 add_executable(radsearch radsearch_main.cc)
-target_link_libraries(radsearch PRIVATE radsearch_client radsearch_tools_args CLI11::CLI11
+target_link_libraries(radsearch PRIVATE radsearch_client radsearch_command_line CLI11::CLI11
   nlohmann_json::nlohmann_json)

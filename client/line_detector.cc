@@ -9,7 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "models/tools/lab_args.h"
+#include "common/command_line.h"
 
 namespace radsearch::client {
 

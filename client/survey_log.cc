@@ -16,7 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "client/line_detector.h"
-#include "models/tools/lab_args.h"
+#include "common/command_line.h"
 
 namespace radsearch::client {
 

@@ -23,6 +23,7 @@ endfunction()
 radsearch_test(support_scratch_dir_test SOURCES support/scratch_dir_test.cc)
 radsearch_test(support_captured_log_test SOURCES support/captured_log_test.cc LIBS spdlog::spdlog)
 
+add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(server)
 add_subdirectory(client)

@@ -6,5 +6,5 @@ add_library(radsearch_eval
   text_map.cc
 )
 target_link_libraries(radsearch_eval
-  PUBLIC radsearch_policy radsearch_estimate radsearch_sim nlohmann_json::nlohmann_json
+  PUBLIC radsearch_session radsearch_policy radsearch_estimate radsearch_sim nlohmann_json::nlohmann_json
          absl::str_format Threads::Threads)

@@ -17,8 +17,17 @@ EvaluationSummary Summarize(std::vector<EpisodeOutcome> outcomes) {
   double steps_found = 0.0;
   double oracle = 0.0;
   double reward = 0.0;
+  double search_steps = 0.0;
+  double stop_steps = 0.0;
   for (const EpisodeOutcome& o : outcomes) {
     steps += o.steps;
+    search_steps += o.search_steps;
+    if (o.stopped) {
+      ++s.stopped;
+      stop_steps += o.search_steps;
+      s.mean_stop_distance += o.stop_distance;
+      if (!o.stopped_on_source) ++s.wrong_stops;
+    }
     oracle += o.oracle_steps;
     reward += o.total_reward;
     if (o.found) {
@@ -43,8 +52,14 @@ EvaluationSummary Summarize(std::vector<EpisodeOutcome> outcomes) {
     s.mean_steps = steps / s.episodes;
     s.mean_oracle_steps = oracle / s.episodes;
     s.mean_reward = reward / s.episodes;
+    s.stop_failure_rate = 1.0 - static_cast<double>(s.stopped) / s.episodes;
+    s.mean_search_steps = search_steps / s.episodes;
   }
   if (s.found > 0) s.mean_steps_found = steps_found / s.found;
+  if (s.stopped > 0) {
+    s.mean_stop_steps = stop_steps / s.stopped;
+    s.mean_stop_distance /= s.stopped;
+  }
   s.outcomes = std::move(outcomes);
   return s;
 }
@@ -79,6 +94,8 @@ absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
     policies.push_back(*std::move(p));
   }
 
+  SearchOptions search = options.search;
+  if (!search.grids) search.grids = std::make_shared<CandidateGridCache>();
   std::vector<EpisodeOutcome> outcomes(options.episodes);
   std::vector<absl::Status> errors(options.episodes);
   std::atomic<int> next{0};
@@ -88,11 +105,15 @@ absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
       const std::uint64_t episode_seed = DeriveSeed(options.seed, static_cast<std::uint64_t>(i));
       const Scenario sc = scenarios.Generate(episode_seed);
       absl::StatusOr<SearchRecord> r =
-          RunSearch(sc.area, sc.spec, policy, DeriveSeed(episode_seed, 0x90), options.search);
+          RunSearch(sc.area, sc.spec, policy, DeriveSeed(episode_seed, 0x90), search);
       if (r.ok()) {
         EpisodeOutcome& o = outcomes[i];
-        o.steps = r->steps;
         o.found = r->found;
+        o.steps = r->search_time();
+        o.search_steps = r->steps;
+        o.stopped = r->stopped;
+        o.stopped_on_source = r->stopped && r->final_node == NearestNode(sc.spec.source);
+        o.stop_distance = r->final_distance;
         o.oracle_steps = r->oracle_steps;
         o.total_reward = r->total_reward;
         o.source_node = NearestNode(sc.spec.source);

@@ -36,7 +36,11 @@ struct EvaluationOptions {
   std::function<void(int done, int total)> progress;
 };
 
+// One search's two outcomes: found (the detector stood on the source's node) and stopped
+// (the stopping rule fired).
 struct EpisodeOutcome {
+  // The search time, SearchRecord::search_time(): moves to the source's node, a failure at
+  // the step limit.
   int steps = 0;
   bool found = false;
   int oracle_steps = 0;
@@ -48,14 +52,26 @@ struct EpisodeOutcome {
   double error_y = 0.0;          // |y_est - y_true|, metres.
   double error_intensity = 0.0;  // |I_est - I_true| / I_true.
   Cell source_node{};            // The node nearest the true source.
+  int search_steps = 0;  // Moves until the search ended (the rule, the limit, or the policy).
+  bool stopped = false;  // The stopping rule fired.
+  bool stopped_on_source = false;  // ... with the detector on the source's node.
+  double stop_distance = 0.0;      // Metres from the detector's last node to the source.
 };
 
 struct EvaluationSummary {
   int episodes = 0;
+  // Found: the detector stood on the source's node.
   int found = 0;
-  double failure_rate = 0.0;
-  double mean_steps = 0.0;        // Failures counted at the steps they took (the limit).
+  double failure_rate = 0.0;      // Not found.
+  double mean_steps = 0.0;        // Moves to the source's node; failures at the step limit.
   double mean_steps_found = 0.0;  // Over found episodes only (0 when none).
+  // Stopped: the stopping rule fired, ending the search as the planner ends it.
+  int stopped = 0;
+  double stop_failure_rate = 0.0;   // Not stopped by the rule (the step limit, or a scan's end).
+  double mean_search_steps = 0.0;   // Moves until the search ended, over all episodes.
+  double mean_stop_steps = 0.0;     // Over stopped episodes only (0 when none).
+  double mean_stop_distance = 0.0;  // Metres from the stop's node to the source, over stopped.
+  int wrong_stops = 0;              // Stopped with the detector off the source's node.
   double mean_oracle_steps = 0.0;
   double mean_reward = 0.0;
   // Over estimated episodes whose estimate had a signal (0 when none).

@@ -30,6 +30,10 @@ nlohmann::json PathToJson(const std::vector<Measurement>& path) {
 nlohmann::json SearchRecordToJson(const SearchRecord& record) {
   return {{"policy", record.policy},
           {"found", record.found},
+          {"found_steps", record.found ? nlohmann::json(record.found_steps) : nlohmann::json()},
+          {"stopped", record.stopped},
+          {"end", SearchEndName(record.end)},
+          {"final_distance", record.final_distance},
           {"steps", record.steps},
           {"path", PathToJson(record.path)},
           {"estimate", EstimateToJson(record.estimate)}};
@@ -42,7 +46,13 @@ nlohmann::json EvaluationToJson(const EvaluationSummary& s) {
                       {"mean_steps", s.mean_steps},
                       {"mean_steps_found", s.mean_steps_found},
                       {"mean_oracle_steps", s.mean_oracle_steps},
-                      {"mean_reward", s.mean_reward}};
+                      {"mean_reward", s.mean_reward},
+                      {"stopped", s.stopped},
+                      {"stop_failure_rate", s.stop_failure_rate},
+                      {"mean_search_steps", s.mean_search_steps},
+                      {"mean_stop_steps", s.mean_stop_steps},
+                      {"mean_stop_distance", s.mean_stop_distance},
+                      {"wrong_stops", s.wrong_stops}};
   if (s.estimates > 0) {
     j["estimate_error"] = {{"with_signal", s.estimates_with_signal},
                            {"x", s.mean_error_x},

@@ -1,8 +1,10 @@
-// Plays one simulated search: a SearchEnv feeding a Policy through a SearchState, the
-// same loop a live planner session runs with a real detector in place of the simulator.
+// Plays one simulated search: a SearchEnv as the detector, feeding a SearchSession, the
+// object a live planner session runs with a real detector. The session's stopping rule
+// ends the search, as it does in the planner; the simulator only measures.
 #ifndef RADSEARCH_MODELS_EVAL_SEARCH_RUNNER_H_
 #define RADSEARCH_MODELS_EVAL_SEARCH_RUNNER_H_
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,33 +12,55 @@
 #include "absl/status/statusor.h"
 #include "models/estimate/ml_estimator.h"
 #include "models/policy/policy.h"
+#include "models/session/candidate_grid_cache.h"
+#include "models/session/search_session.h"
 #include "models/sim/search_env.h"
 
 namespace radsearch {
 
 struct SearchOptions {
-  SearchEnvOptions env;  // Physics and episode limits (end_at_source is overridden
-                         // by the policy's StopsAtSource()).
-  bool estimate = true;  // Run the maximum-likelihood estimate after the search.
-  // Its background is the one told (below), or the one the policy learned
-  // (Policy::LearnedBackground).
-  MlEstimatorOptions estimator;
-  // The background rate the policy and the estimate are told, in cps, where it is not the
+  // Physics and the step limit (SearchSessionOptions::max_steps). end_at_source is not read:
+  // the session's stopping rule ends a search, never the simulator's knowledge of the source.
+  SearchEnvOptions env;
+  // End with the session's final estimate (SearchSession::FinalEstimate with refine).
+  bool estimate = true;
+  // What the search is told of the source's strength, cps: bounds the estimates (as the
+  // planner's StartSearch does). Unset = unbounded.
+  std::optional<double> min_intensity_cps;
+  std::optional<double> max_intensity_cps;
+  // The background rate the policy and the estimates are told, in cps, where it is not the
   // one the simulated counts have (env.background_cps): a survey team's background figure is
   // a measurement of its own, and may be off. 0 = the true one.
   double told_background_cps = 0.0;
   // How well the policy is told it knows the background (SearchSetup); 0 = exactly.
   double background_uncertainty = 0.0;
+  double stop_probability = kDefaultStopProbability;  // The session's stopping rule.
+  // Shares candidate grids among searches on the same areas; null = one per search.
+  std::shared_ptr<CandidateGridCache> grids;
 };
 
+// Both outcomes of a search: found (the detector stood on the source's node, at some move)
+// and stopped (the stopping rule fired: where, and how far from the source).
 struct SearchRecord {
   std::string policy;
-  std::vector<Measurement> path;           // The start measurement, then one per move.
-  int steps = 0;                           // Moves made.
-  bool found = false;                      // The detector stood on the source's node.
-  double total_reward = 0.0;               // Sum of the paper's per-step rewards.
+  std::vector<Measurement> path;        // The start measurement, then one per move.
+  int steps = 0;                        // Moves made until the search ended.
+  bool found = false;                   // The detector stood on the source's node.
+  int found_steps = 0;                  // Moves to the first time it did (when found).
+  SearchEnd end = SearchEnd::kRunning;  // Why the search ended.
+  bool stopped = false;                 // end == kSourceReached: the rule fired.
+  Cell final_node;                      // Where the detector stood at the end.
+  double final_distance = 0.0;          // Metres from final_node's centre to the source.
+  // Sum of the paper's per-step rewards up to the move that found the source (the paper's
+  // episode ends there), or over the whole search when it did not.
+  double total_reward = 0.0;
   int oracle_steps = 0;                    // Shortest path from the start to the source's node.
+  int step_limit = 0;                      // The search's max_steps.
   std::optional<SourceEstimate> estimate;  // Set when SearchOptions::estimate.
+
+  // The paper's search time: moves to the source's node; a search that never stood there
+  // counts at the step limit ("not found within T moves"), also where it ended sooner.
+  int search_time() const { return found ? found_steps : step_limit; }
 };
 
 // Runs `policy` on one episode. The policy is Reset with the true source (so `oracle`

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/status_macros.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/machine.h"
 #include "models/eval/search_runner.h"
@@ -19,7 +20,6 @@
 #include "models/rl/fine_tune.h"
 #include "models/sim/random.h"
 #include "models/sim/scenarios.h"
-#include "models/sim/status_macros.h"
 #include "models/store/model_store.h"
 
 namespace radsearch::experiments {
@@ -101,12 +101,13 @@ absl::StatusOr<Section> Runner::Search() {
   const int runs = Runs(200, 20);
   std::string csv =
       "area,intensity_cps,navigator,searches,mean_steps,ci95_lo,ci95_hi,"
-      "failure_rate,mean_oracle_steps\n";
+      "failure_rate,mean_oracle_steps,stop_failure_rate,mean_stop_steps,wrong_stops\n";
   Section sec;
   std::string table =
       "| area | navigator | mean time at 400 cps | at 800 cps | failures at >= 800 cps | vs "
       "gradient "
-      "(400 / 800 cps) |\n|---|---|---|---|---|---|\n";
+      "(400 / 800 cps) | not stopped at >= 800 cps | moves to the stop at 800 cps |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const std::string layout : {"empty", "one-wall"}) {
     absl::StatusOr<Area> area = Layout(layout);
     if (!area.ok()) return area.status();
@@ -120,7 +121,9 @@ absl::StatusOr<Section> Runner::Search() {
                   0.0,
                   1.0};
     std::map<std::string, std::map<double, double>> mean_at;
-    std::map<std::string, std::pair<int, int>> high;  // failures, searches at >= 800 cps
+    std::map<std::string, std::pair<int, int>> high;          // failures, searches at >= 800 cps
+    std::map<std::string, std::map<double, double>> stop_at;  // Mean moves to the rule's stop.
+    std::map<std::string, int> unstopped;                     // Not stopped, at >= 800 cps.
     for (const std::string& nav : o_.navigators) {
       Series ts{nav}, fs{nav};
       for (int k = 0; k <= 9; ++k) {
@@ -136,8 +139,10 @@ absl::StatusOr<Section> Runner::Search() {
         }
         const Interval ci = BootstrapMean(steps, 0.95, kBootstrapResamples, o_.seed);
         const double f = FailureRate(found);
-        absl::StrAppendFormat(&csv, "%s,%.0f,%s,%d,%.3f,%.3f,%.3f,%.4f,%.3f\n", layout, intensity,
-                              nav, runs, ci.mean, ci.lo, ci.hi, f, s->mean_oracle_steps);
+        absl::StrAppendFormat(&csv, "%s,%.0f,%s,%d,%.3f,%.3f,%.3f,%.4f,%.3f,%.4f,%.3f,%d\n", layout,
+                              intensity, nav, runs, ci.mean, ci.lo, ci.hi, f, s->mean_oracle_steps,
+                              s->stop_failure_rate, s->mean_stop_steps, s->wrong_stops);
+        stop_at[nav][intensity] = s->mean_stop_steps;
         ts.x.push_back(intensity);
         ts.y.push_back(ci.mean);
         ts.lo.push_back(ci.lo);
@@ -148,6 +153,7 @@ absl::StatusOr<Section> Runner::Search() {
         if (intensity >= 800) {
           high[nav].first += s->episodes - s->found;
           high[nav].second += s->episodes;
+          unstopped[nav] += s->episodes - s->stopped;
         }
       }
       Progress(absl::StrCat("search: ", layout, " ", nav, " done"));
@@ -161,9 +167,10 @@ absl::StatusOr<Section> Runner::Search() {
                                        : absl::StrFormat("%.2f / %.2f", m.at(400.0) / g.at(400.0),
                                                          m.at(800.0) / g.at(800.0));
       // 500 and 1000 cps are not on the 50 * 2^k grid: the nearest rows are 400 and 800.
-      absl::StrAppendFormat(&table, "| %s | %s | %.2f | %.2f | %s | %s |\n", layout, nav,
-                            m.at(400.0), m.at(800.0),
-                            Pct(static_cast<double>(high[nav].first) / high[nav].second), vs);
+      absl::StrAppendFormat(
+          &table, "| %s | %s | %.2f | %.2f | %s | %s | %s | %.2f |\n", layout, nav, m.at(400.0),
+          m.at(800.0), Pct(static_cast<double>(high[nav].first) / high[nav].second), vs,
+          Pct(static_cast<double>(unstopped[nav]) / high[nav].second), stop_at[nav].at(800.0));
     }
     if (mean_at.count("dqn") && mean_at.count("gradient")) {
       const bool wall = layout == "one-wall";
@@ -187,8 +194,11 @@ absl::StatusOr<Section> Runner::Search() {
   sec.markdown = absl::StrCat(
       "## search: mean search time and failure rate (paper Figures 8 and 9)\n\n", runs,
       " sources per intensity (50 * 2^k cps, k = 0..9), drawn uniformly over the free area, start "
-      "(0, 0), the same sources for every navigator. Time in moves (one 1 s measurement "
-      "each); failures count at the 100-move limit.\n\n",
+      "(0, 0), the same sources for every navigator. Each search runs as the planner runs it, "
+      "until its stopping rule fires or 100 moves. Time in moves (one 1 s measurement each) "
+      "until the detector first stands on the source's node; a search that never does is a "
+      "failure and counts at the 100-move limit. The last two columns are the stopping rule's: "
+      "the share of searches it never ended, and the mean moves to its stop.\n\n",
       table,
       "\nThe paper: QL at least 25 % faster than GS without a wall and about 50 % faster with "
       "one; failures above 800 cps under 2 % (QL) and under 2 % (GS) without a wall, about 5 % "
@@ -338,7 +348,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
       int found = 0;
       for (const SearchRecord& r : *recs) {
         trapped += TrappedTime(r.path, [trap_rows](Cell c) { return c.y <= trap_rows; });
-        steps += r.steps;
+        steps += r.search_time();
         found += r.found ? 1 : 0;
       }
       trapped /= runs;

@@ -256,6 +256,7 @@ ValidationStats DoubleDqnTrainer::Validate() const {
   SearchOptions options;
   options.estimate = false;
   options.env = config_.EnvOptions();
+  options.grids = std::make_shared<CandidateGridCache>();
   std::vector<const ScenarioGenerator*> sets = {scenarios_.get()};
   // The paper's test areas at a weaker source, when the network takes 10 x 10 areas.
   const TestScenarios empty(Area::Empty(10, 10), {0, 0}, config_.validation_intensity_cps);
@@ -273,7 +274,7 @@ ValidationStats DoubleDqnTrainer::Validate() const {
       absl::StatusOr<SearchRecord> r = RunSearch(sc.area, sc.spec, policy, seed, options);
       if (!r.ok()) continue;
       ++v.searches;
-      v.mean_steps += r->steps;
+      v.mean_steps += r->search_time();
       v.mean_oracle_steps += r->oracle_steps;
       found += r->found ? 1 : 0;
     }

@@ -8,4 +8,4 @@ add_library(radsearch_sim
   shortest_paths.cc
 )
 target_include_directories(radsearch_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(radsearch_sim PUBLIC absl::status absl::statusor absl::strings)
+target_link_libraries(radsearch_sim PUBLIC radsearch_status absl::status absl::statusor absl::strings)

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/command_line.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/search_json.h"
 #include "models/eval/search_runner.h"
@@ -21,7 +22,6 @@
 #include "models/policy/gradient_policy.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
-#include "models/tools/lab_args.h"
 
 namespace radsearch {
 namespace {
@@ -196,8 +196,8 @@ SearchOptions ToSearchOptions(const CommonFlags& f) {
   o.env.dwell_seconds = f.dwell;
   o.env.max_steps = f.max_steps;
   if (f.intensity_range.size() == 2) {
-    o.estimator.min_intensity_cps = f.intensity_range[0];
-    o.estimator.max_intensity_cps = f.intensity_range[1];
+    o.min_intensity_cps = f.intensity_range[0];
+    o.max_intensity_cps = f.intensity_range[1];
   }
   return o;
 }
@@ -254,10 +254,14 @@ int RunSimulate(const CommonFlags& f, const std::string& source_text) {
     return 0;
   }
   std::cout << DrawSearchMap(loaded->area, {record->path, *source, record->estimate});
-  std::cout << absl::StrFormat("policy %s: %s after %d moves (shortest path %d), reward %.1f\n",
-                               record->policy,
-                               record->found ? "found the source" : "did not find the source",
-                               record->steps, record->oracle_steps, record->total_reward);
+  std::cout << absl::StrFormat(
+      "policy %s: %s (shortest path %d), reward %.1f\n", record->policy,
+      record->found
+          ? absl::StrFormat("stood on the source's node after %d moves", record->found_steps)
+          : std::string("never stood on the source's node"),
+      record->oracle_steps, record->total_reward);
+  std::cout << absl::StrFormat("search ended after %d moves (%s), %.2f m from the source\n",
+                               record->steps, SearchEndName(record->end), record->final_distance);
   std::cout << absl::StrFormat("source   (%.2f, %.2f)  %.0f cps\n", source->x, source->y,
                                f.intensity);
   const auto& est = record->estimate;
@@ -331,12 +335,18 @@ int RunEvaluate(const CommonFlags& f, const EvalFlags& e) {
   }
   std::cout << absl::StrFormat(
       "%s on %s, %.0f cps, %d searches from (%s), seed %d\n"
-      "  found %d (failure rate %.1f %%)\n"
-      "  mean search time %.2f moves (failures at the limit of %d), %.2f over found\n"
-      "  mean shortest path %.2f moves  (ratio %.2fx)\n",
+      "  found %d (failure rate %.1f %%): the detector stood on the source's node\n"
+      "  mean search time %.2f moves to the source's node (failures at the limit of %d), %.2f "
+      "over found\n"
+      "  mean shortest path %.2f moves  (ratio %.2fx)\n"
+      "  stopped %d (%.1f %% not stopped): the stopping rule ended the search, after %.2f moves "
+      "on average,\n"
+      "    %.2f m from the source, %d of them off the source's node; all searches %.2f moves\n",
       f.policy, f.layout, f.intensity, s->episodes, f.start, f.seed, s->found,
       100.0 * s->failure_rate, s->mean_steps, f.max_steps, s->mean_steps_found,
-      s->mean_oracle_steps, s->mean_oracle_steps > 0 ? s->mean_steps / s->mean_oracle_steps : 0.0);
+      s->mean_oracle_steps, s->mean_oracle_steps > 0 ? s->mean_steps / s->mean_oracle_steps : 0.0,
+      s->stopped, 100.0 * s->stop_failure_rate, s->mean_stop_steps, s->mean_stop_distance,
+      s->wrong_stops, s->mean_search_steps);
   if (s->estimates > 0) {
     std::cout << absl::StrFormat(
         "  estimate: a signal in %d of %d searches; mean error x %.3f m, y %.3f m, intensity %.1f "

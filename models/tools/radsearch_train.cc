@@ -13,6 +13,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/command_line.h"
 #include "models/estimate/source_plane.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/machine.h"
@@ -21,7 +22,6 @@
 #include "models/policy/policy_registry.h"
 #include "models/rl/double_dqn_trainer.h"
 #include "models/store/model_store.h"
-#include "models/tools/lab_args.h"
 
 namespace radsearch {
 namespace {

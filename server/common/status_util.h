@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "absl/status/status.h"
-#include "models/sim/status_macros.h"  // RADSEARCH_RETURN_IF_ERROR, re-exported.
+#include "common/status_macros.h"  // RADSEARCH_RETURN_IF_ERROR, re-exported.
 
 namespace radsearch::server {
 

@@ -2,8 +2,8 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "models/nn/binary_io.h"
-#include "models/sim/status_macros.h"
 
 namespace radsearch::server {
 namespace {

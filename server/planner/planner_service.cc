@@ -42,7 +42,7 @@ void GuidanceToProto(const GuidanceResult& g, v1::Guidance* response) {
   *response->mutable_estimate() = server::EstimateToProto(g.estimate);
   response->set_source_reached(g.source_reached);
   response->set_steps(g.steps);
-  response->set_search_ended(g.ended);
+  response->set_search_ended(g.ended());
   response->set_source_probability(g.source_probability);
   response->set_background_cps(g.background_cps);
 }

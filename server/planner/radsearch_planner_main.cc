@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
-#include "models/tools/lab_args.h"
+#include "common/command_line.h"
 #include "server/common/grpc_server.h"
 #include "server/planner/planner_server.h"
 

@@ -1,6 +1,6 @@
-// Live searches: one Session per detector, each with its own SearchState, Policy and
-// running estimate, the same objects the simulator and the lab tool use. Knows nothing
-// of gRPC.
+// Live searches: one SearchSession per detector (models/session, the object the lab and
+// the experiments drive too), with the caps on how many are held and the idle sweep. Knows
+// nothing of gRPC.
 #ifndef RADSEARCH_SERVER_PLANNER_SESSION_MANAGER_H_
 #define RADSEARCH_SERVER_PLANNER_SESSION_MANAGER_H_
 
@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/estimate/running_estimator.h"
-#include "models/policy/policy.h"
-#include "models/sim/search_state.h"
+#include "models/policy/policy_registry.h"
+#include "models/session/candidate_grid_cache.h"
+#include "models/session/search_session.h"
 #include "server/common/periodic_task.h"
 #include "server/planner/model_registry.h"
 
@@ -53,15 +53,7 @@ struct StartResult {
   int model_version = 0;
 };
 
-struct GuidanceResult {
-  std::optional<Move> next_move;  // Unset once the search has ended.
-  SourceEstimate estimate;
-  double source_probability = 0.0;
-  bool source_reached = false;
-  bool ended = false;
-  int steps = 0;
-  double background_cps = 0.0;  // What the estimate took: told, or learned by the policy.
-};
+using GuidanceResult = Guidance;
 
 struct EndResult {
   int steps = 0;
@@ -82,10 +74,8 @@ class SessionManager {
     double default_background_cps = 25.0;
     int default_max_steps = 100;
     int max_steps_limit = 100000;  // Largest max_steps a request may ask for.
-    // source_reached when the running estimate puts at least this probability on the
-    // source lying within reach of the detector's node (RunningEstimatorOptions::
-    // reach_radius, 0.75 m).
-    double stop_probability = 0.95;
+    // The stopping rule's probability (SearchSessionOptions::stop_probability).
+    double stop_probability = kDefaultStopProbability;
     // Sweep for idle sessions this often on a background thread; 0 = only SweepIdle().
     double sweep_seconds = 1.0;
     std::function<Clock::time_point()> clock = [] { return Clock::now(); };
@@ -111,9 +101,7 @@ class SessionManager {
   // nothing changes), FAILED_PRECONDITION (the search has ended).
   absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const Measurement& m);
 
-  // Frees the session and returns its last running estimate or, with `refine`, the full
-  // maximum-likelihood estimate (EstimateSource: ~10 ms) with standard errors no smaller
-  // than the running estimate's spread (which sees a mirror image the ML fit cannot).
+  // Frees the session and returns its final estimate (SearchSession::FinalEstimate).
   // NOT_FOUND.
   absl::StatusOr<EndResult> EndSearch(const std::string& session_id, bool refine = false);
 
@@ -127,6 +115,20 @@ class SessionManager {
 
  private:
   struct Session;
+  // What StartSearch settles before it builds anything.
+  struct Resolved {
+    std::string policy;
+    const PolicyInfo* info = nullptr;
+    double background_cps = 0.0;
+    int max_steps = 0;
+  };
+  absl::StatusOr<Resolved> Validate(const StartParams& params) const;
+  // The policy of a validated request, with its pinned model (null for policies without one).
+  absl::StatusOr<std::unique_ptr<Policy>> MakePolicy(
+      const StartParams& params, const Resolved& r,
+      std::shared_ptr<const LoadedModel>* model) const;
+  // Counts `session` in the caps and files it under a new id; RESOURCE_EXHAUSTED past a cap.
+  absl::Status Admit(const std::shared_ptr<Session>& session, const std::string& policy);
   struct Shard {
     std::mutex mu;
     std::unordered_map<std::string, std::shared_ptr<Session>> sessions;
@@ -135,7 +137,6 @@ class SessionManager {
 
   Shard& ShardOf(const std::string& id);
   std::shared_ptr<Session> Find(const std::string& id);
-  std::shared_ptr<const CandidateGrid> GridFor(const Area& area);
   std::string NewId();
 
   Options options_;
@@ -145,10 +146,7 @@ class SessionManager {
   std::atomic<int> large_live_{0};
   std::mutex id_mu_;
   std::mt19937_64 id_rng_;
-  std::mutex grid_mu_;
-  // By area hash, with the time of last use (a counter) for the LRU.
-  std::map<std::string, std::pair<std::shared_ptr<const CandidateGrid>, std::uint64_t>> grids_;
-  std::uint64_t grid_clock_ = 0;
+  CandidateGridCache grids_;
   std::unique_ptr<server::PeriodicTask> sweeper_;  // Last: stops first.
 };
 

@@ -3,4 +3,4 @@ target_link_libraries(radsearch_trainer PUBLIC radsearch_server_common radsearch
   radsearch_store spdlog::spdlog absl::str_format)
 
 add_executable(radsearch-trainer radsearch_trainer_main.cc)
-target_link_libraries(radsearch-trainer PRIVATE radsearch_trainer radsearch_tools_args CLI11::CLI11)
+target_link_libraries(radsearch-trainer PRIVATE radsearch_trainer radsearch_command_line CLI11::CLI11)

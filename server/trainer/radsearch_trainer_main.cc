@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <optional>
 
-#include "models/tools/lab_args.h"
+#include "common/command_line.h"
 #include "server/common/grpc_server.h"
 #include "server/trainer/trainer_server.h"
 

@@ -60,7 +60,7 @@ void ObserveCost(planner::SessionManager& sessions, int searches) {
       const Clock::time_point t0 = Clock::now();
       absl::StatusOr<planner::GuidanceResult> g = sessions.Observe(id, m);
       us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-      if (!g.ok() || g->ended || env.done()) break;
+      if (!g.ok() || g->ended() || env.done()) break;
       m = env.Step(*g->next_move).measurement;
     }
     sessions.EndSearch(id).IgnoreError();

@@ -1,6 +1,6 @@
 set(RADSEARCH_TEST_DEFS RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
 
-foreach(t geometry area radiation_field shortest_paths search_state search_env scenarios status_macros)
+foreach(t geometry area radiation_field shortest_paths search_state search_env scenarios)
   radsearch_test(sim_${t}_test SOURCES sim/${t}_test.cc LIBS radsearch_sim)
   target_compile_definitions(sim_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
@@ -15,13 +15,15 @@ foreach(t gradient_policy uniform_policy oracle_policy policy_registry)
   target_compile_definitions(policy_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
+foreach(t search_session candidate_grid_cache)
+  radsearch_test(session_${t}_test SOURCES session/${t}_test.cc LIBS radsearch_session)
+endforeach()
+
 foreach(t search_runner evaluator machine text_map search_json)
   radsearch_test(eval_${t}_test SOURCES eval/${t}_test.cc LIBS radsearch_eval)
   target_compile_definitions(eval_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-radsearch_test(tools_lab_args_test SOURCES tools/lab_args_test.cc LIBS radsearch_tools_args)
-target_compile_definitions(tools_lab_args_test PRIVATE ${RADSEARCH_TEST_DEFS})
 
 radsearch_test(tools_radsearch_train_test SOURCES tools/radsearch_train_test.cc
                LIBS radsearch_policy nlohmann_json::nlohmann_json)

@@ -44,7 +44,7 @@ TEST(UniformPolicyTest, PaperLengthsOnTheEmptyArea) {
   }
 }
 
-TEST(UniformPolicyTest, RunsTheWholePatternPastTheSource) {
+TEST(UniformPolicyTest, EndsWhereTheStoppingRuleFiresElseRunsTheWholePattern) {
   const Area area = Area::Empty(10, 10);
   UniformScanPolicy p("uniform3", UniformScanPolicy::PaperScan(3));
   SearchOptions o;
@@ -52,7 +52,13 @@ TEST(UniformPolicyTest, RunsTheWholePatternPastTheSource) {
   absl::StatusOr<SearchRecord> r = RunSearch(area, {{0, 0}, {1.2, 0.9}, 1000, 1}, p, 1, o);
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(r->found);
-  EXPECT_EQ(r->steps, 54);
+  EXPECT_TRUE(r->stopped);
+  EXPECT_EQ(r->final_node, (Cell{1, 1}));
+  EXPECT_LT(r->steps, 54);
+  absl::StatusOr<SearchRecord> none = RunSearch(area, {{0, 0}, {1.2, 0.9}, 0, 1}, p, 1, o);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->steps, 54);
+  EXPECT_EQ(none->end, SearchEnd::kPolicyFinished);
   absl::StatusOr<SearchRecord> missed = RunSearch(area, {{0, 0}, {4.0, 8.0}, 1000, 1}, p, 1, o);
   ASSERT_TRUE(missed.ok());
   EXPECT_FALSE(missed->found);  // Row 8 lies between lanes 7 and 9.

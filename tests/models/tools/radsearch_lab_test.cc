@@ -240,7 +240,11 @@ TEST(RadsearchLabTest, EvaluateEstimatesAFixedSource) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["estimate_error"]["with_signal"], 10);
   EXPECT_LT(j["estimate_error"]["x"].get<double>(), 0.1);
-  EXPECT_EQ(j["mean_steps"], 54.0);
+  // The scan runs its whole pattern: its lanes pass the source's node (5, 8) by.
+  EXPECT_EQ(j["mean_search_steps"], 54.0);
+  EXPECT_EQ(j["stopped"], 0);
+  EXPECT_EQ(j["failure_rate"], 1.0);
+  EXPECT_EQ(j["mean_steps"], 100.0);  // Failures count at the step limit.
 }
 
 TEST(RadsearchLabTest, HelpExplainsEveryCommand) {

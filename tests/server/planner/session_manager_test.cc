@@ -154,7 +154,7 @@ TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
       if (p.area.IsFree(n)) at = n;
     }
   }
-  EXPECT_TRUE(g->ended);
+  EXPECT_TRUE(g->ended());
   EXPECT_FALSE(g->next_move.has_value());
   EXPECT_EQ(g->steps, 2);
   EXPECT_TRUE(absl::IsFailedPrecondition(m->Observe(id, {at, 26, 1}).status()));
@@ -176,7 +176,7 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   ASSERT_TRUE(env.Reset(area, spec).ok());
   const std::string id = m->StartSearch(Params())->session_id;
   absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
-  while (g.ok() && !g->ended) g = m->Observe(id, env.Step(*g->next_move).measurement);
+  while (g.ok() && !g->ended()) g = m->Observe(id, env.Step(*g->next_move).measurement);
   ASSERT_TRUE(g.ok()) << g.status();
   EXPECT_TRUE(g->source_reached);
   EXPECT_EQ(env.position(), env.source_node());
@@ -195,29 +195,48 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
 
 TEST_F(SessionManagerTest, ASourceAtACornerIsReachedAndAMirrorImageShowsInTheSigma) {
   // Straight up column x = 1 of the empty area to a source at the corner (1.5, 8.5): the
-  // counts cannot tell it from its mirror image at (0.5, 8.5). Both are 0.71 m from (1, 8),
-  // so the search is over there, but the refined estimate must not claim to know the side.
+  // counts cannot tell it from its mirror image at (0.5, 8.5). From (1, 8) on, bayes moves
+  // until the stopping rule fires on a node next to the corner; while its path stays on the
+  // column, the refined estimate must not claim to know the side.
   auto m = Make();
-  StartParams p = Params("uniform1");  // Its moves are not followed; the path is fixed.
+  StartParams p = Params("bayes");  // Its moves are followed once the path is at (1, 8).
   p.area = Area::Empty(10, 10);
   p.start = {1, 0};
   const std::string id = m->StartSearch(p)->session_id;
   const Point source{1.5, 8.5};
+  auto measure = [&](Cell at) -> Measurement {
+    return {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1};
+  };
   absl::StatusOr<GuidanceResult> g;
-  for (int y = 0; y <= 8; ++y) {
-    const Cell at{1, y};
-    g = m->Observe(id, {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1});
+  Cell at{1, 0};
+  bool left_the_column = false;
+  for (; at.y <= 8; ++at.y) {
+    g = m->Observe(id, measure(at));
     ASSERT_TRUE(g.ok()) << g.status();
-    if (g->ended) break;
+    ASSERT_FALSE(g->ended());
+  }
+  at = {1, 8};
+  for (int k = 0; k < 10 && g->next_move; ++k) {
+    at = Neighbor(at, *g->next_move);
+    if (!p.area.IsFree(at)) at = Neighbor(at, Opposite(*g->next_move));
+    left_the_column = left_the_column || at.x != 1;
+    g = m->Observe(id, measure(at));
+    ASSERT_TRUE(g.ok()) << g.status();
   }
   EXPECT_TRUE(g->source_reached);
-  EXPECT_EQ(g->steps, 8);
+  // On a node that the source or its mirror image touches.
+  EXPECT_LE(std::min(std::hypot(at.x - 1.5, at.y - 8.5), std::hypot(at.x - 0.5, at.y - 8.5)), 0.75);
   absl::StatusOr<EndResult> e = m->EndSearch(id, true);
   ASSERT_TRUE(e.ok());
   ASSERT_TRUE(e->refined);
   EXPECT_NEAR(e->final_estimate->position.y, 8.5, 0.2);
-  EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.5, 0.2);
-  EXPECT_GT(e->final_estimate->sigma_x, 0.3);
+  if (left_the_column) {
+    // A measurement off column 1 tells the source from its mirror image.
+    EXPECT_NEAR(e->final_estimate->position.x, 1.5, 0.2);
+  } else {
+    EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.5, 0.2);
+    EXPECT_GT(e->final_estimate->sigma_x, 0.3);
+  }
 }
 
 // Plays session `id` of `m` against `env` (reset) to its end, checking that every move is
@@ -228,7 +247,7 @@ int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& 
   int differ = 0;
   absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
   if (!state.Observe(env.first_measurement()).ok()) return -1;
-  while (g.ok() && !g->ended) {
+  while (g.ok() && !g->ended()) {
     if (!g->next_move.has_value()) return -1;
     EXPECT_EQ(*g->next_move, *right.NextMove(state));
     differ += *g->next_move != *wrong.NextMove(state) ? 1 : 0;
@@ -411,7 +430,7 @@ TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
   Cell at{0, 0};
   int steps = 0;
   absl::StatusOr<GuidanceResult> g = m->Observe(id, {at, 25, 1});
-  while (g.ok() && !g->ended) {
+  while (g.ok() && !g->ended()) {
     const Cell n = Neighbor(at, *g->next_move);
     if (p.area.IsFree(n)) at = n;
     g = m->Observe(id, {at, 25, 1});

@@ -1,6 +1,6 @@
 // Argument parsing shared by the radsearch command-line tools.
-#ifndef RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
-#define RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
+#ifndef RADSEARCH_COMMON_COMMAND_LINE_H_
+#define RADSEARCH_COMMON_COMMAND_LINE_H_
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -69,4 +69,4 @@ int RunToolMain(const char* tool, int (*tool_main)(int, char**), int argc, char*
 
 }  // namespace radsearch
 
-#endif  // RADSEARCH_MODELS_TOOLS_LAB_ARGS_H_
+#endif  // RADSEARCH_COMMON_COMMAND_LINE_H_

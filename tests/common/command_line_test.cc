@@ -1,4 +1,4 @@
-#include "models/tools/lab_args.h"
+#include "common/command_line.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,143 @@
+#include "models/session/search_session.h"
+
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
+
+namespace radsearch {
+
+const char* SearchEndName(SearchEnd end) {
+  switch (end) {
+    case SearchEnd::kRunning:
+      return "running";
+    case SearchEnd::kSourceReached:
+      return "source reached";
+    case SearchEnd::kStepLimit:
+      return "step limit";
+    case SearchEnd::kPolicyFinished:
+      return "the policy has finished";
+  }
+  return "?";
+}
+
+SearchSession::SearchSession(const Area& area, Policy* policy, SearchSessionOptions options)
+    : options_(std::move(options)), policy_(policy), state_(area) {}
+
+absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Create(const Area& area,
+                                                                     std::unique_ptr<Policy> policy,
+                                                                     SearchSessionOptions options) {
+  if (!policy) return absl::InvalidArgumentError("a search session needs a policy");
+  Policy* p = policy.get();
+  std::unique_ptr<SearchSession> s(new SearchSession(area, p, std::move(options)));
+  s->owned_policy_ = std::move(policy);
+  return Start(std::move(s));
+}
+
+absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Create(const Area& area,
+                                                                     Policy* policy,
+                                                                     SearchSessionOptions options) {
+  if (policy == nullptr) return absl::InvalidArgumentError("a search session needs a policy");
+  return Start(std::unique_ptr<SearchSession>(new SearchSession(area, policy, std::move(options))));
+}
+
+absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Start(
+    std::unique_ptr<SearchSession> s) {
+  const SearchSessionOptions& o = s->options_;
+  const Area& area = s->state_.area();
+  if (!area.IsFree(o.start)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "start (", o.start.x, ", ", o.start.y, ") ",
+        area.InBounds(o.start)
+            ? "is a wall"
+            : absl::StrCat("lies off the ", area.width(), " x ", area.height(), " area")));
+  }
+  if (!(std::isfinite(o.background_cps) && o.background_cps > 0.0 &&
+        o.background_cps <= kMaxCountRateCps)) {
+    return absl::InvalidArgumentError(absl::StrCat("the background must be > 0 and at most ",
+                                                   kMaxCountRateCps, " cps, got ",
+                                                   o.background_cps));
+  }
+  if (o.max_steps < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("max_steps must be >= 0, got ", o.max_steps));
+  }
+  if (!(o.stop_probability > 0.0 && o.stop_probability <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the stopping probability must be in (0, 1], got ", o.stop_probability));
+  }
+  SearchSetup setup;
+  setup.start = o.start;
+  setup.true_source = o.true_source;
+  setup.seed = o.seed;
+  setup.background_cps = o.background_cps;
+  setup.background_uncertainty = o.background_uncertainty;
+  RADSEARCH_RETURN_IF_ERROR(s->policy_->Reset(area, setup));
+
+  s->grid_ = o.grid && o.grid->area().Hash() == area.Hash() ? o.grid
+                                                            : std::make_shared<CandidateGrid>(area);
+  s->warm_ = std::make_unique<float[]>(static_cast<size_t>(s->grid_->num_candidates()));
+  s->estimator_.background_cps = o.background_cps;
+  if (o.min_intensity_cps) s->estimator_.min_intensity_cps = *o.min_intensity_cps;
+  if (o.max_intensity_cps) s->estimator_.max_intensity_cps = *o.max_intensity_cps;
+  return s;
+}
+
+absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
+  if (ended()) {
+    return absl::FailedPreconditionError(absl::StrCat("the search has ended after ", state_.steps(),
+                                                      " moves (", SearchEndName(end_), ")"));
+  }
+  if (!state_.started() && !(m.position == options_.start)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the first measurement must be at the start node (", options_.start.x, ", ",
+                     options_.start.y, "), not (", m.position.x, ", ", m.position.y, ")"));
+  }
+  RADSEARCH_RETURN_IF_ERROR(state_.Observe(m));
+
+  // A background told only roughly: the estimates take the one the policy has learned.
+  if (const std::optional<double> learned = policy_->LearnedBackground(state_)) {
+    estimator_.background_cps = *learned;
+    learned_background_ = true;
+  }
+  const RunningEstimate running = EstimateRunning(*grid_, state_, estimator_, warm_.get());
+  last_running_ = running;
+
+  Guidance g;
+  g.estimate = running.estimate;
+  g.background_cps = estimator_.background_cps;
+  g.source_probability = running.probability_near_detector;
+  g.source_reached = g.source_probability >= options_.stop_probability &&
+                     running.estimate.has_signal &&
+                     NearestNode(running.estimate.position) == state_.position();
+  g.steps = state_.steps();
+  if (g.source_reached) {
+    end_ = SearchEnd::kSourceReached;
+  } else if (g.steps >= options_.max_steps) {
+    end_ = SearchEnd::kStepLimit;
+  } else {
+    g.next_move = policy_->NextMove(state_);
+    if (!g.next_move) end_ = SearchEnd::kPolicyFinished;
+  }
+  g.end = end_;
+  return g;
+}
+
+std::optional<SourceEstimate> SearchSession::FinalEstimate(bool refine, bool* refined) const {
+  if (refined != nullptr) *refined = false;
+  if (!state_.started()) return std::nullopt;
+  std::optional<SourceEstimate> out;
+  if (last_running_) out = last_running_->estimate;
+  if (refine) {
+    const RunningEstimate* last = last_running_ ? &*last_running_ : nullptr;
+    absl::StatusOr<SourceEstimate> e =
+        RefineEstimate(state_.area(), state_.history(), estimator_, last);
+    if (e.ok()) {
+      out = *e;
+      if (refined != nullptr) *refined = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace radsearch

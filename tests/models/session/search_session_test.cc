@@ -1,0 +1,185 @@
+#include "models/session/search_session.h"
+
+#include <gtest/gtest.h>
+
+#include "models/policy/policy_registry.h"
+#include "models/sim/search_env.h"
+
+namespace radsearch {
+namespace {
+
+constexpr Cell kStart{0, 0};
+const Point kSource{6.2, 3.3};
+
+std::unique_ptr<Policy> Make(const std::string& name) {
+  absl::StatusOr<std::unique_ptr<Policy>> p = PolicyRegistry::Global().Create(name);
+  EXPECT_TRUE(p.ok()) << p.status();
+  return p.ok() ? *std::move(p) : nullptr;
+}
+
+SearchSessionOptions At(Cell start, int max_steps = 100) {
+  SearchSessionOptions o;
+  o.start = start;
+  o.max_steps = max_steps;
+  o.seed = 7;
+  return o;
+}
+
+// Plays `session` against a simulated source until it ends; returns the last guidance.
+Guidance Play(SearchSession& session, const EpisodeSpec& spec, int max_steps = 100) {
+  SearchEnvOptions eo;
+  eo.end_at_source = false;
+  eo.max_steps = max_steps;
+  SearchEnv env(eo);
+  EXPECT_TRUE(env.Reset(session.state().area(), spec).ok());
+  absl::StatusOr<Guidance> g = session.Observe(env.first_measurement());
+  while (g.ok() && g->next_move) g = session.Observe(env.Step(*g->next_move).measurement);
+  EXPECT_TRUE(g.ok()) << g.status();
+  return g.ok() ? *g : Guidance{};
+}
+
+TEST(SearchSessionTest, RefusesAStartThatIsNotFreeAndBadNumbers) {
+  const Area area = *Area::FromLayoutText("#.\n..\n");  // The top row is y = 1.
+  ASSERT_FALSE(area.IsFree({0, 1}));
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SearchSession::Create(area, Make("bayes"), At({0, 1})).status()));  // A wall.
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SearchSession::Create(area, Make("bayes"), At({5, 0})).status()));  // Off the area.
+  SearchSessionOptions o = At({0, 0});
+  o.background_cps = 0.0;
+  EXPECT_TRUE(absl::IsInvalidArgument(SearchSession::Create(area, Make("bayes"), o).status()));
+  o = At({0, 0}, -1);
+  EXPECT_TRUE(absl::IsInvalidArgument(SearchSession::Create(area, Make("bayes"), o).status()));
+  o = At({0, 0});
+  o.stop_probability = 0.0;
+  EXPECT_TRUE(absl::IsInvalidArgument(SearchSession::Create(area, Make("bayes"), o).status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SearchSession::Create(area, std::unique_ptr<Policy>(), At({0, 0})).status()));
+}
+
+TEST(SearchSessionTest, PassesOnThePolicysResetError) {
+  // The oracle needs the true source, which a live session never has.
+  EXPECT_TRUE(absl::IsFailedPrecondition(
+      SearchSession::Create(Area::Empty(10, 10), Make("oracle"), At(kStart)).status()));
+}
+
+TEST(SearchSessionTest, TheFirstMeasurementMustBeAtTheStartAndABadOneChangesNothing) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), At(kStart));
+  EXPECT_TRUE(absl::IsInvalidArgument(s->Observe({{1, 0}, 30.0, 1.0}).status()));
+  EXPECT_FALSE(s->state().started());
+  ASSERT_TRUE(s->Observe({kStart, 30.0, 1.0}).ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(s->Observe({{5, 5}, 30.0, 1.0}).status()));  // No move.
+  EXPECT_TRUE(absl::IsInvalidArgument(s->Observe({{1, 0}, -1.0, 1.0}).status()));
+  EXPECT_EQ(s->state().steps(), 0);
+}
+
+TEST(SearchSessionTest, StopsWhereTheStoppingRuleFiresNextToTheSource) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), At(kStart));
+  const Guidance g = Play(*s, {kStart, kSource, 1000.0, 3});
+  EXPECT_EQ(g.end, SearchEnd::kSourceReached);
+  EXPECT_TRUE(g.source_reached);
+  EXPECT_GE(g.source_probability, kDefaultStopProbability);
+  EXPECT_FALSE(g.next_move.has_value());
+  EXPECT_EQ(s->end(), SearchEnd::kSourceReached);
+  EXPECT_EQ(s->state().position(), NearestNode(kSource));
+  ASSERT_TRUE(g.estimate.has_signal);
+  EXPECT_NEAR(g.estimate.position.x, kSource.x, 0.5);
+  EXPECT_NEAR(g.estimate.position.y, kSource.y, 0.5);
+  // An ended search takes no more measurements.
+  EXPECT_TRUE(absl::IsFailedPrecondition(s->Observe(s->state().history().back()).status()));
+}
+
+TEST(SearchSessionTest, AHigherStopProbabilityStopsNoEarlier) {
+  SearchSessionOptions strict = At(kStart);
+  strict.stop_probability = 0.999;
+  auto a = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), At(kStart));
+  auto b = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), strict);
+  const Guidance ga = Play(*a, {kStart, kSource, 1000.0, 3});
+  const Guidance gb = Play(*b, {kStart, kSource, 1000.0, 3});
+  EXPECT_GE(gb.steps, ga.steps);
+  // The same moves up to the earlier stop: the rule changes only when the search ends.
+  for (int i = 0; i <= ga.steps; ++i) {
+    EXPECT_EQ(a->state().history()[i].position, b->state().history()[i].position) << i;
+  }
+}
+
+TEST(SearchSessionTest, EndsAtTheStepLimit) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), At(kStart, 3));
+  const Guidance g = Play(*s, {kStart, {9.0, 9.0}, 0.0, 3});  // No source to see.
+  EXPECT_EQ(g.end, SearchEnd::kStepLimit);
+  EXPECT_EQ(g.steps, 3);
+  EXPECT_FALSE(g.source_reached);
+}
+
+TEST(SearchSessionTest, EndsWhenAFixedScanHasFinished) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), Make("uniform1"), At(kStart, 1000));
+  const Guidance g = Play(*s, {kStart, {9.0, 9.0}, 0.0, 3}, 1000);
+  EXPECT_EQ(g.end, SearchEnd::kPolicyFinished);
+  EXPECT_EQ(std::string(SearchEndName(g.end)), "the policy has finished");
+  EXPECT_LT(g.steps, 1000);
+}
+
+TEST(SearchSessionTest, TheEstimatesTakeTheBackgroundThePolicyLearns) {
+  SearchSessionOptions o = At(kStart, 30);
+  o.background_cps = 50.0;  // The true one is 25 cps.
+  o.background_uncertainty = 0.5;
+  auto learns = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), o);
+  const Guidance g = Play(*learns, {kStart, {9.0, 9.0}, 0.0, 3}, 30);
+  EXPECT_TRUE(learns->learns_background());
+  EXPECT_LT(g.background_cps, 40.0);
+  EXPECT_EQ(learns->background_cps(), g.background_cps);
+
+  auto told = *SearchSession::Create(Area::Empty(10, 10), Make("gradient"), At(kStart, 5));
+  const Guidance t = Play(*told, {kStart, {9.0, 9.0}, 0.0, 3}, 5);
+  EXPECT_FALSE(told->learns_background());
+  EXPECT_EQ(t.background_cps, 25.0);
+}
+
+TEST(SearchSessionTest, FinalEstimateIsTheRunningOneOrTheRefinedFit) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), Make("bayes"), At(kStart));
+  bool refined = true;
+  EXPECT_FALSE(s->FinalEstimate(true, &refined).has_value());
+  EXPECT_FALSE(refined);
+  const Guidance g = Play(*s, {kStart, kSource, 1000.0, 3});
+  const std::optional<SourceEstimate> running = s->FinalEstimate(false, &refined);
+  ASSERT_TRUE(running.has_value());
+  EXPECT_FALSE(refined);
+  EXPECT_EQ(running->position.x, g.estimate.position.x);
+  const std::optional<SourceEstimate> fit = s->FinalEstimate(true, &refined);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_TRUE(refined);
+  EXPECT_NEAR(fit->position.x, kSource.x, 0.5);
+  EXPECT_NEAR(fit->position.y, kSource.y, 0.5);
+}
+
+TEST(SearchSessionTest, ABorrowedPolicyServesOneSearchAfterAnother) {
+  std::unique_ptr<Policy> shared = Make("bayes");
+  std::vector<Cell> first, second;
+  for (std::vector<Cell>* path : {&first, &second}) {
+    auto s = *SearchSession::Create(Area::Empty(10, 10), shared.get(), At(kStart));
+    Play(*s, {kStart, kSource, 1000.0, 3});
+    for (const Measurement& m : s->state().history()) path->push_back(m.position);
+  }
+  EXPECT_EQ(first, second);
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SearchSession::Create(Area::Empty(10, 10), static_cast<Policy*>(nullptr), At(kStart))
+          .status()));
+}
+
+TEST(SearchSessionTest, ASharedGridGivesTheSameSearchAsItsOwn) {
+  const Area area = *Area::FromLayoutText(
+      "..........\n..........\n..........\n...####...\n..........\n"
+      "..........\n..........\n..........\n..........\n..........\n");
+  SearchSessionOptions o = At(kStart);
+  auto own = *SearchSession::Create(area, Make("bayes"), o);
+  o.grid = std::make_shared<const CandidateGrid>(area);
+  auto shared = *SearchSession::Create(area, Make("bayes"), o);
+  const Guidance a = Play(*own, {kStart, kSource, 800.0, 5});
+  const Guidance b = Play(*shared, {kStart, kSource, 800.0, 5});
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.end, b.end);
+  EXPECT_EQ(a.source_probability, b.source_probability);
+}
+
+}  // namespace
+}  // namespace radsearch
