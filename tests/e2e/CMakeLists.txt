@@ -4,3 +4,9 @@ add_test(NAME e2e_python_planner
                  $<TARGET_FILE:radsearch-planner> ${PROJECT_SOURCE_DIR}/proto)
 radsearch_timeout(timeout 120)
 set_tests_properties(e2e_python_planner PROPERTIES TIMEOUT ${timeout})
+
+# The lab's search and the planner's over loopback: the same moves and the same stop.
+radsearch_test(e2e_lab_planner_agreement_test SOURCES lab_planner_agreement_test.cc
+               LIBS radsearch_client radsearch_planner radsearch_eval)
+target_compile_definitions(e2e_lab_planner_agreement_test PRIVATE
+  RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
