@@ -311,15 +311,19 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   return out;
 }
 
-absl::StatusOr<SourceEstimate> RefineEstimate(const Area& area,
-                                              const std::vector<Measurement>& measurements,
-                                              const RunningEstimatorOptions& options,
-                                              const RunningEstimate* last) {
+MlEstimatorOptions MlOptionsOf(const RunningEstimatorOptions& options) {
   MlEstimatorOptions mo;
   mo.background_cps = options.background_cps;
   mo.min_intensity_cps = options.min_intensity_cps;
   mo.max_intensity_cps = options.max_intensity_cps;
-  absl::StatusOr<SourceEstimate> e = EstimateSource(area, measurements, mo);
+  return mo;
+}
+
+absl::StatusOr<SourceEstimate> RefineEstimate(const Area& area,
+                                              const std::vector<Measurement>& measurements,
+                                              const RunningEstimatorOptions& options,
+                                              const RunningEstimate* last) {
+  absl::StatusOr<SourceEstimate> e = EstimateSource(area, measurements, MlOptionsOf(options));
   if (e.ok() && last != nullptr && last->estimate.has_signal && e->has_signal) {
     e->sigma_x = std::max(e->sigma_x, last->spread_x);
     e->sigma_y = std::max(e->sigma_y, last->spread_y);

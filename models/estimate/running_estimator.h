@@ -117,6 +117,9 @@ struct RunningEstimate {
 RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& state,
                                 const RunningEstimatorOptions& options, float* warm = nullptr);
 
+// The maximum-likelihood options with the background and intensity bounds of `options`.
+MlEstimatorOptions MlOptionsOf(const RunningEstimatorOptions& options);
+
 // The estimate a search ends with (the planner's EndSearch with refine_estimate, and `radsearch
 // estimate` from a survey's log): the maximum-likelihood fit of all `measurements`
 // (EstimateSource, with the background and intensity bounds of `options`). Its standard errors

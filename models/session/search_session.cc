@@ -1,5 +1,6 @@
 #include "models/session/search_session.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -108,8 +109,7 @@ absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
   g.background_cps = estimator_.background_cps;
   g.source_probability = running.probability_near_detector;
   g.source_reached = g.source_probability >= options_.stop_probability &&
-                     running.estimate.has_signal &&
-                     NearestNode(running.estimate.position) == state_.position();
+                     running.estimate.has_signal && FitHoldsTheNode(running.estimate.position);
   g.steps = state_.steps();
   if (g.source_reached) {
     end_ = SearchEnd::kSourceReached;
@@ -121,6 +121,20 @@ absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
   }
   g.end = end_;
   return g;
+}
+
+bool SearchSession::FitHoldsTheNode(Point running) const {
+  const Cell here = state_.position();
+  absl::StatusOr<SourceEstimate> fit =
+      EstimateSource(state_.area(), state_.history(), MlOptionsOf(estimator_));
+  if (!fit.ok() || !fit->has_signal || NearestNode(fit->position) != here) return false;
+  if (NearestNode(running) == here) return true;
+  // A fit on the border (its grid's points lie on them) stands for a source the counts cannot
+  // place on either side; the running estimate's 0.25 m sub-squares then put it on either
+  // side, and waiting for the two to agree could last to the step limit.
+  const double to_border =
+      0.5 - std::max(std::abs(fit->position.x - here.x), std::abs(fit->position.y - here.y));
+  return to_border <= 1e-9;
 }
 
 std::optional<SourceEstimate> SearchSession::FinalEstimate(bool refine, bool* refined) const {

@@ -21,11 +21,13 @@
 namespace radsearch {
 
 // The stopping rule: a search has reached the source when its running estimate puts at
-// least this probability on the source lying within reach of the detector's node
-// (RunningEstimatorOptions::reach_radius, 0.75 m) and the estimated position lies in that
-// node's square (NearestNode). The reach alone also fires on a neighbour of the source's
-// node whose reach covers a source near their shared border; the position keeps the stop on
-// the node that holds the source.
+// least kDefaultStopProbability (SearchSessionOptions::stop_probability) on the source lying
+// within reach of the detector's node (RunningEstimatorOptions::reach_radius, 0.75 m), and
+// the maximum-likelihood fit of every measurement so far (EstimateSource, computed only once
+// the first part holds) lies in that node's square, as does the running estimate's position
+// unless the fit lies on the square's border. The reach alone
+// also fires on a neighbour of the source's node whose reach covers a source near their
+// shared border; the positions keep the stop on the node that holds the source.
 inline constexpr double kDefaultStopProbability = 0.95;
 
 struct SearchSessionOptions {
@@ -106,6 +108,8 @@ class SearchSession {
 
  private:
   SearchSession(const Area& area, Policy* policy, SearchSessionOptions options);
+  // The second part of the stopping rule above, given the running estimate's position.
+  bool FitHoldsTheNode(Point running) const;
   static absl::StatusOr<std::unique_ptr<SearchSession>> Start(std::unique_ptr<SearchSession> s);
 
   SearchSessionOptions options_;

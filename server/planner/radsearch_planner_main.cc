@@ -42,7 +42,8 @@ int Main(int argc, char** argv) {
       ->check(radsearch::Positive());
   app.add_option("--stop-probability", options.sessions.stop_probability,
                  "source_reached when the estimate puts this probability on the source lying "
-                 "within 0.75 m of the detector's node")
+                 "within 0.75 m of the detector's node and the estimated position lies in "
+                 "that node's square (models/session/search_session.h)")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
   app.add_option("--poll-seconds", options.poll_seconds,

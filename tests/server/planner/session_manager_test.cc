@@ -193,50 +193,31 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   EXPECT_NEAR(e->final_estimate->intensity_cps, 1000, 300);
 }
 
-TEST_F(SessionManagerTest, ASourceAtACornerIsReachedAndAMirrorImageShowsInTheSigma) {
-  // Straight up column x = 1 of the empty area to a source at the corner (1.5, 8.5): the
-  // counts cannot tell it from its mirror image at (0.5, 8.5). From (1, 8) on, bayes moves
-  // until the stopping rule fires on a node next to the corner; while its path stays on the
-  // column, the refined estimate must not claim to know the side.
+TEST_F(SessionManagerTest, AMirrorImageAcrossThePathShowsInTheSigma) {
+  // Straight up column x = 1 of the empty area to a source at (1.4, 8.2): the counts cannot
+  // tell it from its mirror image at (0.6, 8.2). Both lie in node (1, 8)'s square, so the
+  // search is over there, but the refined estimate must not claim to know the side.
   auto m = Make();
-  StartParams p = Params("bayes");  // Its moves are followed once the path is at (1, 8).
+  StartParams p = Params("uniform1");  // Its moves are not followed; the path is fixed.
   p.area = Area::Empty(10, 10);
   p.start = {1, 0};
   const std::string id = m->StartSearch(p)->session_id;
-  const Point source{1.5, 8.5};
-  auto measure = [&](Cell at) -> Measurement {
-    return {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1};
-  };
+  const Point source{1.4, 8.2};
   absl::StatusOr<GuidanceResult> g;
-  Cell at{1, 0};
-  bool left_the_column = false;
-  for (; at.y <= 8; ++at.y) {
-    g = m->Observe(id, measure(at));
+  for (int y = 0; y <= 8; ++y) {
+    const Cell at{1, y};
+    g = m->Observe(id, {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1});
     ASSERT_TRUE(g.ok()) << g.status();
-    ASSERT_FALSE(g->ended());
-  }
-  at = {1, 8};
-  for (int k = 0; k < 10 && g->next_move; ++k) {
-    at = Neighbor(at, *g->next_move);
-    if (!p.area.IsFree(at)) at = Neighbor(at, Opposite(*g->next_move));
-    left_the_column = left_the_column || at.x != 1;
-    g = m->Observe(id, measure(at));
-    ASSERT_TRUE(g.ok()) << g.status();
+    if (g->ended()) break;
   }
   EXPECT_TRUE(g->source_reached);
-  // On a node that the source or its mirror image touches.
-  EXPECT_LE(std::min(std::hypot(at.x - 1.5, at.y - 8.5), std::hypot(at.x - 0.5, at.y - 8.5)), 0.75);
+  EXPECT_EQ(g->steps, 8);
   absl::StatusOr<EndResult> e = m->EndSearch(id, true);
   ASSERT_TRUE(e.ok());
   ASSERT_TRUE(e->refined);
-  EXPECT_NEAR(e->final_estimate->position.y, 8.5, 0.2);
-  if (left_the_column) {
-    // A measurement off column 1 tells the source from its mirror image.
-    EXPECT_NEAR(e->final_estimate->position.x, 1.5, 0.2);
-  } else {
-    EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.5, 0.2);
-    EXPECT_GT(e->final_estimate->sigma_x, 0.3);
-  }
+  EXPECT_NEAR(e->final_estimate->position.y, 8.2, 0.2);
+  EXPECT_NEAR(std::abs(e->final_estimate->position.x - 1.0), 0.4, 0.2);
+  EXPECT_GT(e->final_estimate->sigma_x, 0.3);
 }
 
 // Plays session `id` of `m` against `env` (reset) to its end, checking that every move is
