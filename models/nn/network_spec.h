@@ -26,13 +26,18 @@ struct DenseSpec {
 // -> dense 16 sigmoid -> dense 8 sigmoid -> dense 4 linear.
 struct NetworkSpec {
   int input_channels = 3;
-  int input_height = 12;  // The planes: area height + 2 (border).
+  // The planes: the area and a border of kInputBorder nodes on each side.
+  static constexpr int kInputBorder = 1;
+  int input_height = 12;
   int input_width = 12;
   std::vector<ConvSpec> convs = {{8, Activation::kRelu, true}, {16, Activation::kRelu, false}};
   std::vector<DenseSpec> dense = {{16, Activation::kSigmoid}, {8, Activation::kSigmoid}};
   int num_actions = 4;  // Final linear layer.
 
   int input_size() const { return input_channels * input_height * input_width; }
+  // The largest area the input holds, in nodes.
+  int max_area_width() const { return input_width - 2 * kInputBorder; }
+  int max_area_height() const { return input_height - 2 * kInputBorder; }
   // Sizes in range (1..1024 channels/units, 2..130 input side, a 2 x 2 pool only on an
   // even-sized input).
   absl::Status Validate() const;

@@ -48,8 +48,8 @@ class DqnPolicy final : public Policy {
   std::array<float, kNumMoves> QValues(const SearchState& state);
 
   // The largest area (in nodes) the network takes.
-  int max_width() const { return network_->spec().input_width - 2; }
-  int max_height() const { return network_->spec().input_height - 2; }
+  int max_width() const { return network_->spec().max_area_width(); }
+  int max_height() const { return network_->spec().max_area_height(); }
 
  private:
   std::shared_ptr<const nn::QNetwork> network_;

@@ -73,8 +73,8 @@ DoubleDqnTrainer::DoubleDqnTrainer(Options options, nn::QNetwork online)
       adam_(online_.param_count(),
             {config_.learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon}),
       epsilon_(config_.epsilon_start, config_.epsilon_end, config_.epsilon_decay_steps),
-      replay_(config_.replay_capacity, WithSourcePlane() ? (config_.network.input_width - 2) *
-                                                               (config_.network.input_height - 2)
+      replay_(config_.replay_capacity, WithSourcePlane() ? config_.network.max_area_width() *
+                                                               config_.network.max_area_height()
                                                          : 0),
       pool_(config_.threads),
       workers_(config_.threads),

@@ -78,8 +78,8 @@ absl::Status CheckOptions(const FineTuneOptions& o, const nn::QNetwork& net) {
     return absl::InvalidArgumentError(
         absl::StrCat("'", out, "' is not a model name (", kModelNameRule, ")"));
   }
-  const int max_w = net.spec().input_width - 2;
-  const int max_h = net.spec().input_height - 2;
+  const int max_w = net.spec().max_area_width();
+  const int max_h = net.spec().max_area_height();
   for (size_t i = 0; i < o.layouts.size(); ++i) {
     if (o.layouts[i].width() > max_w || o.layouts[i].height() > max_h) {
       return absl::InvalidArgumentError(

@@ -242,7 +242,7 @@ absl::Status TrainConfig::Validate() const {
     return bad("the scenario area (+2 border) is larger than the network input");
   }
   for (const Area& a : layouts) {
-    if (a.width() + 2 > network.input_width || a.height() + 2 > network.input_height) {
+    if (a.width() > network.max_area_width() || a.height() > network.max_area_height()) {
       return bad("a layout (+2 border) is larger than the network input");
     }
   }

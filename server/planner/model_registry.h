@@ -14,6 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "models/nn/q_network.h"
+#include "models/policy/policy_registry.h"
 #include "models/sim/area.h"
 #include "models/store/model_store.h"
 #include "server/common/periodic_task.h"
@@ -32,7 +33,7 @@ class ModelRegistry {
   struct Options {
     std::string store_dir;  // The model store (<store>/<model>/<version>/).
     // The model for sessions that name none and match no tagged layout.
-    std::string default_model = "dqn-10x10";
+    std::string default_model = kDefaultModelName;
     // Rescan the store this often for new versions; 0 = only on Refresh().
     double poll_seconds = 2.0;
     // Called after a rescan that loaded or dropped something (from the polling thread).

@@ -17,7 +17,7 @@ struct PlannerOptions {
   std::string listen = "127.0.0.1:50051";  // host:port; port 0 picks a free one.
   server::ServerTls tls;                   // Empty: plaintext.
   std::string store_dir;                   // Model store; empty = the shipped one.
-  std::string default_model = "dqn-10x10";
+  std::string default_model = kDefaultModelName;
   double poll_seconds = 2.0;  // How often the store is rescanned for new versions.
   SessionManager::Options sessions;
 };

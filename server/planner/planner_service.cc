@@ -252,8 +252,8 @@ void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* 
   for (const std::string& h : model.layout_hashes) info->add_layout_hashes(h);
   if (m.contains("evaluation")) info->set_evaluation_json(m["evaluation"].dump());
   info->set_is_default(is_default);
-  info->set_input_width(model.network->spec().input_width - 2);
-  info->set_input_height(model.network->spec().input_height - 2);
+  info->set_input_width(model.network->spec().max_area_width());
+  info->set_input_height(model.network->spec().max_area_height());
   info->set_metadata_json(m.dump());
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/policy/policy_registry.h"
 #include "models/rl/fine_tune.h"
 #include "radsearch/v1/radsearch.pb.h"
 
@@ -26,9 +27,9 @@ class JobManager {
   struct Options {
     std::string store_dir;  // Base models come from here; results are published here.
     std::string jobs_dir;   // Journal and training files; empty = <store_dir>/.jobs.
-    std::string default_model = "dqn-10x10";  // Base when a request names none.
-    int max_queued = 64;                      // Queued jobs at most; more: RESOURCE_EXHAUSTED.
-    int threads = 2;                          // Learner threads of a running job.
+    std::string default_model = kDefaultModelName;  // Base when a request names none.
+    int max_queued = 64;  // Queued jobs at most; more: RESOURCE_EXHAUSTED.
+    int threads = 2;      // Learner threads of a running job.
     rl::TrainConfig recipe = rl::FineTuneRecipe();
     int eval_searches = 100;        // Per layout, base vs tuned.
     double progress_seconds = 1.0;  // How often a running job's progress is updated.
