@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the image and runs it the way "Containers" in the README describes: a planner and a
+# Builds the image and runs it the way "Containers" in docs/operations.md describes: a planner and a
 # trainer on one volume, a remote search through the planner from the image's own CLI, a
 # short fine-tune that the planner then serves, and clean stops. With podman it then plays
 # deploy/kubernetes/radsearch.yaml (`podman kube play`) and runs a search in that pod. Needs

@@ -296,7 +296,7 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   // Near the source the posterior settles on one sub-square, often a neighbour of the
   // source's own (the 1 / d^2 of a sub-square centre cannot match the counts there, and the
   // intensity trades against the distance), so its own spread says too little: the floor
-  // makes the errors at the planner's stops about one sigma (README, the test).
+  // makes the errors at the planner's stops about one sigma (docs/services.md, the test).
   static constexpr double kMinSigma = 0.2;
   out.spread_x = std::sqrt(sxx / total);
   out.spread_y = std::sqrt(syy / total);

@@ -33,11 +33,7 @@ namespace radsearch {
 // apart instead of walking toward the bulk of the mass. That can pay only while the
 // measurements on the way will tell the candidates apart, so the power mean applies where
 // the posterior-expected net signal at the detector (counts per second above the
-// background) exceeds power_signal_ratio times the background (without that limit, on
-// trap2 at 50 cps p = 2.5 failed 12.5 % of 200 searches, the search keeping between the
-// candidates instead of going to look). It is not the default (p = 1): measured before the
-// look-ahead, p = 2.5 saved 0.6-0.8 % at 500-1000 cps on one-wall and trap2 and cost 0.3-2 %
-// at 50-200 cps (docs/bayes-tuning.md).
+// background) exceeds power_signal_ratio times the background. The default is p = 1.
 //
 // S is the spread of the source's node, E|x - x'| + |y - y'| over two independent draws
 // from the posterior (grid steps, walls ignored: a measure of what is still unknown about
@@ -61,20 +57,19 @@ namespace radsearch {
 // a detour for information only costs moves, and the fixed tie order (which walks
 // straight lines, not staircases) breaks mirror images better. Early on, though, a few
 // strong measurements still leave the source on a curve that trades its distance against
-// its unknown intensity, and the plain distance rule walks off along it. The ratio 1 was
-// chosen over 2,000 seeded searches with seed 2; with the look-ahead, which itself values
-// what the next measurement tells, the weights 0.3 and 0.15 (half of those without it)
-// were chosen with seeds 1 and 2 (docs/bayes-tuning.md).
+// its unknown intensity, and the plain distance rule walks off along it.
 //
 // The revisit term breaks the one loop the greedy rule has: where walls hide the source,
 // measurements stop changing the posterior, and two neighbours can keep pointing at
 // each other. Ties go to the first of up, down, left, right.
+//
+// How each default was chosen, with its figures: docs/bayes-tuning.md.
 class BayesPolicy final : public Policy {
  public:
   // SourcePosteriorOptions' defaults but for the intensity prior, proportional to
   // I^kIntensityPriorPower over the log-spaced levels (density I^-1/2 in I) instead of
   // uniform over them: it favours strong sources, so that the measurements that see no
-  // source rule out the ground they cover more sharply (docs/bayes-tuning.md).
+  // source rule out the ground they cover more sharply.
   static constexpr double kIntensityPriorPower = 0.5;
   static SourcePosteriorOptions DefaultPosterior() {
     SourcePosteriorOptions o;

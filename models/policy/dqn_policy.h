@@ -28,11 +28,8 @@ class DqnPolicy final : public Policy {
   // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
   // at the node it leads to (0 = the network's own choice). A greedy network can loop
   // between two nodes forever where its inputs barely change (behind a wall); this breaks
-  // such loops at deployment. The registry's default, kDefaultRevisitPenalty, was chosen
-  // for the default model (dqn-10x10 v2) over 0.3, 0.45, 0.6, 0.8 and 1.0 on 400 searches
-  // with seed 2, so that the figures reported with seed 1 did not pick it: at 0.6 it fails
-  // 1 % on the unseen trap2 area at 1000 cps (0.3: 6 %; 0: 37 % with seed 1) and is as fast
-  // as with 0.3 on the paper's two areas (README: "How well it searches").
+  // such loops at deployment. The registry's default is kDefaultRevisitPenalty (how it was
+  // chosen: docs/training.md, "The loop breaker").
   static constexpr float kDefaultRevisitPenalty = 0.6f;
   explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty = 0.0f);
 
