@@ -230,7 +230,7 @@ absl::StatusOr<Section> Runner::GsTuning() {
     double best_q = 0.0, best_steps = 1e300;
     for (double q : qs) {
       PolicyOptions po;
-      po.q = q;
+      po.settings["q"] = q;
       absl::StatusOr<EvaluationSummary> s = Eval(scenarios, "gradient", runs, po);
       if (!s.ok()) return s.status();
       Series series{absl::StrFormat("q = %.2f", q)};

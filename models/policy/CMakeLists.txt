@@ -1,8 +1,10 @@
 add_library(radsearch_policy
   bayes_policy.cc
+  bayes_settings.cc
   dqn_policy.cc
   gradient_policy.cc
   oracle_policy.cc
+  policy_setting.cc
   policy_registry.cc
   uniform_policy.cc
 )

@@ -4,6 +4,17 @@
 
 namespace radsearch {
 
+std::vector<PolicySetting> DqnPolicy::Settings() {
+  return {{"revisit-penalty",
+           absl::StrCat("cost per earlier measurement at a move's node (loop breaker; default ",
+                        kDefaultRevisitPenalty, ")"),
+           PolicySetting::Kind::kNumber, 0.0, 1e9}};
+}
+
+float DqnPolicy::RevisitPenaltyFrom(const PolicySettings& given) {
+  return static_cast<float>(SettingOf(given, "revisit-penalty").value_or(kDefaultRevisitPenalty));
+}
+
 int MaskedArgmax(const float* q, const Area& area, Cell position) {
   int best = -1;
   for (int a = 0; a < kNumMoves; ++a) {

@@ -10,6 +10,7 @@
 #include "models/estimate/source_plane.h"
 #include "models/nn/q_network.h"
 #include "models/policy/policy.h"
+#include "models/policy/policy_setting.h"
 
 namespace radsearch {
 
@@ -31,6 +32,10 @@ class DqnPolicy final : public Policy {
   // such loops at deployment. The registry's default is kDefaultRevisitPenalty (how it was
   // chosen: docs/training.md, "The loop breaker").
   static constexpr float kDefaultRevisitPenalty = 0.6f;
+  // The settings it takes by name (revisit-penalty), and the penalty from them (checked by
+  // CheckSettings).
+  static std::vector<PolicySetting> Settings();
+  static float RevisitPenaltyFrom(const PolicySettings& given);
   explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty = 0.0f);
 
   std::string name() const override { return "dqn"; }

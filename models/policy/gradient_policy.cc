@@ -5,6 +5,17 @@
 
 namespace radsearch {
 
+std::vector<PolicySetting> GradientPolicy::Settings() {
+  return {{"q", "softmax temperature, above 0 (default: 0.16 without walls, 0.35 with)",
+           PolicySetting::Kind::kNumber, 1e-6, 1e6}};
+}
+
+GradientPolicy::Options GradientPolicy::OptionsFrom(const PolicySettings& given) {
+  Options o;
+  o.q = SettingOf(given, "q");
+  return o;
+}
+
 absl::Status GradientPolicy::Reset(const Area& area, const SearchSetup& setup) {
   q_ = options_.q.value_or(area.num_walls() > 0 ? kPaperQWalls : kPaperQNoWalls);
   rng_ = MakeRng(setup.seed, 0x9d);

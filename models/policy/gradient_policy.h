@@ -4,8 +4,10 @@
 
 #include <array>
 #include <optional>
+#include <vector>
 
 #include "models/policy/policy.h"
+#include "models/policy/policy_setting.h"
 #include "models/sim/random.h"
 
 namespace radsearch {
@@ -35,6 +37,10 @@ class GradientPolicy final : public Policy {
   };
 
   explicit GradientPolicy(Options options) : options_(options) {}
+
+  // The settings it takes by name (q), and its options from them (checked by CheckSettings).
+  static std::vector<PolicySetting> Settings();
+  static Options OptionsFrom(const PolicySettings& given);
 
   std::string name() const override { return "gradient"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;

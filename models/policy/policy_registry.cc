@@ -6,8 +6,10 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/status_macros.h"
 #include "models/nn/model_file.h"
 #include "models/policy/bayes_policy.h"
+#include "models/policy/bayes_settings.h"
 #include "models/policy/dqn_policy.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/oracle_policy.h"
@@ -26,35 +28,9 @@ PolicyRegistry MakeBuiltins() {
               "ahead and preferring informative "
               "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false, /*takes_intensity_range=*/true,
-              /*learns_background=*/true},
+              /*learns_background=*/true, BayesSettings()},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
-               BayesPolicy::Options bo;
-               if (o.distance_power) {
-                 if (!(*o.distance_power >= 1.0)) {
-                   return absl::InvalidArgumentError("bayes: distance_power must be at least 1");
-                 }
-                 bo.distance_power = *o.distance_power;
-               }
-               if (o.power_signal_ratio) bo.power_signal_ratio = *o.power_signal_ratio;
-               if (o.lookahead) bo.lookahead = *o.lookahead;
-               if (o.spread_weight) bo.spread_weight = *o.spread_weight;
-               if (o.spread_signal_ratio) bo.spread_signal_ratio = *o.spread_signal_ratio;
-               if (o.strong_spread_weight) bo.strong_spread_weight = *o.strong_spread_weight;
-               if (o.revisit_penalty) bo.revisit_penalty = *o.revisit_penalty;
-               if (o.narrow_peaks) bo.posterior.narrow_peaks = *o.narrow_peaks;
-               if (o.intensity_levels) {
-                 if (*o.intensity_levels < 2) {
-                   return absl::InvalidArgumentError("bayes: intensity_levels must be at least 2");
-                 }
-                 bo.posterior.intensity_levels = *o.intensity_levels;
-               }
-               if (o.intensity_prior_power) {
-                 if (!std::isfinite(*o.intensity_prior_power)) {
-                   return absl::InvalidArgumentError(
-                       "bayes: intensity_prior_power must be a finite number");
-                 }
-                 bo.posterior.intensity_prior_power = *o.intensity_prior_power;
-               }
+               BayesPolicy::Options bo = BayesOptionsFrom(o.settings);
                if (o.min_intensity_cps) bo.posterior.min_intensity_cps = *o.min_intensity_cps;
                if (o.max_intensity_cps) bo.posterior.max_intensity_cps = *o.max_intensity_cps;
                const double lo = bo.posterior.min_intensity_cps;
@@ -66,45 +42,46 @@ PolicyRegistry MakeBuiltins() {
                }
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
-  r.Register(
-      {"dqn", "the learned double-Q-network navigator (the paper's QL)",
-       /*evaluation_only=*/false, /*uses_model=*/true, /*takes_intensity_range=*/false,
-       /*learns_background=*/true},
-      [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
-        std::shared_ptr<const nn::QNetwork> net = o.network;
-        if (!net) {
-          absl::StatusOr<nn::QNetwork> loaded =
-              o.model_path.empty() ? LoadDefaultModel() : LoadModelPath(o.model_path);
-          if (!loaded.ok()) return loaded.status();
-          net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
-        }
-        return std::unique_ptr<Policy>(std::make_unique<DqnPolicy>(
-            std::move(net),
-            static_cast<float>(o.revisit_penalty.value_or(DqnPolicy::kDefaultRevisitPenalty))));
-      });
+  r.Register({"dqn", "the learned double-Q-network navigator (the paper's QL)",
+              /*evaluation_only=*/false, /*uses_model=*/true, /*takes_intensity_range=*/false,
+              /*learns_background=*/true, DqnPolicy::Settings()},
+             [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
+               std::shared_ptr<const nn::QNetwork> net = o.network;
+               if (!net) {
+                 absl::StatusOr<nn::QNetwork> loaded =
+                     o.model_path.empty() ? LoadDefaultModel() : LoadModelPath(o.model_path);
+                 if (!loaded.ok()) return loaded.status();
+                 net = std::make_shared<const nn::QNetwork>(*std::move(loaded));
+               }
+               return std::unique_ptr<Policy>(std::make_unique<DqnPolicy>(
+                   std::move(net), DqnPolicy::RevisitPenaltyFrom(o.settings)));
+             });
   r.Register({"gradient",
               "the paper's gradient search: softmax of the 4 directional gradients of the "
-              "mean counts over temperature q (0.16 without walls, 0.35 with)"},
+              "mean counts over temperature q (0.16 without walls, 0.35 with)",
+              /*evaluation_only=*/false, /*uses_model=*/false, /*takes_intensity_range=*/false,
+              /*learns_background=*/false, GradientPolicy::Settings()},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
-               GradientPolicy::Options go;
-               go.q = o.q;
-               if (o.q && !(*o.q > 0.0)) {
-                 return absl::InvalidArgumentError("q must be > 0");
-               }
-               return std::unique_ptr<Policy>(std::make_unique<GradientPolicy>(go));
+               return std::unique_ptr<Policy>(
+                   std::make_unique<GradientPolicy>(GradientPolicy::OptionsFrom(o.settings)));
              });
   for (int level = 1; level <= 3; ++level) {
     const UniformScanPolicy::Options so = UniformScanPolicy::PaperScan(level);
-    r.Register({absl::StrCat("uniform", level),
-                absl::StrCat("zig-zag scan, lanes ", so.lane_spacing,
-                             " m apart (28, 37, 54 moves on the empty 10 x 10 area)")},
+    PolicyInfo info;
+    info.name = absl::StrCat("uniform", level);
+    info.description = absl::StrCat("zig-zag scan, lanes ", so.lane_spacing,
+                                    " m apart (28, 37, 54 moves on the empty 10 x 10 area)");
+    r.Register(std::move(info),
                [level](const PolicyOptions&) -> absl::StatusOr<std::unique_ptr<Policy>> {
                  return std::unique_ptr<Policy>(std::make_unique<UniformScanPolicy>(
                      absl::StrCat("uniform", level), UniformScanPolicy::PaperScan(level)));
                });
   }
-  r.Register({"oracle", "walks a shortest path to the true source's node (evaluation only)",
-              /*evaluation_only=*/true},
+  PolicyInfo oracle;
+  oracle.name = "oracle";
+  oracle.description = "walks a shortest path to the true source's node (evaluation only)";
+  oracle.evaluation_only = true;
+  r.Register(std::move(oracle),
              [](const PolicyOptions&) -> absl::StatusOr<std::unique_ptr<Policy>> {
                return std::unique_ptr<Policy>(std::make_unique<OraclePolicy>());
              });
@@ -160,6 +137,7 @@ absl::StatusOr<std::unique_ptr<Policy>> PolicyRegistry::Create(const std::string
     return absl::NotFoundError(
         absl::StrCat("unknown policy '", name, "'; known: ", absl::StrJoin(names, ", ")));
   }
+  RADSEARCH_RETURN_IF_ERROR(CheckSettings(name, it->second.info.settings, options.settings));
   if ((options.min_intensity_cps || options.max_intensity_cps) &&
       !it->second.info.takes_intensity_range) {
     return absl::InvalidArgumentError(absl::StrCat("policy '", name,

@@ -12,44 +12,20 @@
 #include "absl/status/statusor.h"
 #include "models/nn/q_network.h"
 #include "models/policy/policy.h"
+#include "models/policy/policy_setting.h"
 
 namespace radsearch {
 
-// Construction parameters a policy may use; each ignores what it does not need.
+// Construction parameters of a policy.
 struct PolicyOptions {
-  // Softmax temperature of the gradient search; unset = the paper's per-area default.
-  std::optional<double> q;
-  // bayes: p of the power mean it takes of the path length (at least 1); unset = its default.
-  std::optional<double> distance_power;
-  // bayes: net signal / background above which that power applies; unset = its default.
-  std::optional<double> power_signal_ratio;
-  // bayes: false = the distance term without its one-measurement look-ahead; unset = its
-  // default.
-  std::optional<bool> lookahead;
-  // bayes: weight of the expected spread after the next measurement; unset = its default.
-  std::optional<double> spread_weight;
-  // bayes: net signal / background up to which that weight applies; unset = its default.
-  std::optional<double> spread_signal_ratio;
-  // bayes: the weight above that signal while the source's node is still spread; unset =
-  // its default.
-  std::optional<double> strong_spread_weight;
-  // bayes: false = sum each position's intensity over the posterior's levels, without the
-  // closed-form integral where the likelihood is narrower than a level
-  // (SourcePosteriorOptions::narrow_peaks); unset = its default.
-  std::optional<bool> narrow_peaks;
-  // bayes: the posterior's number of log-spaced intensity levels; unset = its default.
-  std::optional<int> intensity_levels;
-  // bayes: the power a of its intensity prior, proportional to I^a over the levels
-  // (SourcePosteriorOptions::intensity_prior_power); unset = its default.
-  std::optional<double> intensity_prior_power;
-  // bayes: the range of its intensity levels, cps: what is known of the source's strength
-  // (a source of known activity behind unknown shielding, say); unset = its default
-  // (SourcePosteriorOptions: 10 to 100,000 cps). Needs 0 < min < max.
+  // The policy's own settings by name (PolicyInfo::settings; a name it does not take is
+  // INVALID_ARGUMENT). Each policy reads them in its own files.
+  PolicySettings settings;
+  // What is known of the source's strength, cps, for a policy that models it
+  // (PolicyInfo::takes_intensity_range; another refuses it): bayes plans with it. Unset = the
+  // policy's default. Needs 0 < min < max.
   std::optional<double> min_intensity_cps;
   std::optional<double> max_intensity_cps;
-  // dqn and bayes: cost per earlier measurement at the node a move leads to; unset = the
-  // policy's default.
-  std::optional<double> revisit_penalty;
   // The dqn policy's network: `network` when set, else `model_path` (a model file or a
   // store version folder), else the newest shipped kDefaultModelName.
   std::shared_ptr<const nn::QNetwork> network;
@@ -78,6 +54,7 @@ struct PolicyInfo {
   bool learns_background = false;
   // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
   // the model.)
+  std::vector<PolicySetting> settings;  // The settings it takes (PolicyOptions::settings).
 };
 
 // Thread-safe after start-up: registration happens in Global()'s first call.
@@ -86,8 +63,9 @@ class PolicyRegistry {
   // The registry with every built-in policy.
   static const PolicyRegistry& Global();
 
-  // Creates a fresh instance; NOT_FOUND names the known policies. An intensity range for a
-  // policy that takes none is INVALID_ARGUMENT.
+  // Creates a fresh instance; NOT_FOUND names the known policies. A setting the policy does
+  // not take or out of its range, and an intensity range for a policy that takes none, are
+  // INVALID_ARGUMENT.
   absl::StatusOr<std::unique_ptr<Policy>> Create(const std::string& name,
                                                  const PolicyOptions& options = {}) const;
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,17 +33,7 @@ struct CommonFlags {
   std::string start = "0,0";
   double intensity = 1000.0;
   std::string policy = "gradient";
-  double q = 0.0;                       // 0 = the policy's default.
-  double distance_power = 0.0;          // bayes; 0 = its default.
-  double power_signal = -1.0;           // bayes; < 0 = its default.
-  double spread_weight = -1.0;          // bayes; < 0 = its default.
-  double spread_signal = -1.0;          // bayes; < 0 = its default.
-  double strong_spread_weight = -1.0;   // bayes; < 0 = its default.
-  double revisit_penalty = -1.0;        // dqn, bayes; < 0 = the policy's default.
-  bool levels_sum = false;              // bayes: no closed-form narrow peaks.
-  bool no_lookahead = false;            // bayes: the distance term without look-ahead.
-  int intensity_levels = 0;             // bayes; 0 = its default.
-  double intensity_prior_power = -1.0;  // bayes; < 0 = its default.
+  PolicySettings settings;              // The navigator's own, as given (PolicyInfo::settings).
   std::vector<double> intensity_range;  // bayes: MIN, MAX cps; empty = its default.
   std::string model;  // dqn: a model file or store version folder; empty = the shipped default.
   std::uint64_t seed = 1;
@@ -54,58 +45,39 @@ struct CommonFlags {
   bool json = false;
 };
 
-// The flags of the navigators' own settings (gradient, bayes, dqn).
+// The flags of the navigators' own settings, one per setting name that some policy takes
+// (PolicyInfo::settings), its help prefixed with the policies that take it.
 void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
-  cmd->add_option("--q", f->q,
-                  "Gradient search temperature (default: 0.16 without walls, 0.35 with)")
-      ->check(Positive());
-  // bayes' defaults, read off its options so that the help cannot drift from them.
+  std::map<std::string, std::vector<std::string>> takers;
+  std::vector<PolicySetting> settings;
+  for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
+    for (const PolicySetting& s : p.settings) {
+      if (takers[s.name].empty()) settings.push_back(s);
+      takers[s.name].push_back(p.name);
+    }
+  }
+  for (const PolicySetting& s : settings) {
+    const std::string flag = "--" + s.name;
+    const std::string help = absl::StrCat(absl::StrJoin(takers[s.name], ", "), ": ", s.help);
+    const std::string name = s.name;
+    switch (s.kind) {
+      case PolicySetting::Kind::kFlag:
+        cmd->add_flag_function(
+            flag, [f, name](std::int64_t) { f->settings[name] = 1.0; }, help);
+        break;
+      case PolicySetting::Kind::kInteger:
+        cmd->add_option_function<int>(
+               flag, [f, name](const int& v) { f->settings[name] = v; }, help)
+            ->check(CLI::Range(static_cast<int>(s.min), static_cast<int>(s.max)));
+        break;
+      case PolicySetting::Kind::kNumber:
+        cmd->add_option_function<double>(
+               flag, [f, name](const double& v) { f->settings[name] = v; }, help)
+            ->check(CLI::Range(s.min, s.max));
+        break;
+    }
+  }
   const BayesPolicy::Options bayes;
-  cmd->add_option("--distance-power", f->distance_power,
-                  "bayes: p of the power mean (E[D^p])^(1/p) it takes of the shortest-path "
-                  "length D to the source's node (default " +
-                      absl::StrCat(bayes.distance_power) + ": the posterior-expected path)")
-      ->check(CLI::Range(1.0, 100.0));
-  cmd->add_option("--power-signal-ratio", f->power_signal,
-                  "bayes: the power mean applies while the expected net signal at the detector "
-                  "exceeds this many times the background, the plain mean below (default " +
-                      absl::StrCat(bayes.power_signal_ratio) + ")")
-      ->check(NonNegative());
-  cmd->add_flag("--no-lookahead", f->no_lookahead,
-                "bayes: take the posterior-expected path length (or its power mean) from each "
-                "neighbour, without looking one measurement ahead to what the move after it "
-                "is expected to lose");
-  cmd->add_option("--spread-weight", f->spread_weight,
-                  "bayes: weight of the source's expected spread after the next measurement "
-                  "(0 = none; with --no-lookahead, the plain shortest-expected-path rule; "
-                  "default " +
-                      absl::StrCat(bayes.spread_weight) + ")")
-      ->check(NonNegative());
-  cmd->add_option("--spread-signal-ratio", f->spread_signal,
-                  "bayes: the spread term applies while the expected net signal at the detector "
-                  "is at most this many times the background (default " +
-                      absl::StrCat(bayes.spread_signal_ratio) + ")")
-      ->check(NonNegative());
-  cmd->add_option("--strong-spread-weight", f->strong_spread_weight,
-                  "bayes: weight of the spread term above that signal while the source's node "
-                  "is still spread by more than one move (0 = none there; default " +
-                      absl::StrCat(bayes.strong_spread_weight) + ")")
-      ->check(NonNegative());
-  cmd->add_flag("--levels-sum", f->levels_sum,
-                "bayes: sum each position's intensity over the posterior's levels even where "
-                "the counts pin it more finely than a level (default: integrate such narrow "
-                "peaks in closed form)");
-  cmd->add_option(
-         "--intensity-levels", f->intensity_levels,
-         absl::StrCat("bayes: log-spaced intensity levels of the posterior, ",
-                      bayes.posterior.min_intensity_cps, " to ", bayes.posterior.max_intensity_cps,
-                      " cps (default ", bayes.posterior.intensity_levels, ")"))
-      ->check(CLI::Range(2, 1000));
-  cmd->add_option("--intensity-prior-power", f->intensity_prior_power,
-                  "bayes: power a of the intensity prior, proportional to I^a over the "
-                  "log-spaced levels (0 = log-uniform in I, 1 = uniform in I; default " +
-                      absl::StrCat(bayes.posterior.intensity_prior_power) + ")")
-      ->check(CLI::Range(0.0, 4.0));
   cmd->add_option("--intensity-range", f->intensity_range,
                   absl::StrCat("bayes: MIN,MAX cps, the range of the posterior's intensity "
                                "levels and of the source estimate, when the source's strength "
@@ -115,9 +87,6 @@ void AddPolicyFlags(CLI::App* cmd, CommonFlags* f) {
       ->delimiter(',')
       ->expected(2)
       ->check(Positive());
-  cmd->add_option("--revisit-penalty", f->revisit_penalty,
-                  "dqn, bayes: cost per earlier measurement at a move's node (loop breaker)")
-      ->check(NonNegative());
   cmd->add_option("--model", f->model,
                   "dqn model: a .rsqn file or a store version folder (default: the shipped model)");
 }
@@ -167,18 +136,8 @@ void AddCommonFlags(CLI::App* cmd, CommonFlags* f, bool with_policy) {
 
 PolicyOptions ToPolicyOptions(const CommonFlags& f) {
   PolicyOptions o;
-  if (f.q > 0.0) o.q = f.q;
+  o.settings = f.settings;
   o.model_path = f.model;
-  if (f.distance_power > 0.0) o.distance_power = f.distance_power;
-  if (f.power_signal >= 0.0) o.power_signal_ratio = f.power_signal;
-  if (f.spread_weight >= 0.0) o.spread_weight = f.spread_weight;
-  if (f.spread_signal >= 0.0) o.spread_signal_ratio = f.spread_signal;
-  if (f.strong_spread_weight >= 0.0) o.strong_spread_weight = f.strong_spread_weight;
-  if (f.revisit_penalty >= 0.0) o.revisit_penalty = f.revisit_penalty;
-  if (f.levels_sum) o.narrow_peaks = false;
-  if (f.no_lookahead) o.lookahead = false;
-  if (f.intensity_levels > 0) o.intensity_levels = f.intensity_levels;
-  if (f.intensity_prior_power >= 0.0) o.intensity_prior_power = f.intensity_prior_power;
   if (f.intensity_range.size() == 2) {
     o.min_intensity_cps = f.intensity_range[0];
     o.max_intensity_cps = f.intensity_range[1];
@@ -306,7 +265,7 @@ absl::StatusOr<EvaluationSummary> EvaluateFlags(const CommonFlags& f, const Area
   EvaluationOptions options;
   options.policy = f.policy;
   options.policy_options = ToPolicyOptions(f);
-  if (q) options.policy_options.q = q;
+  if (q) options.policy_options.settings["q"] = *q;
   options.episodes = e.episodes;
   options.seed = f.seed;
   options.threads = e.threads;

@@ -10,7 +10,7 @@ foreach(t ml_estimator poisson_profile running_estimator source_plane source_pos
   target_compile_definitions(estimate_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-foreach(t gradient_policy uniform_policy oracle_policy policy_registry)
+foreach(t gradient_policy uniform_policy oracle_policy policy_registry policy_setting bayes_settings)
   radsearch_test(policy_${t}_test SOURCES policy/${t}_test.cc LIBS radsearch_policy radsearch_eval)
   target_compile_definitions(policy_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()

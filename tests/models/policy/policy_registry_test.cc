@@ -50,9 +50,23 @@ TEST(PolicyRegistryTest, UnknownNameListsTheKnownOnes) {
 
 TEST(PolicyRegistryTest, RejectsBadOptions) {
   PolicyOptions o;
-  o.q = -1.0;
+  o.settings["q"] = -1.0;
   EXPECT_EQ(PolicyRegistry::Global().Create("gradient", o).status().code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PolicyRegistryTest, RefusesASettingThePolicyDoesNotTake) {
+  PolicyOptions o;
+  o.settings["distance-power"] = 2.0;
+  const absl::Status s = PolicyRegistry::Global().Create("gradient", o).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("takes no setting 'distance-power'; its settings: q"),
+            std::string::npos)
+      << s;
+  EXPECT_TRUE(PolicyRegistry::Global().Create("bayes", o).ok());
+  o.settings = {{"revisit-penalty", 0.3}};
+  EXPECT_NE(PolicyRegistry::Global().Create("uniform1", o).status().message().find("it takes none"),
+            std::string::npos);
 }
 
 TEST(PolicyRegistryTest, FindDescribesKnownPoliciesOnly) {
@@ -84,17 +98,17 @@ TEST(PolicyRegistryTest, BayesTakesItsPosteriorsIntensityOptions) {
   const Area area = Area::Empty(10, 10);
   for (const std::optional<bool> narrow : {std::optional<bool>{}, std::optional<bool>{false}}) {
     PolicyOptions o;
-    o.narrow_peaks = narrow;
+    if (narrow) o.settings["levels-sum"] = 1.0;
     const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
     ASSERT_NE(bayes, nullptr);
     EXPECT_EQ(bayes->posterior().options().narrow_peaks, narrow.value_or(true));
   }
   PolicyOptions o;
-  o.intensity_levels = 16;
+  o.settings["intensity-levels"] = 16;
   const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_EQ(bayes->posterior().options().intensity_levels, 16);
-  o.intensity_levels = 1;
+  o.settings["intensity-levels"] = 1;
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
@@ -105,7 +119,7 @@ TEST(PolicyRegistryTest, BayesTakesItsLookahead) {
   std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_TRUE(bayes->options().lookahead);
-  o.lookahead = false;
+  o.settings["no-lookahead"] = 1.0;
   bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_FALSE(bayes->options().lookahead);
@@ -117,11 +131,11 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityPrior) {
   std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_EQ(bayes->posterior().options().intensity_prior_power, BayesPolicy::kIntensityPriorPower);
-  o.intensity_prior_power = 1.0;
+  o.settings["intensity-prior-power"] = 1.0;
   bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_EQ(bayes->posterior().options().intensity_prior_power, 1.0);
-  o.intensity_prior_power = std::numeric_limits<double>::quiet_NaN();
+  o.settings["intensity-prior-power"] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", o).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
@@ -194,8 +208,8 @@ TEST(PolicyRegistryTest, BayesTakesItsRuleWeights) {
   // first leaves the weak-signal weight in force, the second the strong-signal one.
   const Area area = Area::Empty(9, 2);
   PolicyOptions o;
-  o.spread_weight = 0.4;
-  o.strong_spread_weight = 0.7;
+  o.settings["spread-weight"] = 0.4;
+  o.settings["strong-spread-weight"] = 0.7;
   for (const auto& [counts, weight] : {std::pair{30.0, 0.4}, std::pair{845.0, 0.7}}) {
     const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area, {{4, 0}, std::nullopt, 1});
     ASSERT_NE(bayes, nullptr);
@@ -215,7 +229,7 @@ TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
   int k = 0;
   for (double p : {1.0, 3.0}) {
     PolicyOptions o;
-    o.distance_power = p;
+    o.settings["distance-power"] = p;
     const std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area, {{4, 0}, std::nullopt, 1});
     ASSERT_NE(bayes, nullptr);
     score[k++] = bayes->DistanceScore(s, {0, 0});
@@ -224,13 +238,13 @@ TEST(PolicyRegistryTest, BayesTakesItsDistancePower) {
   // With the limit far above the net signal (about 820 cps) the power does not apply: the
   // plain mean again.
   PolicyOptions high;
-  high.distance_power = 3.0;
-  high.power_signal_ratio = 100.0;
+  high.settings["distance-power"] = 3.0;
+  high.settings["power-signal-ratio"] = 100.0;
   const std::unique_ptr<BayesPolicy> gated = ResetBayes(high, area, {{4, 0}, std::nullopt, 1});
   ASSERT_NE(gated, nullptr);
   EXPECT_DOUBLE_EQ(gated->DistanceScore(s, {0, 0}), score[0]);
   PolicyOptions bad;
-  bad.distance_power = 0.5;
+  bad.settings["distance-power"] = 0.5;
   EXPECT_EQ(PolicyRegistry::Global().Create("bayes", bad).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
