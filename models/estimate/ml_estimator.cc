@@ -181,8 +181,19 @@ absl::StatusOr<SourceEstimate> EstimateSource(const Area& area,
   double mu = 0.0;
   const int nx = static_cast<int>(std::ceil(area.width() / h));
   const int ny = static_cast<int>(std::ceil(area.height() / h));
-  for (int iy = 0; iy < ny; ++iy) {
-    for (int ix = 0; ix < nx; ++ix) {
+  // The grid's index range: all of it, or the window's (grid point i lies at -0.5 + (i + 0.5) h).
+  int x0 = 0, x1 = nx, y0 = 0, y1 = ny;
+  if (options.window_center) {
+    const double r = std::max(options.window_radius, h);
+    auto first = [h](double lo) { return static_cast<int>(std::floor((lo + 0.5) / h)); };
+    auto last = [h](double hi) { return static_cast<int>(std::ceil((hi + 0.5) / h)); };
+    x0 = std::max(0, first(options.window_center->x - r));
+    x1 = std::min(nx, last(options.window_center->x + r));
+    y0 = std::max(0, first(options.window_center->y - r));
+    y1 = std::min(ny, last(options.window_center->y + r));
+  }
+  for (int iy = y0; iy < y1; ++iy) {
+    for (int ix = x0; ix < x1; ++ix) {
       const Point p{-0.5 + (ix + 0.5) * h, -0.5 + (iy + 0.5) * h};
       const double ll = lik.Profile(p, &mu);
       if (ll > best_ll) {

@@ -2,6 +2,7 @@
 #ifndef RADSEARCH_MODELS_ESTIMATE_ML_ESTIMATOR_H_
 #define RADSEARCH_MODELS_ESTIMATE_ML_ESTIMATOR_H_
 
+#include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -40,6 +41,11 @@ struct MlEstimatorOptions {
   // counts of a few spots leave open.
   double min_intensity_cps = 0.0;
   double max_intensity_cps = 1e8;
+  // Where set, the global search covers only the positions within `window_radius` metres (in x
+  // and in y) of this node's centre: a fit that a caller needs only near a node, at a cost that
+  // does not grow with the area. Unset: the whole area.
+  std::optional<Cell> window_center;
+  double window_radius = 1.5;
 };
 
 // The estimate over (x_s, y_s, I) maximising sum_i m_i log(t_i lambda_i) - t_i lambda_i,

@@ -1,6 +1,5 @@
 #include "models/session/search_session.h"
 
-#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -125,16 +124,15 @@ absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
 
 bool SearchSession::FitHoldsTheNode(Point running) const {
   const Cell here = state_.position();
-  absl::StatusOr<SourceEstimate> fit =
-      EstimateSource(state_.area(), state_.history(), MlOptionsOf(estimator_));
-  if (!fit.ok() || !fit->has_signal || NearestNode(fit->position) != here) return false;
-  if (NearestNode(running) == here) return true;
-  // A fit on the border (its grid's points lie on them) stands for a source the counts cannot
-  // place on either side; the running estimate's 0.25 m sub-squares then put it on either
-  // side, and waiting for the two to agree could last to the step limit.
-  const double to_border =
-      0.5 - std::max(std::abs(fit->position.x - here.x), std::abs(fit->position.y - here.y));
-  return to_border <= 1e-9;
+  if (NearestNode(running) != here) return false;
+  // The rule asks only whether the fit lies in this node's square, and the running estimate
+  // already puts the source within reach of it: a window around the node finds the same
+  // maximum at a cost that does not grow with the area.
+  MlEstimatorOptions mo = MlOptionsOf(estimator_);
+  mo.window_center = here;
+  mo.window_radius = kStopFitWindow;
+  absl::StatusOr<SourceEstimate> fit = EstimateSource(state_.area(), state_.history(), mo);
+  return fit.ok() && fit->has_signal && NearestNode(fit->position) == here;
 }
 
 std::optional<SourceEstimate> SearchSession::FinalEstimate(bool refine, bool* refined) const {

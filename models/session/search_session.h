@@ -24,11 +24,12 @@ namespace radsearch {
 // least kDefaultStopProbability (SearchSessionOptions::stop_probability) on the source lying
 // within reach of the detector's node (RunningEstimatorOptions::reach_radius, 0.75 m), and
 // the maximum-likelihood fit of every measurement so far (EstimateSource, computed only once
-// the first part holds) lies in that node's square, as does the running estimate's position
-// unless the fit lies on the square's border. The reach alone
+// the first part holds, over positions within kStopFitWindow metres of the node) lies in
+// that node's square, as does the running estimate's position. The reach alone
 // also fires on a neighbour of the source's node whose reach covers a source near their
 // shared border; the positions keep the stop on the node that holds the source.
 inline constexpr double kDefaultStopProbability = 0.95;
+inline constexpr double kStopFitWindow = 2.0;
 
 struct SearchSessionOptions {
   Cell start;                           // Where the first measurement must be taken.

@@ -8,6 +8,7 @@
 
 #include "models/estimate/ml_estimator.h"
 #include "models/estimate/running_estimator.h"
+#include "models/session/search_session.h"
 #include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
@@ -84,17 +85,42 @@ BENCHMARK(BM_RunningEstimate)->Unit(benchmark::kMicrosecond);
 
 // 64 x 64, empty: 100 measurements on a staircase from (0, 0) towards a 1000 cps source
 // at (50.3, 50.6), each at a new node.
-void BM_RunningEstimate64(benchmark::State& state) {
-  const Area area = Area::Empty(64, 64);
+std::vector<Measurement> Staircase64(const Area& area) {
   const Point source{50.3, 50.6};
   std::vector<Measurement> m;
   for (int i = 0; i < 100; ++i) {
     const Cell c{(i + 1) / 2, i / 2};
     m.push_back({c, 25.0 + 1000.0 * InverseSquareGain(area, c, source), 1.0});
   }
-  RunEstimates(state, area, m);
+  return m;
+}
+
+void BM_RunningEstimate64(benchmark::State& state) {
+  const Area area = Area::Empty(64, 64);
+  RunEstimates(state, area, Staircase64(area));
 }
 BENCHMARK(BM_RunningEstimate64)->Unit(benchmark::kMillisecond);
+
+// The fit the stopping rule takes at a candidate stop, on that 64 x 64 search.
+void BM_EstimateSource64(benchmark::State& state) {
+  const Area area = Area::Empty(64, 64);
+  const std::vector<Measurement> m = Staircase64(area);
+  for (auto _ : state) benchmark::DoNotOptimize(EstimateSource(area, m));
+  state.SetLabel("100 measurements, 0.1 m grid, 64 x 64");
+}
+BENCHMARK(BM_EstimateSource64)->Unit(benchmark::kMillisecond);
+
+// The same fit over the stopping rule's window (kStopFitWindow) around the last node.
+void BM_EstimateSource64Window(benchmark::State& state) {
+  const Area area = Area::Empty(64, 64);
+  const std::vector<Measurement> m = Staircase64(area);
+  MlEstimatorOptions o;
+  o.window_center = m.back().position;
+  o.window_radius = kStopFitWindow;
+  for (auto _ : state) benchmark::DoNotOptimize(EstimateSource(area, m, o));
+  state.SetLabel("100 measurements, 0.1 m grid, 4 m window on 64 x 64");
+}
+BENCHMARK(BM_EstimateSource64Window)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace radsearch

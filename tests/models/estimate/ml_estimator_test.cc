@@ -41,6 +41,26 @@ TEST(MlEstimatorTest, RecoversAKnownSource) {
   EXPECT_GT(e->sigma_intensity, 0.0);
 }
 
+TEST(MlEstimatorTest, AWindowAroundTheSourceFindsTheSameFit) {
+  const Area area = Area::Empty(10, 10);
+  const Point kSource{6.3, 4.6};
+  const std::vector<Measurement> m = Survey(area, kSource, 2000.0, 11);
+  const SourceEstimate global = *EstimateSource(area, m);
+  MlEstimatorOptions o;
+  o.window_center = Cell{6, 5};
+  o.window_radius = 2.0;
+  const SourceEstimate local = *EstimateSource(area, m, o);
+  EXPECT_NEAR(local.position.x, global.position.x, 1e-3);
+  EXPECT_NEAR(local.position.y, global.position.y, 1e-3);
+  EXPECT_NEAR(local.intensity_cps, global.intensity_cps, 1e-3 * global.intensity_cps);
+  // A window away from the source keeps its fit near the window (the refinement starts at its
+  // best grid point).
+  o.window_center = Cell{1, 8};
+  o.window_radius = 1.0;
+  const SourceEstimate away = *EstimateSource(area, m, o);
+  EXPECT_GT(std::hypot(away.position.x - kSource.x, away.position.y - kSource.y), 2.0);
+}
+
 TEST(MlEstimatorTest, ErrorsMatchTheirSigmasOverSeeds) {
   // Over repeated surveys the standardised errors should have a spread near 1.
   const Area area = Area::Empty(10, 10);
