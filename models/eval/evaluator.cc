@@ -111,8 +111,8 @@ absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
         o.found = r->found;
         o.steps = r->search_time();
         o.search_steps = r->steps;
-        o.stopped = r->stopped;
-        o.stopped_on_source = r->stopped && r->final_node == NearestNode(sc.spec.source);
+        o.stopped = r->stopped();
+        o.stopped_on_source = r->stopped() && r->final_node == NearestNode(sc.spec.source);
         o.stop_distance = r->final_distance;
         o.oracle_steps = r->oracle_steps;
         o.total_reward = r->total_reward;

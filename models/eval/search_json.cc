@@ -31,7 +31,7 @@ nlohmann::json SearchRecordToJson(const SearchRecord& record) {
   return {{"policy", record.policy},
           {"found", record.found},
           {"found_steps", record.found ? nlohmann::json(record.found_steps) : nlohmann::json()},
-          {"stopped", record.stopped},
+          {"stopped", record.stopped()},
           {"end", SearchEndName(record.end)},
           {"final_distance", record.final_distance},
           {"steps", record.steps},

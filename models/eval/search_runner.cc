@@ -48,7 +48,6 @@ absl::StatusOr<SearchRecord> RunSearch(const Area& area, const EpisodeSpec& spec
   record.path = session->state().history();
   record.steps = session->state().steps();
   record.end = session->end();
-  record.stopped = record.end == SearchEnd::kSourceReached;
   record.final_node = session->state().position();
   record.final_distance = std::sqrt(SquaredDistance(CenterOf(record.final_node), spec.source));
   if (options.estimate) record.estimate = session->FinalEstimate(/*refine=*/true);

@@ -48,7 +48,6 @@ struct SearchRecord {
   bool found = false;                   // The detector stood on the source's node.
   int found_steps = 0;                  // Moves to the first time it did (when found).
   SearchEnd end = SearchEnd::kRunning;  // Why the search ended.
-  bool stopped = false;                 // end == kSourceReached: the rule fired.
   Cell final_node;                      // Where the detector stood at the end.
   double final_distance = 0.0;          // Metres from final_node's centre to the source.
   // Sum of the paper's per-step rewards up to the move that found the source (the paper's
@@ -61,6 +60,8 @@ struct SearchRecord {
   // The paper's search time: moves to the source's node; a search that never stood there
   // counts at the step limit ("not found within T moves"), also where it ended sooner.
   int search_time() const { return found ? found_steps : step_limit; }
+  // The stopping rule ended the search.
+  bool stopped() const { return end == SearchEnd::kSourceReached; }
 };
 
 // Runs `policy` on one episode. The policy is Reset with the true source (so `oracle`

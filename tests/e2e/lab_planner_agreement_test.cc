@@ -78,14 +78,14 @@ TEST_P(LabPlannerAgreementTest, SameMovesAndTheSameStop) {
     SCOPED_TRACE(c.policy + " on " + c.layout + ", search " + std::to_string(i));
     EXPECT_EQ(Cells(lab->path), Cells(remote->record.path));
     EXPECT_EQ(lab->steps, remote->record.steps);
-    EXPECT_EQ(lab->stopped, remote->source_reached);
+    EXPECT_EQ(lab->stopped(), remote->source_reached);
     EXPECT_EQ(lab->found, remote->record.found);
     EXPECT_DOUBLE_EQ(lab->final_distance, remote->final_distance);
     ASSERT_TRUE(lab->estimate.has_value());
     ASSERT_TRUE(remote->record.estimate.has_value());
     EXPECT_DOUBLE_EQ(lab->estimate->position.x, remote->record.estimate->position.x);
     EXPECT_DOUBLE_EQ(lab->estimate->position.y, remote->record.estimate->position.y);
-    stopped += lab->stopped ? 1 : 0;
+    stopped += lab->stopped() ? 1 : 0;
   }
   EXPECT_GE(stopped, 1);  // Some end by the stopping rule, not only the step limit.
 }

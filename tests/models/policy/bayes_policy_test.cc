@@ -46,8 +46,8 @@ TEST(BayesPolicyTest, ReachesSourcesOnTheTrapAreaWithoutTraining) {
     ASSERT_TRUE(r.ok());
     found += r->found ? 1 : 0;
     // Every search ends by the stopping rule next to the source, on its node or beside it.
-    stopped += r->stopped ? 1 : 0;
-    if (r->stopped) {
+    stopped += r->stopped() ? 1 : 0;
+    if (r->stopped()) {
       EXPECT_LT(r->final_distance, 1.2) << i;
     }
   }

@@ -52,7 +52,7 @@ TEST(UniformPolicyTest, EndsWhereTheStoppingRuleFiresElseRunsTheWholePattern) {
   absl::StatusOr<SearchRecord> r = RunSearch(area, {{0, 0}, {1.2, 0.9}, 1000, 1}, p, 1, o);
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(r->found);
-  EXPECT_TRUE(r->stopped);
+  EXPECT_TRUE(r->stopped());
   EXPECT_EQ(r->final_node, (Cell{1, 1}));
   EXPECT_LT(r->steps, 54);
   absl::StatusOr<SearchRecord> none = RunSearch(area, {{0, 0}, {1.2, 0.9}, 0, 1}, p, 1, o);
