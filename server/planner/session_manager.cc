@@ -200,11 +200,12 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   std::shared_ptr<Session> s = Find(session_id);
   if (!s) return absl::NotFoundError(absl::StrCat("no live session '", session_id, "'"));
   std::lock_guard<std::mutex> lock(s->mu);
-  if (s->search->ended()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "the search has ended after ", s->search->state().steps(), " moves; call EndSearch"));
+  absl::StatusOr<Guidance> observed = s->search->Observe(m);
+  if (absl::IsFailedPrecondition(observed.status())) {  // The search has ended.
+    return absl::FailedPreconditionError(
+        absl::StrCat(observed.status().message(), "; call EndSearch"));
   }
-  RADSEARCH_ASSIGN_OR_RETURN(Guidance g, s->search->Observe(m));
+  RADSEARCH_ASSIGN_OR_RETURN(Guidance g, std::move(observed));
   s->last_active = options_.clock();
   if (g.ended()) {
     spdlog::info("session {} search ended after {} moves ({}){}", session_id, g.steps,

@@ -98,7 +98,6 @@ TEST(EvaluatorTest, OracleMatchesItsOwnLowerBound) {
   ASSERT_TRUE(s.ok()) << s.status();
   // The stopping rule may end a search next to the source's node (a wrong stop): a failure.
   EXPECT_GE(s->found, 270);
-  EXPECT_EQ(s->found + s->wrong_stops + (s->episodes - s->found - s->wrong_stops), s->episodes);
   for (const EpisodeOutcome& e : s->outcomes) {
     if (e.found) {
       EXPECT_EQ(e.steps, e.oracle_steps);  // Found on a shortest path.
@@ -108,6 +107,7 @@ TEST(EvaluatorTest, OracleMatchesItsOwnLowerBound) {
       EXPECT_LT(e.stop_distance, 1.2);
     }
   }
+  EXPECT_GE(s->wrong_stops, s->episodes - s->found);  // Every failure above is a wrong stop.
   // Uniform sources on a 10 x 10 grid from the corner (start excluded): mean 9.09 moves.
   EXPECT_NEAR(s->mean_oracle_steps, 900.0 / 99.0, 0.6);
 }

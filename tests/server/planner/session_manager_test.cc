@@ -157,7 +157,10 @@ TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
   EXPECT_TRUE(g->ended());
   EXPECT_FALSE(g->next_move.has_value());
   EXPECT_EQ(g->steps, 2);
-  EXPECT_TRUE(absl::IsFailedPrecondition(m->Observe(id, {at, 26, 1}).status()));
+  const absl::Status after_end = m->Observe(id, {at, 26, 1}).status();
+  EXPECT_TRUE(absl::IsFailedPrecondition(after_end));
+  EXPECT_NE(after_end.message().find("has ended after"), std::string::npos) << after_end;
+  EXPECT_NE(after_end.message().find("; call EndSearch"), std::string::npos) << after_end;
   absl::StatusOr<EndResult> e = m->EndSearch(id, /*refine=*/true);
   ASSERT_TRUE(e.ok());
   EXPECT_EQ(e->steps, 2);
