@@ -40,6 +40,7 @@ find_package(Threads REQUIRED)
 # gRPC and Protobuf (Debian ships no protobuf-config.cmake: module mode).
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # Shipped area layouts (paper test areas) used by tools and tests by name.
 set(RADSEARCH_LAYOUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models/layouts")

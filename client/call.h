@@ -16,10 +16,10 @@
 
 namespace radsearch::client {
 
-// A channel to host:port without TLS (loopback and trusted networks); server::MakeTlsChannel
+// A channel to host:port without TLS (loopback and trusted networks); server::MakeClientChannel
 // makes one with TLS.
 inline std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
-  return *server::MakeTlsChannel(address, {});  // Without TLS it cannot fail.
+  return *server::MakeClientChannel(address, {});  // Without TLS it cannot fail.
 }
 
 // gRPC's C++ client reads a connection with no call in flight only every 5 s (its backup

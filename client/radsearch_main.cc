@@ -23,12 +23,13 @@ int Main(int argc, char** argv) {
       "Planner commands take --server host:port (default 127.0.0.1:50051), trainer commands "
       "--server of the trainer (default 127.0.0.1:50052); RADSEARCH_PLANNER and RADSEARCH_TRAINER "
       "set them for every command. Calls are plaintext unless a --tls option is given (before "
-      "or after the command, or in its RADSEARCH_TLS* variable)."};
+      "or after the command, or in its RADSEARCH_TLS* variable); --token-file sends a bearer token "
+      "to a server that asks for one."};
   app.require_subcommand(1);
   AddVersionFlag(app, kTool);
-  // The TLS options belong to the whole tool; the commands pass them up.
+  // The TLS and token options belong to the whole tool; the commands pass them up.
   app.fallthrough();
-  server::ClientTls tls;
+  server::ClientCredentials tls;  // And the token.
   app.add_flag("--tls", tls.tls,
                "call the server over TLS, verifying it against the system's root certificates")
       ->envname("RADSEARCH_TLS");
@@ -47,6 +48,10 @@ int Main(int argc, char** argv) {
   app.add_option("--tls-server-name", tls.server_name,
                  "name to verify in the server's certificate, where --server does not hold it")
       ->envname("RADSEARCH_TLS_SERVER_NAME");
+  app.add_option("--token-file", tls.token_file,
+                 "file holding a bearer token to send with every call, for a server with an auth "
+                 "file (docs/security.md)")
+      ->envname("RADSEARCH_TOKEN_FILE");
 
   const std::vector<Command> commands = {
       AddSearchCommand(app),   AddSurveyCommand(app), AddEstimateCommand(app),

@@ -89,7 +89,7 @@ Command AddBenchCommand(CLI::App& tool) {
   bench->add_flag("--json", f->json, "JSON output");
 
   bench->footer(kTlsFooter);
-  return {bench, [f](const server::ClientTls& tls) {
+  return {bench, [f](const server::ClientCredentials& tls) {
             return RunOn(f->server, tls, [&](const ChannelPtr& c) { return Bench(c, *f); });
           }};
 }

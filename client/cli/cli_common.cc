@@ -29,9 +29,9 @@ int Fail(const absl::Status& status) {
 
 void PrintJson(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str()); }
 
-int RunOn(const std::string& address, const server::ClientTls& tls,
+int RunOn(const std::string& address, const server::ClientCredentials& tls,
           const std::function<int(const ChannelPtr&)>& command) {
-  absl::StatusOr<ChannelPtr> channel = server::MakeTlsChannel(address, tls);
+  absl::StatusOr<ChannelPtr> channel = server::MakeClientChannel(address, tls);
   return channel.ok() ? command(*channel) : Fail(channel.status());
 }
 

@@ -27,7 +27,7 @@ inline constexpr char kTool[] = "radsearch";
 inline constexpr char kTlsFooter[] =
     "TLS: --tls, --tls-ca FILE, --tls-cert FILE, --tls-key FILE, --tls-server-name NAME (see "
     "radsearch --help; RADSEARCH_TLS, RADSEARCH_TLS_CA, ... set them too); without them the call "
-    "is plaintext.";
+    "is plaintext. --token-file FILE (RADSEARCH_TOKEN_FILE) sends a bearer token.";
 inline constexpr char kPlannerAddress[] = "127.0.0.1:50051";
 inline constexpr char kTrainerAddress[] = "127.0.0.1:50052";
 
@@ -42,7 +42,7 @@ void PrintJson(const nlohmann::json& j);
 
 // Runs `command` on a channel to `address` with the tool's TLS options; its exit code, or
 // Fail's where no channel can be made.
-int RunOn(const std::string& address, const server::ClientTls& tls,
+int RunOn(const std::string& address, const server::ClientCredentials& tls,
           const std::function<int(const ChannelPtr&)>& command);
 
 // --server of a command: the address (its default shown in --help), from `env` where the

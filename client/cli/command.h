@@ -13,7 +13,7 @@ namespace radsearch::client {
 struct Command {
   CLI::App* app = nullptr;  // Its subcommand of the tool (parsed() once named).
   // Runs it with the tool's TLS options; the process's exit code.
-  std::function<int(const server::ClientTls&)> run;
+  std::function<int(const server::ClientCredentials&)> run;
 };
 
 // Each adds its command to `tool`; the flags live as long as the returned run.

@@ -185,8 +185,8 @@ Command AddEstimateCommand(CLI::App& tool) {
       "that a crash cut short is dropped, as a survey started again with the log drops it. "
       "Example: radsearch estimate --layout one-wall walk.log");
 
-  return {estimate,
-          [f, estimate_background, estimate_uncertainty, estimate_range](const server::ClientTls&) {
+  return {estimate, [f, estimate_background, estimate_uncertainty,
+                     estimate_range](const server::ClientCredentials&) {
             return Estimate(*f, estimate_background->count() > 0, estimate_uncertainty->count() > 0,
                             estimate_range->count() > 0);
           }};

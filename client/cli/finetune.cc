@@ -88,7 +88,7 @@ Command AddFinetuneCommand(CLI::App& tool) {
   finetune->add_flag("--json", f->json, "JSON output");
 
   finetune->footer(kTlsFooter);
-  return {finetune, [f](const server::ClientTls& tls) {
+  return {finetune, [f](const server::ClientCredentials& tls) {
             f->tls_args =
                 absl::StrCat(tls.tls ? " --tls" : "", tls.ca_file.empty() ? "" : " --tls-ca ",
                              tls.ca_file, tls.cert_file.empty() ? "" : " --tls-cert ",

@@ -39,7 +39,7 @@ Command AddHealthCommand(CLI::App& tool) {
   AddServerOption(health, f->server, "server address", "RADSEARCH_PLANNER");
   health->add_option("--service", f->service, "service name; default: the whole server");
   health->footer(kTlsFooter);
-  return {health, [f](const server::ClientTls& tls) {
+  return {health, [f](const server::ClientCredentials& tls) {
             return RunOn(f->server, tls,
                          [&](const ChannelPtr& c) { return Health(c, f->server, f->service); });
           }};

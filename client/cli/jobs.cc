@@ -67,7 +67,7 @@ Command AddJobsCommand(CLI::App& tool) {
     sub->callback([f, action] { f->action = action; });
   }
   AddGroupOptions(jobs, f->server, f->json, "trainer address", "RADSEARCH_TRAINER", "JSON output");
-  return {jobs, [f](const server::ClientTls& tls) {
+  return {jobs, [f](const server::ClientCredentials& tls) {
             return RunOn(f->server, tls,
                          [&](const ChannelPtr& c) { return Jobs(c, f->action, f->id, f->json); });
           }};

@@ -88,7 +88,7 @@ Command AddModelsCommand(CLI::App& tool) {
       ->check(NonNegative());
   AddGroupOptions(models, f->server, f->json, "planner address", "RADSEARCH_PLANNER",
                   "JSON output of list (show always prints JSON)");
-  return {models, [f, models_list](const server::ClientTls& tls) {
+  return {models, [f, models_list](const server::ClientCredentials& tls) {
             return RunOn(f->server, tls, [&](const ChannelPtr& c) {
               return models_list->parsed() ? ModelsList(c, f->json)
                                            : ModelsShow(c, f->name, f->version);

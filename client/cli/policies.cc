@@ -53,7 +53,7 @@ Command AddPoliciesCommand(CLI::App& tool) {
   AddServerOption(policies, f->server, "planner address", "RADSEARCH_PLANNER");
   policies->add_flag("--json", f->json, "JSON output");
   policies->footer(kTlsFooter);
-  return {policies, [f](const server::ClientTls& tls) {
+  return {policies, [f](const server::ClientCredentials& tls) {
             return RunOn(f->server, tls, [&](const ChannelPtr& c) { return Policies(c, f->json); });
           }};
 }

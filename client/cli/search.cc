@@ -122,7 +122,7 @@ Command AddSearchCommand(CLI::App& tool) {
                    "print the search as JSON (as radsearch-lab simulate --json)");
 
   search->footer(kTlsFooter);
-  return {search, [f](const server::ClientTls& tls) {
+  return {search, [f](const server::ClientCredentials& tls) {
             return RunOn(f->plan.server, tls, [&](const ChannelPtr& c) { return Search(c, *f); });
           }};
 }

@@ -164,7 +164,7 @@ Command AddSurveyCommand(CLI::App& tool) {
       "that version, whatever has been published since (it fails where that version is gone).\n\n" +
       std::string(kTlsFooter));
 
-  return {survey, [f](const server::ClientTls& tls) {
+  return {survey, [f](const server::ClientCredentials& tls) {
             return RunOn(f->plan.server, tls, [&](const ChannelPtr& c) { return Survey(c, *f); });
           }};
 }

@@ -184,6 +184,9 @@ absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
         {"wall_seconds", progress.wall_seconds},
         {"machine", MachineDescription()}}},
       {"evaluation", result.evaluation}};
+  if (!o.published_by.empty()) {
+    metadata["published_by"] = {{"name", o.published_by}, {"role", o.publisher_role}};
+  }
   const ModelStore store(o.store_dir);
   absl::StatusOr<ModelVersion> v = store.Publish(
       o.output_model.empty() ? o.base_model : o.output_model, *best, std::move(metadata));

@@ -41,6 +41,10 @@ struct FineTuneOptions {
   std::string work_dir;      // Training files (checkpoint.bin, curve.csv, ...).
   bool resume = false;       // Continue from work_dir/checkpoint.bin.
   std::string job_id;        // Recorded in the published metadata ("job_id").
+  // Who asked for it, and their role: recorded as "published_by": {"name", "role"}; the
+  // planner chooses a version by its layouts only when the role is operator or admin.
+  std::string published_by;
+  std::string publisher_role;
   TrainConfig recipe = FineTuneRecipe();
   int threads = 2;
   // Base vs fine-tuned: this many greedy searches per layout (uniform start and source

@@ -13,6 +13,8 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "server/common/log_budget.h"
+#include "server/common/log_text.h"
 #include "server/common/status_util.h"
 
 namespace radsearch::server {
@@ -41,8 +43,10 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const GrpcServerOp
   }
   server->port_ = port;
   server->SetServing(false, {});
-  server->unlogged_reporter_ =
-      std::make_unique<PeriodicTask>(options.unlogged_report_seconds, LogUnloggedAnswers);
+  server->unlogged_reporter_ = std::make_unique<PeriodicTask>(options.unlogged_report_seconds, [] {
+    LogUnloggedAnswers();
+    LogUnloggedGrpcLines();
+  });
   return server;
 }
 
@@ -64,6 +68,7 @@ void GrpcServer::Shutdown(double deadline_seconds) {
   server_->Wait();
   unlogged_reporter_.reset();
   LogUnloggedAnswers();
+  LogUnloggedGrpcLines();
 }
 
 namespace {
@@ -110,7 +115,8 @@ absl::Status PinToCpus(const std::string& list) {
   return absl::OkStatus();
 }
 
-void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, ServerFlags* flags) {
+void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::string* auth_file,
+                    ServerFlags* flags) {
   app.add_option("--listen", *listen, "host:port to listen on (port 0: any free port)")
       ->capture_default_str();
   CLI::Option* cert = app.add_option(
@@ -124,10 +130,19 @@ void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, ServerFl
                  "PEM roots: require every client to present a certificate they verify "
                  "(mutual TLS)")
       ->needs(cert);
+  app.add_option("--auth-file", *auth_file,
+                 "JSON file of the identities that may call, by bearer token or client "
+                 "certificate, and their roles (docs/security.md); without it every caller is "
+                 "an admin, which is meant for loopback only");
   app.add_option("--log-level", flags->log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
   app.add_option("--cpus", flags->cpus,
                  "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
+}
+
+static LogBudget& GrpcLogBudget() {
+  static LogBudget budget({kAnswerLogBurst, kAnswerLogLinesPerSecond});
+  return budget;
 }
 
 void LogGrpcThroughSpdlog() {
@@ -136,8 +151,26 @@ void LogGrpcThroughSpdlog() {
         args->severity == GPR_LOG_SEVERITY_ERROR  ? spdlog::level::err
         : args->severity == GPR_LOG_SEVERITY_INFO ? spdlog::level::info
                                                   : spdlog::level::debug;
-    spdlog::log(level, "grpc: {} ({}:{})", args->message, args->file, args->line);
+    if (!spdlog::should_log(level)) return;
+    // A client can make gRPC log at will (a failed TLS handshake costs it nothing), so these
+    // lines share a budget too.
+    int64_t unlogged = 0;
+    if (!GrpcLogBudget().Take(&unlogged)) return;
+    spdlog::log(level, "grpc: {} ({}:{}){}", LogSafe(args->message), args->file, args->line,
+                unlogged > 0
+                    ? fmt::format(" ({} more gRPC lines before this one were not logged)", unlogged)
+                    : "");
   });
+}
+
+void LogUnloggedGrpcLines() {
+  const int64_t unlogged = GrpcLogBudget().TakeUnlogged();
+  if (unlogged > 0) {
+    spdlog::warn(
+        "{} more gRPC log lines were not logged: past a burst of {}, they are logged at "
+        "{:g} a second",
+        unlogged, kAnswerLogBurst, kAnswerLogLinesPerSecond);
+  }
 }
 
 void SilenceGrpcLogs() {

@@ -68,8 +68,13 @@ std::string WaitForTerminationSignal();
 absl::Status PinToCpus(const std::string& list);
 
 // Sends gRPC's own log lines (a client's failed TLS handshake, say) to spdlog as
-// "grpc: MESSAGE (FILE:LINE)" at their own severity, so that a server logs in one format.
+// "grpc: MESSAGE (FILE:LINE)" at their own severity, so that a server logs in one format;
+// escaped (LogSafe) and within a log budget like AnswerStatus's, since a client can provoke
+// them at will.
 void LogGrpcThroughSpdlog();
+// Logs how many gRPC lines the budget left out since the last one logged (GrpcServer does,
+// now and then and as it stops).
+void LogUnloggedGrpcLines();
 // Drops gRPC's own log lines: for a command-line tool whose error messages already carry
 // what gRPC says.
 void SilenceGrpcLogs();
@@ -84,8 +89,9 @@ struct ServerFlags {
 };
 
 // Adds --listen (into `listen`), --tls-cert, --tls-key and --tls-client-ca (into `tls`),
-// --log-level and --cpus to `app`.
-void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, ServerFlags* flags);
+// --auth-file (into `auth_file`), --log-level and --cpus to `app`.
+void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::string* auth_file,
+                    ServerFlags* flags);
 
 // The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
 // pinning before any thread starts, the log level), creates the server, waits for SIGINT

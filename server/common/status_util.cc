@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/common/log_budget.h"
+#include "server/common/log_text.h"
 
 namespace radsearch::server {
 namespace {
@@ -62,9 +63,9 @@ grpc::Status AnswerStatus(std::string_view call, const grpc::ServerContextBase& 
     const std::string flood =
         unlogged > 0 ? absl::StrCat(" (", UnloggedCalls(unlogged, fault, " before this one"), ")")
                      : "";
-    // The message as sent, so bounded: it may echo what the client sent.
-    spdlog::log(level, "{} from {} {}: {}: {}{}", call, peer, AnswerVerb(fault),
-                absl::StatusCodeToString(status.code()), answer.error_message(), flood);
+    // The call's name and the message may echo what the client sent: escaped, one line.
+    spdlog::log(level, "{} from {} {}: {}: {}{}", LogSafe(call), LogSafe(peer), AnswerVerb(fault),
+                absl::StatusCodeToString(status.code()), LogSafe(answer.error_message()), flood);
   }
   return answer;
 }

@@ -31,24 +31,29 @@ struct ServerTls {
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     const ServerTls& tls);
 
-// A client's TLS settings.
-struct ClientTls {
+// What a client presents: its TLS settings and, apart from them, a bearer token.
+struct ClientCredentials {
   bool tls = false;         // Use TLS; any of the fields below also turns it on.
   std::string ca_file;      // PEM roots that verify the server; empty: the system's roots.
   std::string cert_file;    // PEM certificate for a server that requires one (mutual TLS).
   std::string key_file;     // PEM private key of cert_file.
   std::string server_name;  // Name to check in the server's certificate, where the address
                             // does not hold it (e.g. an IP address the certificate lacks).
+  // A file whose text (surrounding white space dropped) is sent as "authorization: Bearer
+  // TEXT" with every call, over TLS or plaintext; empty: none (server/common/auth.h).
+  std::string token_file;
+  // Whether the calls go over TLS.
   bool enabled() const {
     return tls || !ca_file.empty() || !cert_file.empty() || !key_file.empty() ||
            !server_name.empty();
   }
 };
 
-// A channel to host:port: plaintext, or TLS per `tls`. Errors as MakeServerCredentials's;
-// none for plaintext.
-absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeTlsChannel(const std::string& address,
-                                                              const ClientTls& tls);
+// A channel to host:port: plaintext, or TLS per `tls`, with the bearer token of
+// `tls.token_file` on every call. Errors as MakeServerCredentials's, and FAILED_PRECONDITION
+// or NOT_FOUND, naming the file, for a token file that cannot be read or is empty.
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeClientChannel(const std::string& address,
+                                                                 const ClientCredentials& tls);
 
 }  // namespace radsearch::server
 

@@ -98,6 +98,21 @@ absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Default() cons
   return PickLocked(options_.default_model, false, "");
 }
 
+namespace {
+
+// Whether a version may be chosen by its layout tags: one put in the store by other means
+// (no "published_by"), or one a job of an operator or admin published.
+bool TrustedForTags(const LoadedModel& model) {
+  const nlohmann::json& m = model.version.metadata;
+  if (!m.contains("published_by")) return true;
+  const nlohmann::json& by = m["published_by"];
+  if (!by.is_object() || !by.contains("role") || !by["role"].is_string()) return false;
+  const std::string role = by["role"].get<std::string>();
+  return role == "operator" || role == "admin";
+}
+
+}  // namespace
+
 absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::PickLocked(
     const std::string& chosen, bool any_model_tagged, const std::string& hash) const {
   std::shared_ptr<const LoadedModel> tagged;    // Tagged with this area: any model if
@@ -106,7 +121,8 @@ absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::PickLocked(
   std::shared_ptr<const LoadedModel> newest;    // The chosen model's newest version.
   for (const auto& [key, model] : models_) {
     const bool mine = key.first == chosen;
-    if (!hash.empty() && model->layout_hashes.count(hash) > 0 && (any_model_tagged || mine)) {
+    if (!hash.empty() && model->layout_hashes.count(hash) > 0 && (any_model_tagged || mine) &&
+        TrustedForTags(*model)) {
       const std::string created = model->version.metadata.value("created", "");
       if (!tagged || created >= tagged->version.metadata.value("created", "")) tagged = model;
     }

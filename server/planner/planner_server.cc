@@ -3,12 +3,17 @@
 #include <spdlog/spdlog.h>
 
 #include "models/policy/policy_registry.h"
+#include "server/common/auth.h"
 
 namespace radsearch::planner {
 
 absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
     const PlannerOptions& options) {
   std::unique_ptr<PlannerServer> p(new PlannerServer());
+  absl::StatusOr<server::Authenticator> auth =
+      server::LoadAuthenticator(options.auth_file, options.tls);
+  if (!auth.ok()) return auth.status();
+  p->auth_ = *std::move(auth);
   ModelRegistry::Options ro;
   ro.store_dir = options.store_dir.empty() ? PretrainedStoreDir() : options.store_dir;
   ro.default_model = options.default_model;
@@ -18,8 +23,8 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   if (!registry.ok()) return registry.status();
   p->registry_ = *std::move(registry);
   p->sessions_ = std::make_unique<SessionManager>(options.sessions, p->registry_.get());
-  p->planner_service_ = std::make_unique<PlannerService>(p->sessions_.get());
-  p->registry_service_ = std::make_unique<RegistryService>(p->registry_.get());
+  p->planner_service_ = std::make_unique<PlannerService>(p->sessions_.get(), &p->auth_);
+  p->registry_service_ = std::make_unique<RegistryService>(p->registry_.get(), &p->auth_);
   server::GrpcServerOptions so;
   so.listen = options.listen;
   so.tls = options.tls;
@@ -28,9 +33,12 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   if (!server.ok()) return server.status();
   p->server_ = *std::move(server);
   p->UpdateHealth();
-  spdlog::info("planner listening on port {}, {} (radsearch {}, model store {}, {} model versions)",
-               p->port(), options.tls.Describe(), RADSEARCH_VERSION, ro.store_dir,
-               p->registry_->List().size());
+  spdlog::info(
+      "planner listening on port {}, {}, auth {} (radsearch {}, model store {}, {} model "
+      "versions)",
+      p->port(), options.tls.Describe(), p->auth_.Describe(), RADSEARCH_VERSION, ro.store_dir,
+      p->registry_->List().size());
+  server::WarnAboutExposure("planner", options.listen, p->auth_, options.tls.enabled());
   if (p->registry_->List().empty()) {
     const PolicyRegistry& policies = PolicyRegistry::Global();
     spdlog::warn(

@@ -16,6 +16,7 @@ namespace radsearch::planner {
 struct PlannerOptions {
   std::string listen = "127.0.0.1:50051";  // host:port; port 0 picks a free one.
   server::ServerTls tls;                   // Empty: plaintext.
+  std::string auth_file;                   // server/common/auth.h; empty: open.
   std::string store_dir;                   // Model store; empty = the shipped one.
   std::string default_model = kDefaultModelName;
   double poll_seconds = 2.0;  // How often the store is rescanned for new versions.
@@ -40,6 +41,7 @@ class PlannerServer {
   PlannerServer() = default;
   void UpdateHealth();
 
+  server::Authenticator auth_;
   std::unique_ptr<ModelRegistry> registry_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<PlannerService> planner_service_;

@@ -49,20 +49,23 @@ void GuidanceToProto(const GuidanceResult& g, v1::Guidance* response) {
 
 namespace {
 
-absl::Status Start(SessionManager* sessions, const v1::StartSearchRequest& request,
-                   v1::StartSearchResponse* response) {
+using server::Role;
+
+absl::Status Start(SessionManager* sessions, const std::string& owner,
+                   const v1::StartSearchRequest& request, v1::StartSearchResponse* response) {
   absl::StatusOr<StartParams> params = StartParamsFromProto(request);
   if (!params.ok()) return params.status();
+  params->owner = owner;
   absl::StatusOr<StartResult> result = sessions->StartSearch(*params);
   if (!result.ok()) return result.status();
   StartResultToProto(*result, response);
   return absl::OkStatus();
 }
 
-absl::Status Observe(SessionManager* sessions, const std::string& id,
+absl::Status Observe(SessionManager* sessions, const std::string& id, const std::string& owner,
                      const v1::Measurement& measurement, v1::Guidance* response) {
   absl::StatusOr<GuidanceResult> g =
-      sessions->Observe(id, server::MeasurementFromProto(measurement));
+      sessions->Observe(id, owner, server::MeasurementFromProto(measurement));
   if (!g.ok()) return g.status();
   GuidanceToProto(*g, response);
   return absl::OkStatus();
@@ -95,9 +98,14 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
  public:
   SurveyReactor(PlannerService* service, const grpc::CallbackServerContext* ctx, bool stopping)
       : service_(service), ctx_(ctx) {
+    absl::StatusOr<server::Identity> who =
+        server::Authorize(*service->auth_, *ctx, Role::kDetector, "Survey");
     if (stopping) {
       Close(ShuttingDown());
+    } else if (!who.ok()) {
+      Close(Answer("Survey", *ctx, who.status()));
     } else {
+      owner_ = who->name;
       StartRead(&request_);
     }
   }
@@ -109,14 +117,15 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     response_.Clear();
     absl::Status status;
     if (request_.has_start()) {
-      status = session_id_.empty()
-                   ? Start(service_->sessions_, request_.start(), response_.mutable_started())
-                   : absl::FailedPreconditionError("this Survey has already started its search");
+      status =
+          session_id_.empty()
+              ? Start(service_->sessions_, owner_, request_.start(), response_.mutable_started())
+              : absl::FailedPreconditionError("this Survey has already started its search");
       if (status.ok()) session_id_ = response_.started().session_id();
     } else if (request_.has_measurement()) {
       status = session_id_.empty() ? absl::FailedPreconditionError(
                                          "a Survey's first message must be a StartSearchRequest")
-                                   : Observe(service_->sessions_, session_id_,
+                                   : Observe(service_->sessions_, session_id_, owner_,
                                              request_.measurement(), response_.mutable_guidance());
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
@@ -158,7 +167,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
   // With mu_ held (or from the constructor). A read still pending ends with ok = false.
   void Close(const grpc::Status& status) {
     finished_ = true;
-    if (!session_id_.empty()) service_->sessions_->EndSearch(session_id_).IgnoreError();
+    if (!session_id_.empty()) service_->sessions_->EndSearch(session_id_, owner_).IgnoreError();
     Finish(status);
   }
 
@@ -168,6 +177,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
   bool finished_ = false;     // Finish has been called.
   bool writing_ = false;      // An answer is being written.
   bool stop_wanted_ = false;  // Stop() came while writing.
+  std::string owner_;         // The caller's identity.
   std::string session_id_;
   v1::SurveyRequest request_;
   v1::SurveyResponse response_;
@@ -176,24 +186,33 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
 grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContext* ctx,
                                                       const v1::StartSearchRequest* request,
                                                       v1::StartSearchResponse* response) {
-  return Reply(ctx, "StartSearch", Start(sessions_, *request, response));
+  absl::StatusOr<server::Identity> who =
+      server::Authorize(*auth_, *ctx, Role::kDetector, "StartSearch");
+  return Reply(ctx, "StartSearch",
+               who.ok() ? Start(sessions_, who->name, *request, response) : who.status());
 }
 
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
                                                   const v1::ObserveRequest* request,
                                                   v1::Guidance* response) {
-  const absl::Status status =
-      request->has_measurement()
-          ? planner::Observe(sessions_, request->session_id(), request->measurement(), response)
-          : absl::InvalidArgumentError("ObserveRequest has no measurement");
+  absl::StatusOr<server::Identity> who =
+      server::Authorize(*auth_, *ctx, Role::kDetector, "Observe");
+  const absl::Status status = !who.ok() ? who.status()
+                              : request->has_measurement()
+                                  ? planner::Observe(sessions_, request->session_id(), who->name,
+                                                     request->measurement(), response)
+                                  : absl::InvalidArgumentError("ObserveRequest has no measurement");
   return Reply(ctx, "Observe", status, request->session_id());
 }
 
 grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
                                                     const v1::EndSearchRequest* request,
                                                     v1::EndSearchResponse* response) {
+  absl::StatusOr<server::Identity> who =
+      server::Authorize(*auth_, *ctx, Role::kDetector, "EndSearch");
   absl::StatusOr<EndResult> r =
-      sessions_->EndSearch(request->session_id(), request->refine_estimate());
+      who.ok() ? sessions_->EndSearch(request->session_id(), who->name, request->refine_estimate())
+               : absl::StatusOr<EndResult>(who.status());
   if (r.ok()) {
     response->set_steps(r->steps);
     response->set_refined(r->refined);
@@ -228,6 +247,11 @@ void PlannerService::Forget(SurveyReactor* survey) {
 grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerContext* ctx,
                                                        const v1::ListPoliciesRequest*,
                                                        v1::ListPoliciesResponse* response) {
+  if (absl::StatusOr<server::Identity> who =
+          server::Authorize(*auth_, *ctx, Role::kDetector, "ListPolicies");
+      !who.ok()) {
+    return Reply(ctx, "ListPolicies", who.status());
+  }
   for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
     if (p.evaluation_only) continue;
     v1::PolicyInfo* info = response->add_policies();
@@ -260,6 +284,11 @@ void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* 
 grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContext* ctx,
                                                       const v1::ListModelsRequest*,
                                                       v1::ListModelsResponse* response) {
+  if (absl::StatusOr<server::Identity> who =
+          server::Authorize(*auth_, *ctx, Role::kDetector, "ListModels");
+      !who.ok()) {
+    return Reply(ctx, "ListModels", who.status());
+  }
   const auto models = registry_->List();
   absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
   for (const auto& model : models) {
@@ -271,6 +300,11 @@ grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext* ctx,
                                                     const v1::GetModelRequest* request,
                                                     v1::ModelInfo* response) {
+  if (absl::StatusOr<server::Identity> who =
+          server::Authorize(*auth_, *ctx, Role::kDetector, "GetModel");
+      !who.ok()) {
+    return Reply(ctx, "GetModel", who.status());
+  }
   const std::string name = request->name().empty() ? registry_->default_model() : request->name();
   absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
       registry_->Get(name, request->version());

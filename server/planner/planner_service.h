@@ -7,6 +7,7 @@
 #include <set>
 
 #include "radsearch/v1/radsearch.grpc.pb.h"
+#include "server/common/auth.h"
 #include "server/planner/model_registry.h"
 #include "server/planner/session_manager.h"
 
@@ -15,10 +16,13 @@ namespace radsearch::planner {
 class SurveyReactor;
 
 // Forwards each RPC to the SessionManager; every failure is a precise status. Survey runs
-// a whole search on one stream: its session ends with the stream.
+// a whole search on one stream: its session ends with the stream. Every call is
+// authenticated (any role may search); a session answers only the identity that started it.
 class PlannerService final : public v1::SearchPlanner::CallbackService {
  public:
-  explicit PlannerService(SessionManager* sessions) : sessions_(sessions) {}
+  // Both must outlive the service.
+  PlannerService(SessionManager* sessions, const server::Authenticator* auth)
+      : sessions_(sessions), auth_(auth) {}
 
   grpc::ServerUnaryReactor* StartSearch(grpc::CallbackServerContext* ctx,
                                         const v1::StartSearchRequest* request,
@@ -47,14 +51,17 @@ class PlannerService final : public v1::SearchPlanner::CallbackService {
   void Forget(SurveyReactor* survey);
 
   SessionManager* sessions_;
+  const server::Authenticator* auth_;
   std::mutex mu_;
   bool stopping_ = false;             // Guarded by mu_.
   std::set<SurveyReactor*> surveys_;  // The open ones; guarded by mu_.
 };
 
+// Any authenticated caller may list the models.
 class RegistryService final : public v1::ModelRegistry::CallbackService {
  public:
-  explicit RegistryService(const ModelRegistry* registry) : registry_(registry) {}
+  RegistryService(const ModelRegistry* registry, const server::Authenticator* auth)
+      : registry_(registry), auth_(auth) {}
 
   grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* ctx,
                                        const v1::ListModelsRequest* request,
@@ -65,6 +72,7 @@ class RegistryService final : public v1::ModelRegistry::CallbackService {
 
  private:
   const ModelRegistry* registry_;
+  const server::Authenticator* auth_;
 };
 
 // The proto forms, shared by the services and their tests.

@@ -21,7 +21,8 @@ int Main(int argc, char** argv) {
       "plus grpc.health.v1 and server reflection). New model versions published into the "
       "store are picked up without a restart. Stops cleanly on SIGINT / SIGTERM."};
   radsearch::AddVersionFlag(app, "radsearch-planner");
-  radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &server_flags);
+  radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &options.auth_file,
+                                    &server_flags);
   app.add_option("--store", options.store_dir,
                  "model store folder (<store>/<model>/<version>/); default: the shipped one");
   app.add_option("--default-model", options.default_model,

@@ -8,6 +8,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
+#include "server/common/log_text.h"
+#include "server/common/secure_random.h"
 
 namespace radsearch::planner {
 
@@ -16,11 +18,19 @@ namespace {
 // One end of a StartSearch intensity range as the log shows it (0 = the policy's default).
 std::string IntensityEnd(double cps) { return cps == 0.0 ? "default" : absl::StrCat(cps); }
 
+absl::Status NoSession(const std::string& id) {
+  return absl::NotFoundError(absl::StrCat("no live session '", id, "'"));
+}
+
+// Bytes of randomness in a session id.
+constexpr size_t kSessionIdBytes = 16;
+
 }  // namespace
 
 struct SessionManager::Session {
   std::mutex mu;
   std::string id;
+  std::string owner;
   std::unique_ptr<SearchSession> search;
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   bool large = false;                        // Counted in large_live_.
@@ -29,10 +39,6 @@ struct SessionManager::Session {
 
 SessionManager::SessionManager(Options options, const ModelRegistry* registry)
     : options_(std::move(options)), registry_(registry), grids_(options_.area_cache_size) {
-  std::uint64_t seed = options_.id_seed;
-  if (seed == 0)
-    seed = (static_cast<std::uint64_t>(std::random_device()()) << 32) ^ std::random_device()();
-  id_rng_.seed(seed);
   sweeper_ =
       std::make_unique<server::PeriodicTask>(options_.sweep_seconds, [this] { SweepIdle(); });
 }
@@ -43,16 +49,13 @@ SessionManager::Shard& SessionManager::ShardOf(const std::string& id) {
   return shards_[std::hash<std::string>()(id) % kShards];
 }
 
-std::shared_ptr<SessionManager::Session> SessionManager::Find(const std::string& id) {
+std::shared_ptr<SessionManager::Session> SessionManager::Find(const std::string& id,
+                                                              const std::string& owner) {
   Shard& shard = ShardOf(id);
   std::lock_guard<std::mutex> lock(shard.mu);
   auto it = shard.sessions.find(id);
-  return it == shard.sessions.end() ? nullptr : it->second;
-}
-
-std::string SessionManager::NewId() {
-  std::lock_guard<std::mutex> lock(id_mu_);
-  return absl::StrFormat("%016x%016x", id_rng_(), id_rng_());
+  if (it == shard.sessions.end() || it->second->owner != owner) return nullptr;
+  return it->second;
 }
 
 absl::StatusOr<SessionManager::Resolved> SessionManager::Validate(const StartParams& params) const {
@@ -139,7 +142,13 @@ absl::Status SessionManager::Admit(const std::shared_ptr<Session>& session,
     return absl::ResourceExhaustedError(
         absl::StrCat("the planner holds its maximum of ", options_.max_sessions, " live sessions"));
   }
-  session->id = NewId();
+  absl::StatusOr<std::string> id = server::SecureRandomHex(kSessionIdBytes);
+  if (!id.ok()) {
+    live_.fetch_sub(1);
+    if (session->large) large_live_.fetch_sub(1);
+    return id.status();
+  }
+  session->id = *std::move(id);
   Shard& shard = ShardOf(session->id);
   std::lock_guard<std::mutex> lock(shard.mu);
   shard.sessions[session->id] = session;
@@ -172,6 +181,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   RADSEARCH_ASSIGN_OR_RETURN(session->search,
                              SearchSession::Create(area, std::move(policy), std::move(so)));
   session->last_active = options_.clock();
+  session->owner = params.owner;
   RADSEARCH_RETURN_IF_ERROR(Admit(session, r.policy));
 
   StartResult result{session->id, r.policy, "", 0};
@@ -181,8 +191,9 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   }
   const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
   spdlog::info(
-      "session {} started: policy {}{}{}{}, area {}x{} ({} walls, hash {}), start ({}, {})",
-      result.session_id, r.policy,
+      "session {} started by '{}': policy {}{}{}{}, area {}x{} ({} walls, hash {}), start ({}, "
+      "{})",
+      result.session_id, server::LogSafe(params.owner), r.policy,
       session->model ? absl::StrCat(", model ", result.model, "/", result.model_version) : "",
       intensity_range ? absl::StrCat(", intensity ", IntensityEnd(params.min_intensity_cps), " to ",
                                      IntensityEnd(params.max_intensity_cps), " cps")
@@ -196,9 +207,10 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
 }
 
 absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& session_id,
+                                                       const std::string& owner,
                                                        const Measurement& m) {
-  std::shared_ptr<Session> s = Find(session_id);
-  if (!s) return absl::NotFoundError(absl::StrCat("no live session '", session_id, "'"));
+  std::shared_ptr<Session> s = Find(session_id, owner);
+  if (!s) return NoSession(session_id);
   std::lock_guard<std::mutex> lock(s->mu);
   absl::StatusOr<Guidance> observed = s->search->Observe(m);
   if (absl::IsFailedPrecondition(observed.status())) {  // The search has ended.
@@ -217,15 +229,14 @@ absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& sessio
   return g;
 }
 
-absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_id, bool refine) {
+absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_id,
+                                                    const std::string& owner, bool refine) {
   std::shared_ptr<Session> s;
   {
     Shard& shard = ShardOf(session_id);
     std::lock_guard<std::mutex> lock(shard.mu);
     auto it = shard.sessions.find(session_id);
-    if (it == shard.sessions.end()) {
-      return absl::NotFoundError(absl::StrCat("no live session '", session_id, "'"));
-    }
+    if (it == shard.sessions.end() || it->second->owner != owner) return NoSession(session_id);
     s = std::move(it->second);
     shard.sessions.erase(it);
   }

@@ -12,7 +12,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <random>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -29,6 +28,8 @@ namespace radsearch::planner {
 using Clock = std::chrono::steady_clock;
 
 struct StartParams {
+  // The identity starting the search (server/common/auth.h); only it may observe or end it.
+  std::string owner;
   Area area = Area::Empty(10, 10);
   Cell start;
   std::string policy;         // Empty: SessionManager::Options::default_policy.
@@ -82,8 +83,6 @@ class SessionManager {
     // Candidate grids (the running estimate's kernels) of this many recent areas are kept
     // after their last session ends, so that the next search there starts warm.
     int area_cache_size = 64;
-    // Seeds session ids; 0 = from std::random_device (ids should not be guessable).
-    std::uint64_t id_seed = 0;
   };
 
   // `registry` must outlive the manager.
@@ -97,13 +96,16 @@ class SessionManager {
 
   // Takes the next measurement and answers with the next move. The first is taken at the
   // start node, each later one at the node of the previous one (a move that failed) or a
-  // free neighbour of it. NOT_FOUND (unknown session), INVALID_ARGUMENT (the measurement;
+  // free neighbour of it. NOT_FOUND (unknown session, or one that `owner` did not start:
+  // the same answer, so that ids cannot be probed), INVALID_ARGUMENT (the measurement;
   // nothing changes), FAILED_PRECONDITION (the search has ended).
-  absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const Measurement& m);
+  absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const std::string& owner,
+                                         const Measurement& m);
 
   // Frees the session and returns its final estimate (SearchSession::FinalEstimate).
-  // NOT_FOUND.
-  absl::StatusOr<EndResult> EndSearch(const std::string& session_id, bool refine = false);
+  // NOT_FOUND as Observe's.
+  absl::StatusOr<EndResult> EndSearch(const std::string& session_id, const std::string& owner,
+                                      bool refine = false);
 
   // Frees sessions idle for longer than the timeout; returns how many.
   int SweepIdle();
@@ -127,7 +129,8 @@ class SessionManager {
   absl::StatusOr<std::unique_ptr<Policy>> MakePolicy(
       const StartParams& params, const Resolved& r,
       std::shared_ptr<const LoadedModel>* model) const;
-  // Counts `session` in the caps and files it under a new id; RESOURCE_EXHAUSTED past a cap.
+  // Counts `session` in the caps and files it under a new id (128 bits from a cryptographic
+  // source); RESOURCE_EXHAUSTED past a cap.
   absl::Status Admit(const std::shared_ptr<Session>& session, const std::string& policy);
   struct Shard {
     std::mutex mu;
@@ -136,16 +139,14 @@ class SessionManager {
   static constexpr int kShards = 16;
 
   Shard& ShardOf(const std::string& id);
-  std::shared_ptr<Session> Find(const std::string& id);
-  std::string NewId();
+  // The session `id` when `owner` started it, else null.
+  std::shared_ptr<Session> Find(const std::string& id, const std::string& owner);
 
   Options options_;
   const ModelRegistry* registry_;
   Shard shards_[kShards];
   std::atomic<int> live_{0};
   std::atomic<int> large_live_{0};
-  std::mutex id_mu_;
-  std::mt19937_64 id_rng_;
   CandidateGridCache grids_;
   std::unique_ptr<server::PeriodicTask> sweeper_;  // Last: stops first.
 };

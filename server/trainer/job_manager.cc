@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "models/nn/binary_io.h"
+#include "server/common/log_text.h"
 #include "server/common/proto_convert.h"
 
 namespace radsearch::trainer {
@@ -32,6 +33,10 @@ absl::StatusOr<std::vector<Area>> Layouts(const v1::FineTuneRequest& request) {
     areas.push_back(*std::move(a));
   }
   return areas;
+}
+
+absl::Status NoJob(const std::string& job_id) {
+  return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
 }
 
 }  // namespace
@@ -131,7 +136,16 @@ void JobManager::Changed(Entry& e) {
   changed_.notify_all();
 }
 
-absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request) {
+const JobManager::Entry* JobManager::Visible(const std::string& job_id,
+                                             const server::Identity& who) const {
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return nullptr;
+  if (who.role != server::Role::kAdmin && it->second.job.owner() != who.name) return nullptr;
+  return &it->second;
+}
+
+absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request,
+                                           const server::Identity& who) {
   absl::StatusOr<std::vector<Area>> layouts = Layouts(request);
   if (!layouts.ok()) return layouts.status();
   if (request.episodes() < 0 || request.episodes() > rl::kMaxFineTuneEpisodes) {
@@ -167,35 +181,40 @@ absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request) {
   *e.job.mutable_request() = r;
   e.job.set_episodes_total(r.episodes());
   e.job.set_created(NowIso8601());
+  e.job.set_owner(who.name);
+  e.job.set_owner_role(server::RoleName(who.role));
   auto [it, inserted] = jobs_.emplace(id, std::move(e));
   Changed(it->second);
   queue_.push_back(id);
   work_.notify_all();
-  spdlog::info("job {} queued: fine-tune {}/{} on {} layout(s), {} episodes", id, r.base_model(),
+  spdlog::info("job {} queued for '{}' ({}): fine-tune {}/{} on {} layout(s), {} episodes", id,
+               server::LogSafe(who.name), server::RoleName(who.role), r.base_model(),
                r.base_version() == 0 ? std::string("newest") : std::to_string(r.base_version()),
                r.layouts_size(), r.episodes());
   return it->second.job;
 }
 
-absl::StatusOr<v1::Job> JobManager::Get(const std::string& job_id) const {
+absl::StatusOr<v1::Job> JobManager::Get(const std::string& job_id,
+                                        const server::Identity& who) const {
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = jobs_.find(job_id);
-  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
-  return it->second.job;
+  const Entry* e = Visible(job_id, who);
+  if (e == nullptr) return NoJob(job_id);
+  return e->job;
 }
 
-std::vector<v1::Job> JobManager::List() const {
+std::vector<v1::Job> JobManager::List(const server::Identity& who) const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<v1::Job> out;
-  for (const auto& [id, e] : jobs_) out.push_back(e.job);
+  for (const auto& [id, e] : jobs_) {
+    if (Visible(id, who) != nullptr) out.push_back(e.job);
+  }
   return out;
 }
 
-absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id) {
+absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id, const server::Identity& who) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = jobs_.find(job_id);
-  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
-  Entry& e = it->second;
+  if (Visible(job_id, who) == nullptr) return NoJob(job_id);
+  Entry& e = jobs_.at(job_id);
   if (server::JobEnded(e.job.state())) {
     return absl::FailedPreconditionError(absl::StrCat("job ", job_id, " has already ended (",
                                                       server::JobStateName(e.job.state()), ")"));
@@ -207,18 +226,19 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id) {
     e.job.set_message("cancelled before it started");
     Changed(e);
   }
-  spdlog::info("job {}: cancel requested", job_id);
+  spdlog::info("job {}: cancel requested by '{}'", job_id, server::LogSafe(who.name));
   return e.job;
 }
 
 absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& job_id,
+                                                  const server::Identity& who,
                                                   std::int64_t seen_revision,
                                                   std::chrono::milliseconds timeout,
                                                   std::int64_t* revision) const {
   std::unique_lock<std::mutex> lock(mu_);
-  auto it = jobs_.find(job_id);
-  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no job '", job_id, "'"));
-  const Entry& e = it->second;  // Entries are never erased.
+  const Entry* found = Visible(job_id, who);
+  if (found == nullptr) return NoJob(job_id);
+  const Entry& e = *found;  // Entries are never erased.
   changed_.wait_for(lock, timeout, [&] { return e.revision != seen_revision || stopping_; });
   *revision = e.revision;
   return e.job;
@@ -253,6 +273,8 @@ void JobManager::Run(const std::string& id) {
     fo.work_dir = JobDir(id) + "/" + kTrainDir;
     fo.resume = e.resume;
     fo.job_id = id;
+    fo.published_by = e.job.owner();
+    fo.publisher_role = e.job.owner_role();
     fo.recipe = options_.recipe;
     fo.threads = options_.threads;
     fo.eval_searches = options_.eval_searches;

@@ -19,6 +19,7 @@
 #include "models/policy/policy_registry.h"
 #include "models/rl/fine_tune.h"
 #include "radsearch/v1/radsearch.pb.h"
+#include "server/common/identity.h"
 
 namespace radsearch::trainer {
 
@@ -43,18 +44,23 @@ class JobManager {
   // the journal and resumes when a trainer starts on the same store again.
   ~JobManager();
 
-  // Validates and queues a job. INVALID_ARGUMENT (layouts, episodes, names), NOT_FOUND
-  // (base model or version), RESOURCE_EXHAUSTED (queue full).
-  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request);
-  absl::StatusOr<v1::Job> Get(const std::string& job_id) const;
-  std::vector<v1::Job> List() const;
+  // Validates and queues a job owned by `who`; the version it publishes records `who` as
+  // its publisher. INVALID_ARGUMENT (layouts, episodes, names), NOT_FOUND (base model or
+  // version), RESOURCE_EXHAUSTED (queue full).
+  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request, const server::Identity& who);
+  // A job is seen only by its owner and by admins: to anyone else it is NOT_FOUND, as an
+  // unknown id is.
+  absl::StatusOr<v1::Job> Get(const std::string& job_id, const server::Identity& who) const;
+  // The jobs `who` may see, oldest first.
+  std::vector<v1::Job> List(const server::Identity& who) const;
   // A queued job is cancelled at once, a running one at its next episode (it then reads
   // JOB_STATE_CANCELLED). FAILED_PRECONDITION for a job that has already ended.
-  absl::StatusOr<v1::Job> Cancel(const std::string& job_id);
+  absl::StatusOr<v1::Job> Cancel(const std::string& job_id, const server::Identity& who);
 
   // The job once its revision differs from `seen_revision` (at once when it does), or
   // when `timeout` passes; `*revision` gets the revision returned.
-  absl::StatusOr<v1::Job> WaitForChange(const std::string& job_id, std::int64_t seen_revision,
+  absl::StatusOr<v1::Job> WaitForChange(const std::string& job_id, const server::Identity& who,
+                                        std::int64_t seen_revision,
                                         std::chrono::milliseconds timeout,
                                         std::int64_t* revision) const;
 
@@ -69,6 +75,8 @@ class JobManager {
   };
 
   explicit JobManager(Options options) : options_(std::move(options)) {}
+  // The entry of `job_id` when `who` may see it, else null; requires mu_.
+  const Entry* Visible(const std::string& job_id, const server::Identity& who) const;
   absl::Status Recover();
   void WorkerLoop();
   void Run(const std::string& job_id);

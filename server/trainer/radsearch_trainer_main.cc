@@ -22,7 +22,8 @@ int Main(int argc, char** argv) {
       "store, tagged with the layouts. Jobs are journaled in <store>/.jobs: a trainer stopped "
       "or killed at any moment resumes its jobs when started again on the same store."};
   radsearch::AddVersionFlag(app, "radsearch-trainer");
-  radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &server_flags);
+  radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &options.auth_file,
+                                    &server_flags);
   app.add_option("--store", options.jobs.store_dir,
                  "model store folder shared with the planner (required)")
       ->required();

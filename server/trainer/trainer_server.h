@@ -15,6 +15,7 @@ namespace radsearch::trainer {
 struct TrainerOptions {
   std::string listen = "127.0.0.1:50052";  // host:port; port 0 picks a free one.
   server::ServerTls tls;                   // Empty: plaintext.
+  std::string auth_file;                   // server/common/auth.h; empty: open.
   JobManager::Options jobs;                // jobs.store_dir is required.
 };
 
@@ -31,6 +32,7 @@ class TrainerServer {
 
  private:
   TrainerServer() = default;
+  server::Authenticator auth_;
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<TrainerService> service_;
   std::unique_ptr<server::GrpcServer> server_;

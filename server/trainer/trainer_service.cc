@@ -6,38 +6,60 @@
 namespace radsearch::trainer {
 
 using server::AnswerStatus;
+using server::Identity;
 
 namespace {
+
 grpc::Status Answer(std::string_view call, const grpc::ServerContext& ctx,
                     const absl::StatusOr<v1::Job>& job, v1::Job* response) {
   if (job.ok()) *response = *job;
   return AnswerStatus(call, ctx, job.status());
 }
+
 }  // namespace
 
 grpc::Status TrainerService::SubmitLayout(grpc::ServerContext* ctx,
                                           const v1::FineTuneRequest* request, v1::Job* response) {
-  return Answer("SubmitLayout", *ctx, jobs_->Submit(*request), response);
+  absl::StatusOr<Identity> who =
+      server::Authorize(*auth_, *ctx, server::Role::kOperator, "SubmitLayout");
+  return Answer("SubmitLayout", *ctx,
+                who.ok() ? jobs_->Submit(*request, *who) : absl::StatusOr<v1::Job>(who.status()),
+                response);
 }
 
 grpc::Status TrainerService::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                                     v1::Job* response) {
-  return Answer("GetJob", *ctx, jobs_->Get(request->job_id()), response);
+  absl::StatusOr<Identity> who = server::Authorize(*auth_, *ctx, server::Role::kOperator, "GetJob");
+  return Answer(
+      "GetJob", *ctx,
+      who.ok() ? jobs_->Get(request->job_id(), *who) : absl::StatusOr<v1::Job>(who.status()),
+      response);
 }
 
 grpc::Status TrainerService::CancelJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                                        v1::Job* response) {
-  return Answer("CancelJob", *ctx, jobs_->Cancel(request->job_id()), response);
+  absl::StatusOr<Identity> who =
+      server::Authorize(*auth_, *ctx, server::Role::kOperator, "CancelJob");
+  return Answer(
+      "CancelJob", *ctx,
+      who.ok() ? jobs_->Cancel(request->job_id(), *who) : absl::StatusOr<v1::Job>(who.status()),
+      response);
 }
 
-grpc::Status TrainerService::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
+grpc::Status TrainerService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest*,
                                       v1::ListJobsResponse* response) {
-  for (v1::Job& j : jobs_->List()) *response->add_jobs() = std::move(j);
+  absl::StatusOr<Identity> who =
+      server::Authorize(*auth_, *ctx, server::Role::kOperator, "ListJobs");
+  if (!who.ok()) return AnswerStatus("ListJobs", *ctx, who.status());
+  for (v1::Job& j : jobs_->List(*who)) *response->add_jobs() = std::move(j);
   return grpc::Status::OK;
 }
 
 grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                                       grpc::ServerWriter<v1::Job>* writer) {
+  absl::StatusOr<Identity> who =
+      server::Authorize(*auth_, *ctx, server::Role::kOperator, "WatchJob");
+  if (!who.ok()) return AnswerStatus("WatchJob", *ctx, who.status());
   std::int64_t seen = -1;
   while (!ctx->IsCancelled()) {
     if (stopping_) {
@@ -45,8 +67,8 @@ grpc::Status TrainerService::WatchJob(grpc::ServerContext* ctx, const v1::GetJob
                           "the trainer is shutting down; the job goes on when it starts again");
     }
     std::int64_t revision = 0;
-    absl::StatusOr<v1::Job> job =
-        jobs_->WaitForChange(request->job_id(), seen, std::chrono::milliseconds(500), &revision);
+    absl::StatusOr<v1::Job> job = jobs_->WaitForChange(request->job_id(), *who, seen,
+                                                       std::chrono::milliseconds(500), &revision);
     if (!job.ok()) return AnswerStatus("WatchJob", *ctx, job.status());
     if (revision != seen) {
       if (!writer->Write(*job)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");

@@ -6,13 +6,16 @@
 #include <atomic>
 
 #include "radsearch/v1/radsearch.grpc.pb.h"
+#include "server/common/auth.h"
 #include "server/trainer/job_manager.h"
 
 namespace radsearch::trainer {
 
+// Every call needs the role operator (admins see every job, operators their own).
 class TrainerService final : public v1::Trainer::Service {
  public:
-  explicit TrainerService(JobManager* jobs) : jobs_(jobs) {}
+  // Both must outlive the service.
+  TrainerService(JobManager* jobs, const server::Authenticator* auth) : jobs_(jobs), auth_(auth) {}
 
   grpc::Status SubmitLayout(grpc::ServerContext* ctx, const v1::FineTuneRequest* request,
                             v1::Job* response) override;
@@ -32,6 +35,7 @@ class TrainerService final : public v1::Trainer::Service {
 
  private:
   JobManager* jobs_;
+  const server::Authenticator* auth_;
   std::atomic<bool> stopping_{false};
 };
 

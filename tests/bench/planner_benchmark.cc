@@ -26,6 +26,8 @@
 namespace radsearch {
 namespace {
 
+const std::string kRover = "bench";
+
 using Clock = std::chrono::steady_clock;
 
 // Resident set size of this process, bytes (from /proc/self/statm).
@@ -52,18 +54,20 @@ void ObserveCost(planner::SessionManager& sessions, int searches) {
     const Scenario sc = scenarios.Generate(DeriveSeed(7, static_cast<std::uint64_t>(i)));
     env.Reset(sc.area, sc.spec).IgnoreError();
     planner::StartParams p;
+    p.owner = kRover;
+    p.owner = kRover;
     p.area = sc.area;
     p.start = sc.spec.start;
     const std::string id = sessions.StartSearch(p)->session_id;
     Measurement m = env.first_measurement();
     while (true) {
       const Clock::time_point t0 = Clock::now();
-      absl::StatusOr<planner::GuidanceResult> g = sessions.Observe(id, m);
+      absl::StatusOr<planner::GuidanceResult> g = sessions.Observe(id, kRover, m);
       us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
       if (!g.ok() || g->ended() || env.done()) break;
       m = env.Step(*g->next_move).measurement;
     }
-    sessions.EndSearch(id).IgnoreError();
+    sessions.EndSearch(id, kRover).IgnoreError();
   }
   std::printf(
       "server-side Observe (in process, %zu observations, dqn, empty 10x10, 1000 cps): "
@@ -75,11 +79,12 @@ void ObserveCost(planner::SessionManager& sessions, int searches) {
 // RSS growth over `n` sessions that have each taken their first measurement.
 void IdleMemory(planner::SessionManager& sessions, int n) {
   planner::StartParams p;
+  p.owner = kRover;
   p.area = Area::Empty(10, 10);
   std::vector<std::string> ids;
   // One session first, so that the model, the area's kernels and the thread buffers exist.
   ids.push_back(sessions.StartSearch(p)->session_id);
-  sessions.Observe(ids.back(), {{0, 0}, 30, 1}).IgnoreError();
+  sessions.Observe(ids.back(), kRover, {{0, 0}, 30, 1}).IgnoreError();
   const double before = ResidentBytes();
   for (int i = 0; i < n; ++i) {
     absl::StatusOr<planner::StartResult> r = sessions.StartSearch(p);
@@ -88,7 +93,7 @@ void IdleMemory(planner::SessionManager& sessions, int n) {
       return;
     }
     ids.push_back(r->session_id);
-    sessions.Observe(ids.back(), {{0, 0}, 30, 1}).IgnoreError();
+    sessions.Observe(ids.back(), kRover, {{0, 0}, 30, 1}).IgnoreError();
   }
   const double after = ResidentBytes();
   std::printf(
@@ -96,17 +101,18 @@ void IdleMemory(planner::SessionManager& sessions, int n) {
       "each (RSS %.1f -> %.1f MiB)\n",
       n, (after - before) / n, (after - before) / n / 1024.0, before / 1048576.0,
       after / 1048576.0);
-  for (const std::string& id : ids) sessions.EndSearch(id).IgnoreError();
+  for (const std::string& id : ids) sessions.EndSearch(id, kRover).IgnoreError();
 }
 
 // One load run over a channel with `tls`; `security` names it in the figures' line.
 void Loopback(planner::PlannerServer& server, int sessions, double seconds,
-              const server::ClientTls& tls = {}, const std::string& security = "plaintext") {
+              const server::ClientCredentials& tls = {},
+              const std::string& security = "plaintext") {
   client::LoadOptions o;
   o.sessions = sessions;
   o.seconds = seconds;
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
-      server::MakeTlsChannel("127.0.0.1:" + std::to_string(server.port()), tls);
+      server::MakeClientChannel("127.0.0.1:" + std::to_string(server.port()), tls);
   absl::StatusOr<client::LoadReport> r =
       channel.ok() ? client::RunLoad(*channel, o) : channel.status();
   if (!r.ok()) {
@@ -163,7 +169,7 @@ int Main(int argc, char** argv) {
     std::printf("cannot start the TLS planner: %s\n", server.status().ToString().c_str());
     return 1;
   }
-  server::ClientTls tls;
+  server::ClientCredentials tls;
   tls.ca_file = tls_dir + "/ca.pem";
   tls.cert_file = tls_dir + "/client.pem";
   tls.key_file = tls_dir + "/client.key";

@@ -48,7 +48,7 @@ for _ in $(seq 1 100); do
   grep -q "listening" "$tmp/planner.log" && break
   sleep 0.1
 done
-grep -q "planner listening on port [0-9]*, plaintext (radsearch [0-9.]*, model store $share/pretrained, [1-9]" \
+grep -q "planner listening on port [0-9]*, plaintext, auth [^(]*(radsearch [0-9.]*, model store $share/pretrained, [1-9]" \
   "$tmp/planner.log" || fail "the planner does not serve the installed store: $(cat "$tmp/planner.log")"
 
 # The installed seeder makes a working store from the installed one.

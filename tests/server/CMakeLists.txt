@@ -1,9 +1,16 @@
-foreach(t log_budget status_util proto_convert grpc_server periodic_task tls)
+foreach(t log_budget log_text status_util proto_convert grpc_server periodic_task tls identity
+    secure_random)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)
   target_compile_definitions(server_common_${t}_test PRIVATE
     RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
 endforeach()
+
+# Authentication, through a real planner.
+radsearch_test(server_common_auth_test SOURCES common/auth_test.cc
+               LIBS radsearch_planner radsearch_client)
+target_compile_definitions(server_common_auth_test PRIVATE
+  RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
 
 foreach(t model_registry session_manager planner_service planner_server)
   radsearch_test(server_planner_${t}_test SOURCES planner/${t}_test.cc

@@ -59,13 +59,16 @@ TEST(GrpcServerTest, ServerFlags) {
   CLI::App app;
   std::string listen = "127.0.0.1:1";
   ServerTls tls;
+  std::string auth_file;
   ServerFlags flags;
-  AddServerFlags(app, &listen, &tls, &flags);
-  const char* argv[] = {
-      "server", "--listen",  "127.0.0.1:0", "--log-level",     "warn",  "--cpus", "0", "--tls-cert",
-      "s.pem",  "--tls-key", "s.key",       "--tls-client-ca", "ca.pem"};
-  app.parse(13, const_cast<char**>(argv));
+  AddServerFlags(app, &listen, &tls, &auth_file, &flags);
+  const char* argv[] = {"server", "--listen",    "127.0.0.1:0", "--log-level",
+                        "warn",   "--cpus",      "0",           "--tls-cert",
+                        "s.pem",  "--tls-key",   "s.key",       "--tls-client-ca",
+                        "ca.pem", "--auth-file", "auth.json"};
+  app.parse(15, const_cast<char**>(argv));
   EXPECT_EQ(listen, "127.0.0.1:0");
+  EXPECT_EQ(auth_file, "auth.json");
   EXPECT_EQ(tls.cert_file, "s.pem");
   EXPECT_EQ(tls.key_file, "s.key");
   EXPECT_EQ(tls.client_ca_file, "ca.pem");

@@ -3,6 +3,7 @@
 #include <grpcpp/server_context.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -59,6 +60,19 @@ TEST(StatusUtilTest, AFailedAnswerIsLoggedWithItsCallAndReason) {
   const std::string before = log.text();
   AnswerStatus("WatchJob", ctx, absl::CancelledError("client gone"));
   EXPECT_EQ(log.text(), before);
+}
+
+TEST(StatusUtilTest, AClientsTextCannotForgeALogLine) {
+  RefillAnswerLogBudgets();
+  const grpc::ServerContext ctx;
+  const testing::CapturedLog log;
+  const std::string session = "ab\n[2026-12-23 10:00:00.000] [info] session ab ended";
+  AnswerStatus("Observe of session '" + session + "'", ctx,
+               absl::NotFoundError("no live session '" + session + "'"));
+  // One line, with the newline written out.
+  const std::string text = log.text();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_NE(text.find("no live session 'ab\\n[2026-12-23"), std::string::npos) << text;
 }
 
 size_t CountOf(const std::string& text, const std::string& part) {

@@ -23,8 +23,8 @@ ServerTls ServerCertificate() {
   return tls;
 }
 
-ClientTls TrustingTheTestCa() {
-  ClientTls tls;
+ClientCredentials TrustingTheTestCa() {
+  ClientCredentials tls;
   tls.ca_file = Tls("ca.pem");
   return tls;
 }
@@ -40,9 +40,9 @@ class TlsTest : public ::testing::Test {
     server_ = *std::move(s);
   }
   // The whole server's health as `tls` sees it: "NOT_SERVING" once connected, or the error.
-  std::string HealthOver(const ClientTls& tls) {
+  std::string HealthOver(const ClientCredentials& tls) {
     absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
-        MakeTlsChannel(testing::Loopback(server_->port()), tls);
+        MakeClientChannel(testing::Loopback(server_->port()), tls);
     if (!channel.ok()) return channel.status().ToString();
     client::PlannerClient c(*channel, 5.0);
     absl::StatusOr<std::string> health = c.Health();
@@ -55,19 +55,19 @@ TEST_F(TlsTest, EmptySettingsArePlaintext) {
   EXPECT_FALSE(ServerTls().enabled());
   EXPECT_EQ(ServerTls().Describe(), "plaintext");
   EXPECT_EQ(ServerCertificate().Describe(), "TLS");
-  EXPECT_FALSE(ClientTls().enabled());
-  ClientTls system_roots;
+  EXPECT_FALSE(ClientCredentials().enabled());
+  ClientCredentials system_roots;
   system_roots.tls = true;
   EXPECT_TRUE(system_roots.enabled());
   Serve(ServerTls());
-  EXPECT_EQ(HealthOver(ClientTls()), "NOT_SERVING");
+  EXPECT_EQ(HealthOver(ClientCredentials()), "NOT_SERVING");
 }
 
 TEST_F(TlsTest, ATlsServerAnswersAClientThatVerifiesIt) {
   Serve(ServerCertificate());
   EXPECT_EQ(HealthOver(TrustingTheTestCa()), "NOT_SERVING");
   // The certificate names localhost too.
-  ClientTls by_name = TrustingTheTestCa();
+  ClientCredentials by_name = TrustingTheTestCa();
   by_name.server_name = "localhost";
   EXPECT_EQ(HealthOver(by_name), "NOT_SERVING");
 }
@@ -75,12 +75,12 @@ TEST_F(TlsTest, ATlsServerAnswersAClientThatVerifiesIt) {
 TEST_F(TlsTest, NoCallGoesThroughWithoutVerifyingTheServer) {
   Serve(ServerCertificate());
   // Plaintext against TLS.
-  EXPECT_NE(HealthOver(ClientTls()).find("UNAVAILABLE"), std::string::npos);
+  EXPECT_NE(HealthOver(ClientCredentials()).find("UNAVAILABLE"), std::string::npos);
   // A client that trusts another CA, or expects another name.
-  ClientTls other_ca;
+  ClientCredentials other_ca;
   other_ca.ca_file = Tls("other-ca.pem");
   EXPECT_NE(HealthOver(other_ca).find("UNAVAILABLE"), std::string::npos);
-  ClientTls other_name = TrustingTheTestCa();
+  ClientCredentials other_name = TrustingTheTestCa();
   other_name.server_name = "planner.example.org";
   EXPECT_NE(HealthOver(other_name).find("UNAVAILABLE"), std::string::npos);
 }
@@ -96,7 +96,7 @@ TEST_F(TlsTest, MutualTlsRequiresAClientCertificateTheServerVerifies) {
   EXPECT_EQ(mutual.Describe(), "TLS, client certificates required");
   Serve(mutual);
   EXPECT_NE(HealthOver(TrustingTheTestCa()).find("UNAVAILABLE"), std::string::npos);
-  ClientTls with_certificate = TrustingTheTestCa();
+  ClientCredentials with_certificate = TrustingTheTestCa();
   with_certificate.cert_file = Tls("client.pem");
   with_certificate.key_file = Tls("client.key");
   EXPECT_EQ(HealthOver(with_certificate), "NOT_SERVING");
@@ -135,12 +135,12 @@ TEST_F(TlsTest, BadSettingsAreErrorsThatNameTheFlagAndFile) {
     EXPECT_EQ(s.status().code(), c.code) << s.status();
     EXPECT_NE(s.status().message().find(c.want), std::string::npos) << s.status();
   }
-  ClientTls half;
+  ClientCredentials half;
   half.cert_file = Tls("client.pem");
-  EXPECT_TRUE(absl::IsInvalidArgument(MakeTlsChannel("127.0.0.1:1", half).status()));
-  ClientTls missing_ca;
+  EXPECT_TRUE(absl::IsInvalidArgument(MakeClientChannel("127.0.0.1:1", half).status()));
+  ClientCredentials missing_ca;
   missing_ca.ca_file = missing;
-  absl::Status s = MakeTlsChannel("127.0.0.1:1", missing_ca).status();
+  absl::Status s = MakeClientChannel("127.0.0.1:1", missing_ca).status();
   EXPECT_TRUE(absl::IsNotFound(s)) << s;
   EXPECT_NE(s.message().find("--tls-ca"), std::string::npos) << s;
 }

@@ -24,11 +24,16 @@ class ModelRegistryTest : public ::testing::Test {
     EXPECT_TRUE(r.ok()) << r.status();
     return *std::move(r);
   }
-  ModelVersion Publish(const std::string& name, const std::vector<Area>& tagged) {
+  // `publisher_role`: the role recorded in "published_by"; empty: none recorded.
+  ModelVersion Publish(const std::string& name, const std::vector<Area>& tagged,
+                       const std::string& publisher_role = "") {
     nlohmann::json hashes = nlohmann::json::array();
     for (const Area& a : tagged) hashes.push_back(a.Hash());
-    absl::StatusOr<ModelVersion> v =
-        ModelStore(store_dir_).Publish(name, net_, {{"layout_hashes", hashes}});
+    nlohmann::json metadata = {{"layout_hashes", hashes}};
+    if (!publisher_role.empty()) {
+      metadata["published_by"] = {{"name", "someone"}, {"role", publisher_role}};
+    }
+    absl::StatusOr<ModelVersion> v = ModelStore(store_dir_).Publish(name, net_, metadata);
     EXPECT_TRUE(v.ok()) << v.status();
     return *v;
   }
@@ -76,6 +81,20 @@ TEST_F(ModelRegistryTest, TaggedVersionsServeTheirLayoutsOnly) {
   r->Refresh();
   EXPECT_EQ((*r->Default())->version.version, 3);
   EXPECT_EQ((*r->Resolve("", 0, OneWallArea()))->version.version, 2);
+}
+
+TEST_F(ModelRegistryTest, OnlyAnOperatorsOrAdminsVersionIsChosenByItsLayout) {
+  auto r = Make();
+  Publish("mallory", {Area::Empty(10, 10)}, "detector");
+  Publish("mallory", {Area::Empty(10, 10)}, "nonsense");
+  r->Refresh();
+  // Sessions that name no model keep the shipped one...
+  EXPECT_EQ((*r->Resolve("", 0, Area::Empty(10, 10)))->version.name, kDefaultModelName);
+  // ... and one that names it gets its newest version all the same, as a named model.
+  EXPECT_EQ((*r->Resolve("mallory", 0, Area::Empty(10, 10)))->version.version, 2);
+  Publish("ops-tuned", {Area::Empty(10, 10)}, "operator");
+  r->Refresh();
+  EXPECT_EQ((*r->Resolve("", 0, Area::Empty(10, 10)))->version.name, "ops-tuned");
 }
 
 TEST_F(ModelRegistryTest, CorruptVersionsAreSkippedAndNeverServed) {

@@ -15,6 +15,9 @@
 namespace radsearch::planner {
 namespace {
 
+// The identity that starts the tests' sessions.
+const std::string kRover = "rover-7";
+
 class SessionManagerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -26,12 +29,12 @@ class SessionManagerTest : public ::testing::Test {
   }
   std::unique_ptr<SessionManager> Make(SessionManager::Options o = {}) {
     o.sweep_seconds = 0;
-    o.id_seed = 5;
     o.clock = [this] { return now_; };
     return std::make_unique<SessionManager>(o, registry_.get());
   }
   static StartParams Params(const std::string& policy = "") {
     StartParams p;
+    p.owner = kRover;
     p.area = OneWallArea();
     p.policy = policy;
     return p;
@@ -55,6 +58,20 @@ TEST_F(SessionManagerTest, StartPinsTheDefaultModel) {
   ASSERT_TRUE(g.ok());
   EXPECT_TRUE(g->model.empty());
   EXPECT_NE(g->session_id, r->session_id);
+}
+
+TEST_F(SessionManagerTest, ASessionAnswersOnlyTheIdentityThatStartedIt) {
+  auto m = Make();
+  absl::StatusOr<StartResult> r = m->StartSearch(Params("gradient"));
+  ASSERT_TRUE(r.ok()) << r.status();
+  const Measurement first{{0, 0}, 30.0, 1.0};
+  const absl::Status hijack = m->Observe(r->session_id, "mallory", first).status();
+  EXPECT_TRUE(absl::IsNotFound(hijack)) << hijack;
+  EXPECT_EQ(hijack.message(), "no live session '" + r->session_id + "'");
+  EXPECT_TRUE(absl::IsNotFound(m->EndSearch(r->session_id, "mallory").status()));
+  EXPECT_EQ(m->live_sessions(), 1);
+  EXPECT_TRUE(m->Observe(r->session_id, kRover, first).ok());
+  EXPECT_TRUE(m->EndSearch(r->session_id, kRover).ok());
 }
 
 struct BadStart {
@@ -122,21 +139,21 @@ TEST_F(SessionManagerTest, BadMeasurementsChangeNothing) {
                                    {{0, 0}, inf, 1},  {{0, 0}, 30, 0},  {{0, 0}, 30, -1},
                                    {{0, 0}, 1e12, 1}, {{0, 0}, 30, 1e6}};
   for (const Measurement& b : bad_first) {
-    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, b).status()))
+    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, kRover, b).status()))
         << b.position.x << "," << b.position.y << " " << b.counts << " " << b.dwell_seconds;
   }
-  absl::StatusOr<GuidanceResult> g = m->Observe(id, {{0, 0}, 30, 1});
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, kRover, {{0, 0}, 30, 1});
   ASSERT_TRUE(g.ok()) << g.status();
   EXPECT_EQ(g->steps, 0);
   ASSERT_TRUE(g->next_move.has_value());
   // Two nodes away, a wall, off the area: refused; the search goes on from (0, 0).
   for (const Cell c : {Cell{2, 0}, Cell{1, 1}, Cell{0, -1}}) {
-    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, {c, 30, 1}).status()));
+    EXPECT_TRUE(absl::IsInvalidArgument(m->Observe(id, kRover, {c, 30, 1}).status()));
   }
-  g = m->Observe(id, {{0, 0}, 30, 1});  // A failed move: the same node again.
+  g = m->Observe(id, kRover, {{0, 0}, 30, 1});  // A failed move: the same node again.
   ASSERT_TRUE(g.ok());
   EXPECT_EQ(g->steps, 1);
-  EXPECT_TRUE(absl::IsNotFound(m->Observe("no-such-session", {{0, 0}, 30, 1}).status()));
+  EXPECT_TRUE(absl::IsNotFound(m->Observe("no-such-session", kRover, {{0, 0}, 30, 1}).status()));
 }
 
 TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
@@ -147,7 +164,7 @@ TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
   Cell at{0, 0};
   absl::StatusOr<GuidanceResult> g;
   for (int i = 0; i < 3; ++i) {
-    g = m->Observe(id, {at, 26, 1});
+    g = m->Observe(id, kRover, {at, 26, 1});
     ASSERT_TRUE(g.ok()) << g.status();
     if (g->next_move) {
       const Cell n = Neighbor(at, *g->next_move);
@@ -157,15 +174,15 @@ TEST_F(SessionManagerTest, EndedSearchesRefuseMoreMeasurements) {
   EXPECT_TRUE(g->ended());
   EXPECT_FALSE(g->next_move.has_value());
   EXPECT_EQ(g->steps, 2);
-  const absl::Status after_end = m->Observe(id, {at, 26, 1}).status();
+  const absl::Status after_end = m->Observe(id, kRover, {at, 26, 1}).status();
   EXPECT_TRUE(absl::IsFailedPrecondition(after_end));
   EXPECT_NE(after_end.message().find("has ended after"), std::string::npos) << after_end;
   EXPECT_NE(after_end.message().find("; call EndSearch"), std::string::npos) << after_end;
-  absl::StatusOr<EndResult> e = m->EndSearch(id, /*refine=*/true);
+  absl::StatusOr<EndResult> e = m->EndSearch(id, kRover, /*refine=*/true);
   ASSERT_TRUE(e.ok());
   EXPECT_EQ(e->steps, 2);
   EXPECT_TRUE(e->refined);
-  EXPECT_TRUE(absl::IsNotFound(m->EndSearch(id).status()));
+  EXPECT_TRUE(absl::IsNotFound(m->EndSearch(id, kRover).status()));
   EXPECT_EQ(m->live_sessions(), 0);
 }
 
@@ -178,8 +195,8 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   SearchEnv env(eo);
   ASSERT_TRUE(env.Reset(area, spec).ok());
   const std::string id = m->StartSearch(Params())->session_id;
-  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
-  while (g.ok() && !g->ended()) g = m->Observe(id, env.Step(*g->next_move).measurement);
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, kRover, env.first_measurement());
+  while (g.ok() && !g->ended()) g = m->Observe(id, kRover, env.Step(*g->next_move).measurement);
   ASSERT_TRUE(g.ok()) << g.status();
   EXPECT_TRUE(g->source_reached);
   EXPECT_EQ(env.position(), env.source_node());
@@ -187,7 +204,7 @@ TEST_F(SessionManagerTest, FindsTheSourceAndSaysSo) {
   EXPECT_TRUE(g->estimate.has_signal);
   EXPECT_NEAR(g->estimate.position.x, 8.2, 0.6);
   EXPECT_NEAR(g->estimate.position.y, 2.3, 0.6);
-  absl::StatusOr<EndResult> e = m->EndSearch(id, true);
+  absl::StatusOr<EndResult> e = m->EndSearch(id, kRover, true);
   ASSERT_TRUE(e.ok());
   // One search's refined estimate: near the truth, not exact (this path ends along one
   // row, which leaves a ridge in the likelihood between distance and intensity).
@@ -209,13 +226,13 @@ TEST_F(SessionManagerTest, AMirrorImageAcrossThePathShowsInTheSigma) {
   absl::StatusOr<GuidanceResult> g;
   for (int y = 0; y <= 8; ++y) {
     const Cell at{1, y};
-    g = m->Observe(id, {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1});
+    g = m->Observe(id, kRover, {at, 25 + 1000 * InverseSquareGain(p.area, at, source), 1});
     ASSERT_TRUE(g.ok()) << g.status();
     if (g->ended()) break;
   }
   EXPECT_TRUE(g->source_reached);
   EXPECT_EQ(g->steps, 8);
-  absl::StatusOr<EndResult> e = m->EndSearch(id, true);
+  absl::StatusOr<EndResult> e = m->EndSearch(id, kRover, true);
   ASSERT_TRUE(e.ok());
   ASSERT_TRUE(e->refined);
   EXPECT_NEAR(e->final_estimate->position.y, 8.2, 0.2);
@@ -229,7 +246,7 @@ int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& 
                            Policy& wrong) {
   SearchState state(env.area());
   int differ = 0;
-  absl::StatusOr<GuidanceResult> g = m->Observe(id, env.first_measurement());
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, kRover, env.first_measurement());
   if (!state.Observe(env.first_measurement()).ok()) return -1;
   while (g.ok() && !g->ended()) {
     if (!g->next_move.has_value()) return -1;
@@ -237,7 +254,7 @@ int MovesOffTheWrongPolicy(SessionManager* m, const std::string& id, SearchEnv& 
     differ += *g->next_move != *wrong.NextMove(state) ? 1 : 0;
     const Measurement next = env.Step(*g->next_move).measurement;
     if (!state.Observe(next).ok()) return -1;
-    g = m->Observe(id, next);
+    g = m->Observe(id, kRover, next);
   }
   EXPECT_TRUE(g.ok()) << g.status();
   EXPECT_TRUE(g.ok() && g->source_reached);
@@ -290,12 +307,12 @@ double BackgroundAfterFlatCounts(SessionManager* m, const StartParams& p) {
   Cell at = p.start;
   absl::StatusOr<GuidanceResult> g;
   for (int i = 0; i < 12; ++i) {
-    g = m->Observe(started->session_id, {at, 25, 1.0});
+    g = m->Observe(started->session_id, kRover, {at, 25, 1.0});
     EXPECT_TRUE(g.ok() && g->next_move) << g.status();
     if (!g.ok() || !g->next_move) return 0.0;
     at = Neighbor(at, *g->next_move);
   }
-  EXPECT_TRUE(m->EndSearch(started->session_id, false).ok());
+  EXPECT_TRUE(m->EndSearch(started->session_id, kRover, false).ok());
   return g->background_cps;
 }
 
@@ -393,11 +410,11 @@ TEST_F(SessionManagerTest, AToldIntensityRangeBoundsTheEstimates) {
   const Point source{1.2, 0.9};
   absl::StatusOr<GuidanceResult> g;
   for (Cell c : {Cell{0, 0}, Cell{1, 0}}) {
-    g = m->Observe(id, {c, 25.0 + 500.0 * InverseSquareGain(p.area, c, source), 1.0});
+    g = m->Observe(id, kRover, {c, 25.0 + 500.0 * InverseSquareGain(p.area, c, source), 1.0});
     ASSERT_TRUE(g.ok()) << g.status();
   }
   for (const SourceEstimate& e :
-       {g->estimate, *m->EndSearch(id, /*refine=*/true)->final_estimate}) {
+       {g->estimate, *m->EndSearch(id, kRover, /*refine=*/true)->final_estimate}) {
     EXPECT_TRUE(e.has_signal);
     EXPECT_GE(e.intensity_cps, 450.0);
     EXPECT_LE(e.intensity_cps, 550.0);
@@ -413,11 +430,11 @@ TEST_F(SessionManagerTest, AFixedScanEndsWhenItsPatternEnds) {
   const std::string id = m->StartSearch(p)->session_id;
   Cell at{0, 0};
   int steps = 0;
-  absl::StatusOr<GuidanceResult> g = m->Observe(id, {at, 25, 1});
+  absl::StatusOr<GuidanceResult> g = m->Observe(id, kRover, {at, 25, 1});
   while (g.ok() && !g->ended()) {
     const Cell n = Neighbor(at, *g->next_move);
     if (p.area.IsFree(n)) at = n;
-    g = m->Observe(id, {at, 25, 1});
+    g = m->Observe(id, kRover, {at, 25, 1});
     ++steps;
   }
   ASSERT_TRUE(g.ok()) << g.status();
@@ -433,7 +450,7 @@ TEST_F(SessionManagerTest, CapOnLiveSessions) {
   ids.reserve(3);
   for (int i = 0; i < 3; ++i) ids.push_back(m->StartSearch(Params())->session_id);
   EXPECT_TRUE(absl::IsResourceExhausted(m->StartSearch(Params()).status()));
-  ASSERT_TRUE(m->EndSearch(ids[0]).ok());
+  ASSERT_TRUE(m->EndSearch(ids[0], kRover).ok());
   EXPECT_TRUE(m->StartSearch(Params()).ok());
 }
 
@@ -448,7 +465,7 @@ TEST_F(SessionManagerTest, LargeStateSessionsHaveTheirOwnCap) {
   EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
   EXPECT_NE(full.message().find("bayes"), std::string::npos);
   EXPECT_TRUE(m->StartSearch(Params("gradient")).ok());  // Other policies are not held back.
-  ASSERT_TRUE(m->EndSearch(first).ok());
+  ASSERT_TRUE(m->EndSearch(first, kRover).ok());
   EXPECT_TRUE(m->StartSearch(Params("bayes")).ok());
   now_ += std::chrono::seconds(120);
   EXPECT_EQ(m->SweepIdle(), 3);
@@ -481,7 +498,7 @@ TEST_F(SessionManagerTest, DqnSessionsWithTheSourcePlaneCountAsLarge) {
   EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
   EXPECT_TRUE(absl::IsResourceExhausted(m->StartSearch(Params("bayes")).status()));
   EXPECT_TRUE(m->StartSearch(three).ok());
-  ASSERT_TRUE(m->EndSearch(first).ok());
+  ASSERT_TRUE(m->EndSearch(first, kRover).ok());
   EXPECT_TRUE(m->StartSearch(five).ok());
 }
 
@@ -494,10 +511,10 @@ TEST_F(SessionManagerTest, IdleSessionsAreFreed) {
   const std::string fresh = m->StartSearch(Params())->session_id;
   EXPECT_EQ(m->SweepIdle(), 0);
   now_ += std::chrono::seconds(20);
-  ASSERT_TRUE(m->Observe(fresh, {{0, 0}, 30, 1}).ok());  // Touching keeps it.
+  ASSERT_TRUE(m->Observe(fresh, kRover, {{0, 0}, 30, 1}).ok());  // Touching keeps it.
   EXPECT_EQ(m->SweepIdle(), 1);
-  EXPECT_TRUE(absl::IsNotFound(m->Observe(old_id, {{0, 0}, 30, 1}).status()));
-  EXPECT_TRUE(m->Observe(fresh, {{0, 0}, 30, 1}).ok());
+  EXPECT_TRUE(absl::IsNotFound(m->Observe(old_id, kRover, {{0, 0}, 30, 1}).status()));
+  EXPECT_TRUE(m->Observe(fresh, kRover, {{0, 0}, 30, 1}).ok());
   EXPECT_EQ(m->live_sessions(), 1);
 }
 
@@ -509,7 +526,7 @@ TEST_F(SessionManagerTest, ASessionKeepsItsVersionWhenANewOneIsPublished) {
   absl::StatusOr<StartResult> fresh = m->StartSearch(Params());
   EXPECT_EQ(fresh->model_version, 2);
   // The old session still answers with the version it pinned (its model stays loaded).
-  EXPECT_TRUE(m->Observe(old_id, {{0, 0}, 30, 1}).ok());
+  EXPECT_TRUE(m->Observe(old_id, kRover, {{0, 0}, 30, 1}).ok());
 }
 
 }  // namespace

@@ -14,6 +14,9 @@
 namespace radsearch::trainer {
 namespace {
 
+// The operator that submits the tests' jobs.
+const server::Identity kOps{"survey-ops", server::Role::kOperator};
+
 class JobManagerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -40,7 +43,7 @@ class JobManagerTest : public ::testing::Test {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     v1::Job job;
     while (std::chrono::steady_clock::now() < deadline) {
-      job = *m.WaitForChange(id, rev, std::chrono::milliseconds(200), &rev);
+      job = *m.WaitForChange(id, kOps, rev, std::chrono::milliseconds(200), &rev);
       if (server::JobEnded(job.state())) break;
     }
     return job;
@@ -51,7 +54,7 @@ class JobManagerTest : public ::testing::Test {
 
 TEST_F(JobManagerTest, AJobRunsAndPublishes) {
   auto m = *JobManager::Create(Options());
-  absl::StatusOr<v1::Job> job = m->Submit(Request());
+  absl::StatusOr<v1::Job> job = m->Submit(Request(), kOps);
   ASSERT_TRUE(job.ok()) << job.status();
   EXPECT_EQ(job->job_id(), "job-000001");
   EXPECT_EQ(job->state(), v1::JOB_STATE_QUEUED);
@@ -65,7 +68,33 @@ TEST_F(JobManagerTest, AJobRunsAndPublishes) {
   absl::StatusOr<ModelVersion> v = ModelStore(store_dir_).Find(kDefaultModelName, 2);
   ASSERT_TRUE(v.ok()) << v.status();
   EXPECT_EQ(v->metadata["layout_hashes"][0], OneWallArea().Hash());
-  EXPECT_EQ(m->List().size(), 1u);
+  EXPECT_EQ(v->metadata["published_by"],
+            nlohmann::json({{"name", "survey-ops"}, {"role", "operator"}}));
+  EXPECT_EQ(done.owner(), "survey-ops");
+  EXPECT_EQ(done.owner_role(), "operator");
+  EXPECT_EQ(m->List(kOps).size(), 1u);
+}
+
+TEST_F(JobManagerTest, AJobIsSeenOnlyByItsOwnerAndAdmins) {
+  auto m = *JobManager::Create(Options());
+  const std::string id = m->Submit(Request(100000), kOps)->job_id();
+  const server::Identity other{"other-ops", server::Role::kOperator};
+  const server::Identity admin{"root", server::Role::kAdmin};
+  // To another operator the job does not exist: not its layouts, not its state.
+  const absl::Status get = m->Get(id, other).status();
+  EXPECT_TRUE(absl::IsNotFound(get)) << get;
+  EXPECT_EQ(get.message(), "no job '" + id + "'");
+  EXPECT_TRUE(m->List(other).empty());
+  std::int64_t rev = 0;
+  EXPECT_TRUE(absl::IsNotFound(
+      m->WaitForChange(id, other, -1, std::chrono::milliseconds(1), &rev).status()));
+  EXPECT_TRUE(absl::IsNotFound(m->Cancel(id, other).status()));
+  EXPECT_FALSE(server::JobEnded(m->Get(id, kOps)->state()));
+  // An admin sees and cancels every job.
+  EXPECT_EQ(m->List(admin).size(), 1u);
+  EXPECT_EQ(m->Get(id, admin)->request().layouts_size(), 1);
+  EXPECT_TRUE(m->Cancel(id, admin).ok());
+  EXPECT_EQ(WaitForEnd(*m, id).state(), v1::JOB_STATE_CANCELLED);
 }
 
 TEST_F(JobManagerTest, BadRequestsAreRefused) {
@@ -73,7 +102,7 @@ TEST_F(JobManagerTest, BadRequestsAreRefused) {
   // Each refusal has its code and names what was wrong.
   auto refused = [&m](const v1::FineTuneRequest& r, absl::StatusCode code,
                       const std::string& says) {
-    const absl::Status s = m->Submit(r).status();
+    const absl::Status s = m->Submit(r, kOps).status();
     EXPECT_EQ(s.code(), code) << s;
     EXPECT_NE(s.message().find(says), std::string::npos) << s;
   };
@@ -102,28 +131,29 @@ TEST_F(JobManagerTest, BadRequestsAreRefused) {
     refused(r, absl::StatusCode::kInvalidArgument,
             std::string("'") + name + "' is not a model name (" + kModelNameRule + ")");
   }
-  EXPECT_TRUE(absl::IsNotFound(m->Get("job-999999").status()));
-  EXPECT_TRUE(absl::IsNotFound(m->Cancel("job-999999").status()));
-  EXPECT_TRUE(m->List().empty());
+  EXPECT_TRUE(absl::IsNotFound(m->Get("job-999999", kOps).status()));
+  EXPECT_TRUE(absl::IsNotFound(m->Cancel("job-999999", kOps).status()));
+  EXPECT_TRUE(m->List(kOps).empty());
 }
 
 TEST_F(JobManagerTest, CancelQueuedAndRunningJobs) {
   auto m = *JobManager::Create(Options());
-  const std::string running = m->Submit(Request(100000))->job_id();
-  const std::string queued = m->Submit(Request())->job_id();
-  absl::StatusOr<v1::Job> c = m->Cancel(queued);
+  const std::string running = m->Submit(Request(100000), kOps)->job_id();
+  const std::string queued = m->Submit(Request(), kOps)->job_id();
+  absl::StatusOr<v1::Job> c = m->Cancel(queued, kOps);
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->state(), v1::JOB_STATE_CANCELLED);
-  const absl::Status again = m->Cancel(queued).status();
+  const absl::Status again = m->Cancel(queued, kOps).status();
   EXPECT_TRUE(absl::IsFailedPrecondition(again));
   EXPECT_EQ(again.message(), "job " + queued + " has already ended (cancelled)");
   // Let the long one start, then cancel it.
   std::int64_t rev = -1;
   for (int i = 0; i < 100; ++i) {
-    if (m->WaitForChange(running, rev, std::chrono::milliseconds(100), &rev)->episodes_done() > 0)
+    if (m->WaitForChange(running, kOps, rev, std::chrono::milliseconds(100), &rev)
+            ->episodes_done() > 0)
       break;
   }
-  ASSERT_TRUE(m->Cancel(running).ok());
+  ASSERT_TRUE(m->Cancel(running, kOps).ok());
   const v1::Job done = WaitForEnd(*m, running);
   EXPECT_EQ(done.state(), v1::JOB_STATE_CANCELLED);
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);  // Nothing published.
@@ -133,10 +163,10 @@ TEST_F(JobManagerTest, QueueLimit) {
   JobManager::Options o = Options();
   o.max_queued = 1;
   auto m = *JobManager::Create(o);
-  ASSERT_TRUE(m->Submit(Request(100000)).ok());
+  ASSERT_TRUE(m->Submit(Request(100000), kOps).ok());
   // The first may already be running; fill the queue, then one more is refused.
   absl::Status last;
-  for (int i = 0; i < 3 && last.ok(); ++i) last = m->Submit(Request()).status();
+  for (int i = 0; i < 3 && last.ok(); ++i) last = m->Submit(Request(), kOps).status();
   EXPECT_TRUE(absl::IsResourceExhausted(last)) << last;
 }
 
@@ -145,10 +175,11 @@ TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
   std::int64_t stopped_at = 0;
   {
     auto m = *JobManager::Create(Options());
-    id = m->Submit(Request(120))->job_id();
+    id = m->Submit(Request(120), kOps)->job_id();
     std::int64_t rev = -1;
     for (int i = 0; i < 300; ++i) {
-      stopped_at = m->WaitForChange(id, rev, std::chrono::milliseconds(100), &rev)->episodes_done();
+      stopped_at =
+          m->WaitForChange(id, kOps, rev, std::chrono::milliseconds(100), &rev)->episodes_done();
       if (stopped_at >= 30) break;
     }
     ASSERT_GE(stopped_at, 30);
@@ -156,14 +187,14 @@ TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
   EXPECT_TRUE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/train/checkpoint.bin"));
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
   auto m = *JobManager::Create(Options());
-  const v1::Job before = *m->Get(id);
+  const v1::Job before = *m->Get(id, kOps);
   EXPECT_NE(before.message().find("resum"), std::string::npos) << before.message();
   const v1::Job done = WaitForEnd(*m, id);
   ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.episodes_done(), 120);
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 2u);
   // New jobs get new ids after a restart.
-  EXPECT_EQ(m->Submit(Request())->job_id(), "job-000002");
+  EXPECT_EQ(m->Submit(Request(), kOps)->job_id(), "job-000002");
 }
 
 TEST_F(JobManagerTest, AJobThatHadPublishedIsNotRunTwice) {
@@ -175,17 +206,18 @@ TEST_F(JobManagerTest, AJobThatHadPublishedIsNotRunTwice) {
   v1::Job job;
   job.set_job_id("job-000007");
   job.set_state(v1::JOB_STATE_RUNNING);
+  job.set_owner(kOps.name);
   *job.mutable_request() = Request();
   std::string json;
   ASSERT_TRUE(google::protobuf::util::MessageToJsonString(job, &json).ok());
   std::filesystem::create_directories(store_dir_ + "/.jobs/job-000007");
   ASSERT_TRUE(nn::WriteFileAtomic(store_dir_ + "/.jobs/job-000007/job.json", json).ok());
   auto m = *JobManager::Create(Options());
-  const v1::Job recovered = *m->Get("job-000007");
+  const v1::Job recovered = *m->Get("job-000007", kOps);
   EXPECT_EQ(recovered.state(), v1::JOB_STATE_SUCCEEDED);
   EXPECT_EQ(recovered.result_version(), 2);
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 2u);
-  EXPECT_EQ(m->Submit(Request())->job_id(), "job-000008");
+  EXPECT_EQ(m->Submit(Request(), kOps)->job_id(), "job-000008");
 }
 
 TEST_F(JobManagerTest, AnUnreadableJournalEntryIsLeftAlone) {
@@ -193,7 +225,7 @@ TEST_F(JobManagerTest, AnUnreadableJournalEntryIsLeftAlone) {
   ASSERT_TRUE(nn::WriteFileAtomic(store_dir_ + "/.jobs/job-000003/job.json", "{not json").ok());
   absl::StatusOr<std::unique_ptr<JobManager>> m = JobManager::Create(Options());
   ASSERT_TRUE(m.ok());
-  EXPECT_TRUE((*m)->List().empty());
+  EXPECT_TRUE((*m)->List(kOps).empty());
 }
 
 }  // namespace

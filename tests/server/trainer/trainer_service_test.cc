@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
 #include "client/trainer_client.h"
 #include "models/sim/scenarios.h"
+#include "server/common/auth.h"
 #include "server/common/proto_convert.h"
 #include "server/common/status_util.h"
 #include "server/trainer/trainer_server.h"
@@ -40,6 +44,65 @@ class TrainerServiceTest : public ::testing::Test {
   std::unique_ptr<TrainerServer> server_;
   std::unique_ptr<client::TrainerClient> client_;
 };
+
+// A trainer with an auth file: a detector and two operators, by token.
+TEST(TrainerAuthTest, OnlyOperatorsSubmitAndEachSeesItsOwnJobs) {
+  spdlog::set_level(spdlog::level::warn);
+  testing::ScratchDir dir;
+  const auto write = [&dir](const std::string& file, const std::string& text) {
+    std::ofstream(dir.str() + "/" + file) << text;
+    return dir.str() + "/" + file;
+  };
+  std::string identities;
+  for (const char* who : {"rover", "ops-a", "ops-b"}) {
+    write(std::string(who) + ".token", std::string("secret-of-") + who);
+    if (!identities.empty()) identities += ",";
+    identities += absl::StrCat(R"({"name": ")", who, R"(", "role": ")",
+                               std::string(who) == "rover" ? "detector" : "operator",
+                               R"(", "token_sha256": ")",
+                               server::Sha256Hex(std::string("secret-of-") + who), R"("})");
+  }
+  TrainerOptions o;
+  o.listen = "127.0.0.1:0";
+  o.auth_file = write("auth.json", R"({"identities": [)" + identities + "]}");
+  o.jobs.store_dir = testing::ShippedStoreCopy(dir.str() + "/store");
+  o.jobs.recipe = testing::TinyRecipe();
+  o.jobs.threads = 1;
+  absl::StatusOr<std::unique_ptr<TrainerServer>> trainer = TrainerServer::Create(o);
+  ASSERT_TRUE(trainer.ok()) << trainer.status();
+  const auto as = [&](const std::string& who) {
+    server::ClientCredentials c;
+    c.token_file = dir.str() + "/" + who + ".token";
+    return client::TrainerClient(
+        *server::MakeClientChannel("127.0.0.1:" + std::to_string((*trainer)->port()), c));
+  };
+  v1::FineTuneRequest r;
+  *r.add_layouts() = server::AreaToProto(Area::Empty(10, 10));
+  r.set_episodes(1);
+  r.set_output_model("mallory");
+  // A detector cannot publish a model, nor look at jobs.
+  const absl::Status poison = as("rover").Submit(r).status();
+  EXPECT_TRUE(absl::IsPermissionDenied(poison)) << poison;
+  EXPECT_EQ(poison.message(),
+            "SubmitLayout needs the role operator or above; 'rover' is a detector");
+  EXPECT_TRUE(absl::IsPermissionDenied(as("rover").List().status()));
+  // Nor can a caller without a token.
+  EXPECT_TRUE(absl::IsUnauthenticated(
+      client::TrainerClient(client::MakeChannel("127.0.0.1:" + std::to_string((*trainer)->port())))
+          .List()
+          .status()));
+  r.set_episodes(100000);
+  absl::StatusOr<v1::Job> job = as("ops-a").Submit(r);
+  ASSERT_TRUE(job.ok()) << job.status();
+  EXPECT_EQ(job->owner(), "ops-a");
+  // Another operator neither lists, sees, watches nor cancels it.
+  EXPECT_EQ(as("ops-b").List()->jobs_size(), 0);
+  EXPECT_TRUE(absl::IsNotFound(as("ops-b").Get(job->job_id()).status()));
+  EXPECT_TRUE(absl::IsNotFound(as("ops-b").Cancel(job->job_id()).status()));
+  EXPECT_TRUE(absl::IsNotFound(as("ops-b").Watch(job->job_id(), {}).status()));
+  EXPECT_EQ(as("ops-a").List()->jobs_size(), 1);
+  EXPECT_EQ(as("ops-a").Cancel(job->job_id())->job_id(), job->job_id());
+}
 
 TEST_F(TrainerServiceTest, SubmitWatchGetList) {
   absl::StatusOr<v1::Job> job = client_->Submit(Request(40));
