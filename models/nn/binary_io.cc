@@ -1,6 +1,7 @@
 #include "models/nn/binary_io.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -84,11 +85,17 @@ absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
+absl::StatusOr<std::string> ReadFile(const std::string& path, std::uint64_t max_bytes) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const std::string why = absl::StrCat("cannot read ", path, ": ", std::strerror(errno));
     return errno == ENOENT ? absl::NotFoundError(why) : absl::FailedPreconditionError(why);
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+    ::close(fd);
+    return absl::FailedPreconditionError(
+        absl::StrCat(path, " is ", st.st_size, " bytes, more than the ", max_bytes, " it may be"));
   }
   std::string out;
   char buf[1 << 16];
@@ -103,6 +110,11 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
           absl::StrCat("cannot read ", path, ": ", std::strerror(err)));
     }
     out.append(buf, static_cast<size_t>(n));
+    if (out.size() > max_bytes) {  // It grew while being read.
+      ::close(fd);
+      return absl::FailedPreconditionError(
+          absl::StrCat(path, " is more than the ", max_bytes, " bytes it may be"));
+    }
   }
   ::close(fd);
   return out;

@@ -68,7 +68,9 @@ class ByteReader {
 // a temporary file in the same folder, fsync, rename, fsync of the folder.
 absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes);
 
-absl::StatusOr<std::string> ReadFile(const std::string& path);
+// The whole file. FAILED_PRECONDITION for a file longer than `max_bytes`, checked before
+// anything is read (a file from outside can be any size); NOT_FOUND for a missing one.
+absl::StatusOr<std::string> ReadFile(const std::string& path, std::uint64_t max_bytes = UINT64_MAX);
 
 }  // namespace radsearch::nn
 

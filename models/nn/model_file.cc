@@ -74,15 +74,27 @@ absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& n
   std::uint32_t actions = 0;
   if (!r.U32(&actions)) return bad("truncated architecture");
   spec.num_actions = static_cast<int>(actions);
-  absl::StatusOr<QNetwork> net = QNetwork::Create(spec);
-  if (!net.ok()) return bad(absl::StrCat("bad architecture: ", net.status().message()));
+  // Everything is checked against the spec and the file's length before the network is
+  // built, so that a header cannot make this allocate what the file does not hold.
+  if (absl::Status s = spec.Validate(); !s.ok()) {
+    return bad(absl::StrCat("bad architecture: ", s.message()));
+  }
   std::uint64_t count = 0;
   ByteReader peek = r;
   if (!peek.U64(&count)) return bad("truncated before the parameters");
-  if (count != static_cast<std::uint64_t>(net->param_count())) {
-    return bad(
-        absl::StrCat("holds ", count, " parameters, its architecture needs ", net->param_count()));
+  const auto needed = static_cast<std::uint64_t>(spec.ParamCount());
+  if (count != needed) {
+    return bad(absl::StrCat("holds ", count, " parameters, its architecture needs ", needed));
   }
+  const std::uint64_t want = needed * sizeof(float) + sizeof(std::uint64_t);  // + checksum
+  if (peek.remaining() < want) {
+    return bad(absl::StrCat("truncated in the parameters (", bytes.size(), " bytes)"));
+  }
+  if (peek.remaining() > want) {
+    return bad(absl::StrCat(peek.remaining() - want, " unexpected bytes after the checksum"));
+  }
+  absl::StatusOr<QNetwork> net = QNetwork::Create(spec);
+  if (!net.ok()) return bad(absl::StrCat("bad architecture: ", net.status().message()));
   if (!r.Floats(&net->params(), count)) {
     return bad(absl::StrCat("truncated in the parameters (", bytes.size(), " bytes)"));
   }

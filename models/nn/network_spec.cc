@@ -1,5 +1,7 @@
 #include "models/nn/network_spec.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 
 namespace radsearch::nn {
@@ -21,7 +23,43 @@ bool ValidActivation(Activation a) {
   return a == Activation::kLinear || a == Activation::kRelu || a == Activation::kSigmoid;
 }
 
+// The output shape of each layer in turn, as the network builds them (QNetwork::Create),
+// with the parameters each one adds.
+template <typename Visit>
+void ForEachLayer(const NetworkSpec& spec, Visit visit) {
+  std::int64_t h = spec.input_height;
+  std::int64_t w = spec.input_width;
+  std::int64_t c = spec.input_channels;
+  for (const ConvSpec& conv : spec.convs) {
+    visit(h * w * conv.filters, conv.filters * 9 * c + conv.filters);
+    c = conv.filters;
+    if (conv.pool) {
+      h /= 2;
+      w /= 2;
+    }
+  }
+  for (const DenseSpec& d : spec.dense) {
+    visit(std::int64_t{d.units}, d.units * h * w * c + d.units);
+    h = w = 1;
+    c = d.units;
+  }
+  visit(std::int64_t{spec.num_actions}, spec.num_actions * h * w * c + spec.num_actions);
+}
+
 }  // namespace
+
+std::int64_t NetworkSpec::ParamCount() const {
+  std::int64_t total = 0;
+  ForEachLayer(*this, [&total](std::int64_t, std::int64_t params) { total += params; });
+  return total;
+}
+
+std::int64_t NetworkSpec::LargestLayerOutput() const {
+  std::int64_t largest = std::int64_t{input_height} * input_width * input_channels;
+  ForEachLayer(*this,
+               [&largest](std::int64_t out, std::int64_t) { largest = std::max(largest, out); });
+  return largest;
+}
 
 absl::Status NetworkSpec::Validate() const {
   if (input_channels < 1 || input_channels > 64 || input_height < 2 || input_height > 130 ||
@@ -48,6 +86,15 @@ absl::Status NetworkSpec::Validate() const {
   }
   if (num_actions < 1 || num_actions > 64) {
     return absl::InvalidArgumentError("num_actions must be 1..64");
+  }
+  if (const std::int64_t n = ParamCount(); n > kMaxParams) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the network has ", n, " parameters, more than the ", kMaxParams, " allowed"));
+  }
+  if (const std::int64_t n = LargestLayerOutput(); n > kMaxLayerOutput) {
+    return absl::InvalidArgumentError(absl::StrCat("a layer of the network outputs ", n,
+                                                   " values, more than the ", kMaxLayerOutput,
+                                                   " allowed"));
   }
   return absl::OkStatus();
 }

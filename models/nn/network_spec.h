@@ -2,6 +2,7 @@
 #ifndef RADSEARCH_MODELS_NN_NETWORK_SPEC_H_
 #define RADSEARCH_MODELS_NN_NETWORK_SPEC_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,15 @@ struct NetworkSpec {
   // The largest area the input holds, in nodes.
   int max_area_width() const { return input_width - 2 * kInputBorder; }
   int max_area_height() const { return input_height - 2 * kInputBorder; }
+  // Bounds on a whole network, so that a crafted model file cannot make a reader allocate
+  // without limit: parameters (64 MiB of float32) and the values of any one layer's output.
+  static constexpr std::int64_t kMaxParams = std::int64_t{1} << 24;
+  static constexpr std::int64_t kMaxLayerOutput = std::int64_t{1} << 22;
+  // Counted in 64 bits from the spec alone, before anything is allocated.
+  std::int64_t ParamCount() const;
+  std::int64_t LargestLayerOutput() const;
   // Sizes in range (1..1024 channels/units, 2..130 input side, a 2 x 2 pool only on an
-  // even-sized input).
+  // even-sized input) and the bounds above.
   absl::Status Validate() const;
   // A one-line description such as "12x12x3 c8r p c16r d16s d8s d4".
   std::string ToString() const;

@@ -13,6 +13,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "models/nn/binary_io.h"
 #include "models/nn/model_file.h"
 
@@ -53,8 +54,12 @@ absl::StatusOr<ModelVersion> ModelStore::ReadVersion(const std::string& name, in
   v.name = name;
   v.version = version;
   v.dir = (fs::path(root_) / name / std::to_string(version)).string();
-  absl::StatusOr<std::string> text = nn::ReadFile((fs::path(v.dir) / kMetadataFile).string());
-  if (!text.ok()) return absl::DataLossError(absl::StrCat(v.dir, ": no readable ", kMetadataFile));
+  absl::StatusOr<std::string> text =
+      nn::ReadFile((fs::path(v.dir) / kMetadataFile).string(), kMaxMetadataBytes);
+  if (!text.ok()) {
+    return absl::DataLossError(
+        absl::StrCat(v.dir, ": no readable ", kMetadataFile, " (", text.status().message(), ")"));
+  }
   v.metadata = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
   if (v.metadata.is_discarded() || !v.metadata.is_object()) {
     return absl::DataLossError(absl::StrCat(v.dir, ": ", kMetadataFile, " is not a JSON object"));
@@ -82,7 +87,7 @@ absl::StatusOr<ModelVersion> ModelStore::ValidVersion(const std::string& name, i
   return v;
 }
 
-std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) const {
+std::vector<ModelStore::VersionDir> ModelStore::VersionDirs() const {
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& model : fs::directory_iterator(root_, ec)) {
@@ -90,15 +95,23 @@ std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) c
     if (model.is_directory() && ValidName(name)) names.push_back(name);
   }
   std::sort(names.begin(), names.end());
-  std::vector<ModelVersion> out;
+  std::vector<VersionDir> out;
   for (const std::string& name : names) {
     for (int n : VersionNumbers(name)) {
-      absl::StatusOr<ModelVersion> v = ValidVersion(name, n);
-      if (v.ok()) {
-        out.push_back(*std::move(v));
-      } else if (problems) {
-        problems->push_back(std::string(v.status().message()));
-      }
+      out.push_back({name, n, (fs::path(root_) / name / std::to_string(n)).string()});
+    }
+  }
+  return out;
+}
+
+std::vector<ModelVersion> ModelStore::List(std::vector<std::string>* problems) const {
+  std::vector<ModelVersion> out;
+  for (const VersionDir& d : VersionDirs()) {
+    absl::StatusOr<ModelVersion> v = ValidVersion(d.name, d.version);
+    if (v.ok()) {
+      out.push_back(*std::move(v));
+    } else if (problems) {
+      problems->push_back(std::string(v.status().message()));
     }
   }
   return out;
@@ -112,18 +125,21 @@ absl::StatusOr<ModelVersion> ModelStore::Find(const std::string& name, int versi
     if (version != 0 && n != version) continue;
     absl::StatusOr<ModelVersion> v = ValidVersion(name, n);
     if (v.ok()) return v;
-    absl::StrAppend(&skipped, "; skipped: ", v.status().message());
+    absl::StrAppend(&skipped,
+                    "; skipped: ", absl::StrReplaceAll(v.status().message(), {{root_, "<store>"}}));
   }
   return absl::NotFoundError(absl::StrCat("no valid model ", name,
-                                          version ? absl::StrCat(" version ", version) : "", " in ",
-                                          root_, skipped));
+                                          version ? absl::StrCat(" version ", version) : "",
+                                          " in the model store", skipped));
 }
 
 absl::StatusOr<nn::QNetwork> ModelStore::Load(const ModelVersion& version) const {
   const std::string path = (fs::path(version.dir) / kWeightsFile).string();
-  absl::StatusOr<std::string> bytes = nn::ReadFile(path);
-  if (!bytes.ok())
-    return absl::DataLossError(absl::StrCat(version.dir, ": no readable ", kWeightsFile));
+  absl::StatusOr<std::string> bytes = nn::ReadFile(path, kMaxWeightsBytes);
+  if (!bytes.ok()) {
+    return absl::DataLossError(absl::StrCat(version.dir, ": no readable ", kWeightsFile, " (",
+                                            bytes.status().message(), ")"));
+  }
   const std::string want = version.metadata.value("weights_fnv1a64", "");
   if (want != Hex64(nn::Checksum64(*bytes))) {
     return absl::DataLossError(absl::StrCat(path, ": checksum does not match ", kMetadataFile));

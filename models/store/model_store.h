@@ -2,6 +2,7 @@
 #ifndef RADSEARCH_MODELS_STORE_MODEL_STORE_H_
 #define RADSEARCH_MODELS_STORE_MODEL_STORE_H_
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -39,11 +40,31 @@ class ModelStore {
   std::vector<ModelVersion> List(std::vector<std::string>* problems = nullptr) const;
 
   // The given version, or the newest valid one for version 0 (only that model's folder is
-  // read). NOT_FOUND says which versions were skipped and why.
+  // read). NOT_FOUND says which versions were skipped and why, naming files relative to the
+  // store ("<store>/..."): the message may reach a client.
   absl::StatusOr<ModelVersion> Find(const std::string& name, int version = 0) const;
 
-  // Loads and verifies the weights (checksum in the metadata, then the file's own).
+  // Loads and verifies the weights (checksum in the metadata, then the file's own). Sizes
+  // are checked before anything is allocated: a weights file longer than kMaxWeightsBytes
+  // or a header claiming more than nn::NetworkSpec::kMaxParams is refused.
   absl::StatusOr<nn::QNetwork> Load(const ModelVersion& version) const;
+
+  // The longest files a version may have.
+  static constexpr std::uint64_t kMaxWeightsBytes =
+      nn::NetworkSpec::kMaxParams * sizeof(float) + (64 << 10);
+  static constexpr std::uint64_t kMaxMetadataBytes = 16 << 20;
+
+  // Where a version lives, with nothing read.
+  struct VersionDir {
+    std::string name;
+    int version = 0;
+    std::string dir;
+  };
+  // Every version folder of every model, by name then version, without reading or checking
+  // them: for a caller that reads only those it has not seen (ModelRegistry's poll).
+  std::vector<VersionDir> VersionDirs() const;
+  // The version's metadata, unchecked weights (ValidVersion does both). DATA_LOSS.
+  absl::StatusOr<ModelVersion> ReadVersion(const std::string& name, int version) const;
 
   // Writes `net` with `metadata` (name, version, created, architecture and checksum are
   // added) as the next version of `name`, and returns it.
@@ -54,7 +75,6 @@ class ModelStore {
   static bool ValidName(const std::string& name);
 
  private:
-  absl::StatusOr<ModelVersion> ReadVersion(const std::string& name, int version) const;
   // ReadVersion, then the weights' checksums.
   absl::StatusOr<ModelVersion> ValidVersion(const std::string& name, int version) const;
   std::vector<int> VersionNumbers(const std::string& name) const;  // Sorted, on disk.

@@ -26,44 +26,84 @@ ModelRegistry::ModelRegistry(Options options)
 
 ModelRegistry::~ModelRegistry() { poller_.reset(); }
 
-int ModelRegistry::Refresh() {
-  std::vector<std::string> problems;
-  const std::vector<ModelVersion> on_disk = store_.List(&problems);
-  for (const std::string& p : problems) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (reported_.insert(p).second) spdlog::error("model store: skipped {}", p);
+namespace {
+
+// What a version's files look like from outside: a version whose stamp has not changed is
+// not read again.
+std::string StampOf(const std::string& dir) {
+  std::string stamp;
+  for (const char* file : {ModelStore::kWeightsFile, ModelStore::kMetadataFile}) {
+    struct stat st {};
+    if (stat((dir + "/" + file).c_str(), &st) == 0) {
+      absl::StrAppend(&stamp, st.st_ino, ":", st.st_size, ":", st.st_mtim.tv_sec, ".",
+                      st.st_mtim.tv_nsec, ";");
+    } else {
+      absl::StrAppend(&stamp, "missing;");
+    }
   }
+  return stamp;
+}
+
+}  // namespace
+
+void ModelRegistry::Skip(const std::string& problem) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (reported_.insert(problem).second) spdlog::error("model store: skipped {}", problem);
+}
+
+absl::StatusOr<std::shared_ptr<LoadedModel>> ModelRegistry::Read(const ModelStore::VersionDir& d) {
+  ++versions_read_;
+  absl::StatusOr<ModelVersion> v = store_.ReadVersion(d.name, d.version);
+  if (!v.ok()) return v.status();
+  // A file from outside must never take the planner down: whatever it makes the loader
+  // throw (std::bad_alloc, say) skips the version like any other fault.
+  absl::StatusOr<nn::QNetwork> net = absl::InternalError("not loaded");
+  try {
+    net = store_.Load(*v);
+  } catch (const std::exception& e) {
+    net = absl::DataLossError(absl::StrCat(d.dir, ": cannot be loaded: ", e.what()));
+  }
+  if (!net.ok()) return net.status();
+  auto model = std::make_shared<LoadedModel>();
+  model->version = *std::move(v);
+  model->network = std::make_shared<const nn::QNetwork>(*std::move(net));
+  const nlohmann::json& m = model->version.metadata;
+  if (m.contains("layout_hashes") && m["layout_hashes"].is_array()) {
+    for (const auto& h : m["layout_hashes"]) {
+      if (h.is_string()) model->layout_hashes.insert(h.get<std::string>());
+    }
+  }
+  return model;
+}
+
+int ModelRegistry::Refresh() {
   int loaded = 0;
   bool changed = false;
   std::set<std::pair<std::string, int>> seen;
-  for (const ModelVersion& v : on_disk) {
-    const auto key = std::make_pair(v.name, v.version);
+  for (const ModelStore::VersionDir& d : store_.VersionDirs()) {
+    const auto key = std::make_pair(d.name, d.version);
     seen.insert(key);
+    const std::string stamp = StampOf(d.dir);
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (models_.count(key) > 0) continue;
+      auto it = stamps_.find(key);
+      if (it != stamps_.end() && it->second == stamp) continue;  // Read before, unchanged.
+      stamps_[key] = stamp;
+      // A version's files never change once published: one that did is read again, and
+      // dropped if it no longer holds (sessions that pinned it keep their copy).
+      if (models_.erase(key) > 0) changed = true;
     }
-    absl::StatusOr<nn::QNetwork> net = store_.Load(v);
-    if (!net.ok()) {
-      const std::string problem =
-          absl::StrCat(v.name, "/", v.version, ": ", net.status().message());
-      std::lock_guard<std::mutex> lock(mu_);
-      if (reported_.insert(problem).second) spdlog::error("model store: skipped {}", problem);
+    absl::StatusOr<std::shared_ptr<LoadedModel>> model = Read(d);
+    if (!model.ok()) {
+      Skip(std::string(model.status().message()));
       continue;
     }
-    auto model = std::make_shared<LoadedModel>();
-    model->version = v;
-    model->network = std::make_shared<const nn::QNetwork>(*std::move(net));
-    if (v.metadata.contains("layout_hashes") && v.metadata["layout_hashes"].is_array()) {
-      for (const auto& h : v.metadata["layout_hashes"]) {
-        if (h.is_string()) model->layout_hashes.insert(h.get<std::string>());
-      }
-    }
-    spdlog::info("model {}/{} loaded ({} parameters{}{})", v.name, v.version,
-                 model->network->param_count(), model->layout_hashes.empty() ? "" : ", layouts ",
-                 absl::StrJoin(model->layout_hashes, ","));
+    spdlog::info("model {}/{} loaded ({} parameters{}{})", d.name, d.version,
+                 (*model)->network->param_count(),
+                 (*model)->layout_hashes.empty() ? "" : ", layouts ",
+                 absl::StrJoin((*model)->layout_hashes, ","));
     std::lock_guard<std::mutex> lock(mu_);
-    models_[key] = std::move(model);
+    models_[key] = *std::move(model);
     ++loaded;
     changed = true;
   }
@@ -78,6 +118,9 @@ int ModelRegistry::Refresh() {
       } else {
         ++it;
       }
+    }
+    for (auto it = stamps_.begin(); it != stamps_.end();) {
+      it = seen.count(it->first) == 0 ? stamps_.erase(it) : std::next(it);
     }
   }
   if (changed && options_.on_change) options_.on_change();

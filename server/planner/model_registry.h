@@ -3,6 +3,8 @@
 #ifndef RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
 #define RADSEARCH_SERVER_PLANNER_MODEL_REGISTRY_H_
 
+#include <atomic>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -45,10 +47,16 @@ class ModelRegistry {
   static absl::StatusOr<std::unique_ptr<ModelRegistry>> Create(Options options);
   ~ModelRegistry();
 
-  // Rescans the store: loads versions not seen before, logs (once) and skips versions that
-  // fail their checksum or do not load, forgets versions removed from disk. Returns the
-  // number of versions newly loaded. Thread-safe.
+  // Rescans the store: reads only versions not seen before or whose files changed (by
+  // inode, size and modification time), loads those that hold, logs (once) and skips those
+  // that fail their checksum, their size bounds or do not load, and forgets versions removed
+  // from disk. A bad file is never fatal. Returns the number of versions newly loaded.
+  // Thread-safe.
   int Refresh();
+
+  // How many versions the rescans have read, in all (a version is read once unless its
+  // files change).
+  std::int64_t versions_read() const { return versions_read_.load(); }
 
   // The model a new session gets; `name` empty means the default model. With `version` 0:
   // the most recently created version tagged with `area`'s layout hash (of any model when
@@ -79,10 +87,18 @@ class ModelRegistry {
                                                                 bool any_model_tagged,
                                                                 const std::string& hash) const;
 
+  // One version's metadata and weights, verified.
+  absl::StatusOr<std::shared_ptr<LoadedModel>> Read(const ModelStore::VersionDir& dir);
+  // Logs `problem` unless it has been logged before.
+  void Skip(const std::string& problem);
+
   Options options_;
   ModelStore store_;
   mutable std::mutex mu_;
   std::map<std::pair<std::string, int>, std::shared_ptr<const LoadedModel>> models_;
+  // The files' stamp of every version read, valid or not.
+  std::map<std::pair<std::string, int>, std::string> stamps_;
+  std::atomic<std::int64_t> versions_read_{0};
   std::set<std::string> reported_;                // Problems already logged.
   std::unique_ptr<server::PeriodicTask> poller_;  // Last: stops first.
 };

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "models/nn/binary_io.h"
 #include "tests/support/scratch_dir.h"
 
 namespace radsearch::nn {
@@ -57,6 +58,69 @@ TEST_F(ModelFileTest, RefusesCorruptOrTruncatedFiles) {
   }
   EXPECT_EQ(LoadModel((scratch_.path() / "missing").string()).status().code(),
             absl::StatusCode::kNotFound);
+}
+
+// A file with a valid checksum whose header describes `spec` and claims `count` parameters,
+// none of which follow.
+std::string CraftedHeader(const NetworkSpec& spec, std::uint64_t count) {
+  ByteWriter w;
+  w.Raw("RSQN", 4);
+  w.U32(kModelFormatVersion);
+  w.U32(spec.input_channels);
+  w.U32(spec.input_height);
+  w.U32(spec.input_width);
+  w.U32(spec.convs.size());
+  for (const ConvSpec& c : spec.convs) {
+    w.U32(c.filters);
+    w.U32(static_cast<std::uint32_t>(c.activation));
+    w.U32(c.pool ? 1 : 0);
+  }
+  w.U32(spec.dense.size());
+  for (const DenseSpec& d : spec.dense) {
+    w.U32(d.units);
+    w.U32(static_cast<std::uint32_t>(d.activation));
+  }
+  w.U32(spec.num_actions);
+  w.U64(count);
+  w.U64(Checksum64(w.data()));
+  return w.data();
+}
+
+TEST_F(ModelFileTest, AHugeArchitectureIsRefusedBeforeAnythingIsAllocated) {
+  // 64 layers of 1024 filters on a 130 x 130 x 64 input, then 4096 units: about 70 billion
+  // parameters, more than an int counts.
+  NetworkSpec huge;
+  huge.input_channels = 64;
+  huge.input_height = huge.input_width = 130;
+  huge.convs.assign(64, {1024, Activation::kRelu, false});
+  huge.dense = {{4096, Activation::kRelu}};
+  EXPECT_GT(huge.ParamCount(), std::int64_t{1} << 31);
+  for (std::uint64_t claimed : {static_cast<std::uint64_t>(huge.ParamCount()), std::uint64_t{7}}) {
+    absl::StatusOr<QNetwork> m = ParseModel(CraftedHeader(huge, claimed), "crafted.rsqn");
+    ASSERT_FALSE(m.ok());
+    EXPECT_EQ(m.status().code(), absl::StatusCode::kDataLoss);
+    EXPECT_NE(m.status().message().find("parameters, more than the 16777216 allowed"),
+              std::string::npos)
+        << m.status();
+  }
+  // A spec within bounds whose header claims parameters the file does not hold.
+  NetworkSpec wide;
+  wide.dense = {{2048, Activation::kRelu}};
+  wide.input_height = wide.input_width = 32;
+  ASSERT_TRUE(wide.Validate().ok()) << wide.Validate();
+  absl::StatusOr<QNetwork> m = ParseModel(CraftedHeader(wide, wide.ParamCount()), "wide.rsqn");
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("truncated in the parameters"), std::string::npos)
+      << m.status();
+}
+
+TEST_F(ModelFileTest, TheSpecCountsTheParametersTheNetworkHas) {
+  EXPECT_EQ(NetworkSpec().ParamCount(), net_.param_count());
+  NetworkSpec big;
+  big.input_height = big.input_width = 66;
+  big.convs = {{32, Activation::kRelu, true}, {64, Activation::kRelu, true}};
+  EXPECT_EQ(big.ParamCount(), QNetwork::Create(big)->param_count());
+  EXPECT_EQ(big.LargestLayerOutput(), 66 * 66 * 32);
 }
 
 }  // namespace

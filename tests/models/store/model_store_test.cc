@@ -68,6 +68,20 @@ TEST_F(ModelStoreTest, CorruptVersionsAreSkippedAndReported) {
   EXPECT_EQ(all[0].version, 1);
   EXPECT_EQ(problems.size(), 2u);
   EXPECT_EQ(store.Find("dqn")->version, 1);
+  // What was skipped is said relative to the store: the message may reach a client.
+  const absl::Status missing = store.Find("dqn", 2).status();
+  EXPECT_TRUE(absl::IsNotFound(missing));
+  EXPECT_EQ(missing.message().find(scratch_.str()), std::string::npos) << missing;
+  EXPECT_NE(missing.message().find("no valid model dqn version 2 in the model store; skipped: "
+                                   "<store>/dqn/2/model.rsqn: checksum does not match"),
+            std::string::npos)
+      << missing;
+  // Files past their size bound are refused before they are read.
+  std::ofstream(scratch_.path() / "dqn" / "1" / ModelStore::kMetadataFile, std::ios::app)
+      << std::string(ModelStore::kMaxMetadataBytes, ' ');
+  EXPECT_NE(store.Find("dqn").status().message().find("bytes, more than the 16777216 it may be"),
+            std::string::npos)
+      << store.Find("dqn").status();
   EXPECT_FALSE(ModelStore::ValidName("../x"));
   EXPECT_FALSE(store.Publish("../x", net_, {}).ok());
 }

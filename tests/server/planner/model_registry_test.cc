@@ -4,7 +4,11 @@
 
 #include <fstream>
 
+#include "absl/strings/str_format.h"
+#include "models/nn/binary_io.h"
+#include "models/nn/model_file.h"
 #include "models/sim/scenarios.h"
+#include "tests/support/captured_log.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -109,6 +113,84 @@ TEST_F(ModelRegistryTest, CorruptVersionsAreSkippedAndNeverServed) {
   EXPECT_EQ(r->Refresh(), 0);
   EXPECT_EQ(r->List().size(), 1u);
   EXPECT_EQ((*r->Resolve("", 0, Area::Empty(10, 10)))->version.version, 1);
+  EXPECT_TRUE(absl::IsNotFound(r->Get(kDefaultModelName, 2).status()));
+}
+
+// Replaces a published version's weights with `bytes`, checksummed in its metadata as
+// Publish would: a file crafted by someone with write access to the store.
+void Craft(const ModelVersion& v, const std::string& bytes) {
+  std::ofstream(v.dir + "/" + ModelStore::kWeightsFile, std::ios::binary | std::ios::trunc)
+      << bytes;
+  nlohmann::json m = v.metadata;
+  m["weights_fnv1a64"] = absl::StrFormat("%016x", nn::Checksum64(bytes));
+  std::ofstream(v.dir + "/" + ModelStore::kMetadataFile, std::ios::trunc) << m.dump();
+}
+
+TEST_F(ModelRegistryTest, ACraftedModelFileIsSkippedAndLoggedNeverFatal) {
+  // The header of a network of about 70 billion parameters (more than an int counts), with
+  // valid checksums; and a header whose parameters the file does not hold.
+  nn::NetworkSpec huge;
+  huge.input_channels = 64;
+  huge.input_height = huge.input_width = 130;
+  huge.convs.assign(64, {1024, nn::Activation::kRelu, false});
+  huge.dense = {{4096, nn::Activation::kRelu}};
+  std::string header = nn::SerializeModel(net_);
+  nn::ByteWriter w;
+  w.Raw("RSQN", 4);
+  w.U32(nn::kModelFormatVersion);
+  for (int x : {huge.input_channels, huge.input_height, huge.input_width}) w.U32(x);
+  w.U32(huge.convs.size());
+  for (const nn::ConvSpec& c : huge.convs) {
+    w.U32(c.filters);
+    w.U32(1);
+    w.U32(0);
+  }
+  w.U32(1);
+  w.U32(4096);
+  w.U32(1);
+  w.U32(huge.num_actions);
+  w.U64(huge.ParamCount());
+  w.U64(nn::Checksum64(w.data()));
+  Craft(Publish(kDefaultModelName, {}), w.data());
+  Craft(Publish(kDefaultModelName, {}), header.substr(0, header.size() / 2));
+
+  const testing::CapturedLog log;
+  auto r = Make();  // Starts with them in the store.
+  EXPECT_EQ(r->List().size(), 1u);
+  EXPECT_EQ((*r->Default())->version.version, 1);
+  EXPECT_NE(log.text().find("parameters, more than the 16777216 allowed"), std::string::npos)
+      << log.text();
+  EXPECT_NE(log.text().find("truncated"), std::string::npos) << log.text();
+  // A poll neither reads them again nor logs them again.
+  const std::string before = log.text();
+  const std::int64_t read = r->versions_read();
+  EXPECT_EQ(r->Refresh(), 0);
+  EXPECT_EQ(r->versions_read(), read);
+  EXPECT_EQ(log.text(), before);
+}
+
+TEST_F(ModelRegistryTest, APollReadsOnlyNewOrChangedVersions) {
+  auto r = Make();
+  EXPECT_EQ(r->versions_read(), 1);
+  for (int i = 0; i < 3; ++i) r->Refresh();
+  EXPECT_EQ(r->versions_read(), 1);
+  const ModelVersion v = Publish(kDefaultModelName, {});
+  EXPECT_EQ(r->Refresh(), 1);
+  EXPECT_EQ(r->versions_read(), 2);
+  // A published version whose files change is read again, and dropped when it no longer
+  // holds.
+  {
+    std::fstream f(v.dir + "/" + ModelStore::kWeightsFile,
+                   std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    f.put('\x5a');
+  }
+  std::filesystem::last_write_time(
+      v.dir + "/" + ModelStore::kWeightsFile,
+      std::filesystem::last_write_time(v.dir + "/" + ModelStore::kWeightsFile) +
+          std::chrono::seconds(1));
+  EXPECT_EQ(r->Refresh(), 0);
+  EXPECT_EQ(r->versions_read(), 3);
   EXPECT_TRUE(absl::IsNotFound(r->Get(kDefaultModelName, 2).status()));
 }
 
