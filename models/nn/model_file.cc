@@ -11,9 +11,8 @@ constexpr std::uint32_t kMaxLayers = 64;
 
 }  // namespace
 
-std::string SerializeModel(const QNetwork& net) {
-  const NetworkSpec& spec = net.spec();
-  ByteWriter w;
+void WriteModelHeader(const NetworkSpec& spec, ByteWriter* out) {
+  ByteWriter& w = *out;
   w.Raw(kMagic, 4);
   w.U32(kModelFormatVersion);
   w.U32(spec.input_channels);
@@ -31,6 +30,11 @@ std::string SerializeModel(const QNetwork& net) {
     w.U32(static_cast<std::uint32_t>(d.activation));
   }
   w.U32(spec.num_actions);
+}
+
+std::string SerializeModel(const QNetwork& net) {
+  ByteWriter w;
+  WriteModelHeader(net.spec(), &w);
   w.Floats(net.params());
   w.U64(Checksum64(w.data()));
   return w.data();

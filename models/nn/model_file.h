@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
+#include "models/nn/binary_io.h"
 #include "models/nn/q_network.h"
 
 namespace radsearch::nn {
@@ -22,6 +23,9 @@ namespace radsearch::nn {
 inline constexpr std::uint32_t kModelFormatVersion = 1;
 
 std::string SerializeModel(const QNetwork& net);
+
+// The file's first part, from the magic to num_actions, for `spec`.
+void WriteModelHeader(const NetworkSpec& spec, ByteWriter* out);
 
 // Refuses a wrong magic, an unknown version, a bad architecture, a parameter count that
 // does not match it, truncation, trailing bytes, or a checksum mismatch, with a message

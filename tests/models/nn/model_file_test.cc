@@ -64,23 +64,7 @@ TEST_F(ModelFileTest, RefusesCorruptOrTruncatedFiles) {
 // none of which follow.
 std::string CraftedHeader(const NetworkSpec& spec, std::uint64_t count) {
   ByteWriter w;
-  w.Raw("RSQN", 4);
-  w.U32(kModelFormatVersion);
-  w.U32(spec.input_channels);
-  w.U32(spec.input_height);
-  w.U32(spec.input_width);
-  w.U32(spec.convs.size());
-  for (const ConvSpec& c : spec.convs) {
-    w.U32(c.filters);
-    w.U32(static_cast<std::uint32_t>(c.activation));
-    w.U32(c.pool ? 1 : 0);
-  }
-  w.U32(spec.dense.size());
-  for (const DenseSpec& d : spec.dense) {
-    w.U32(d.units);
-    w.U32(static_cast<std::uint32_t>(d.activation));
-  }
-  w.U32(spec.num_actions);
+  WriteModelHeader(spec, &w);
   w.U64(count);
   w.U64(Checksum64(w.data()));
   return w.data();

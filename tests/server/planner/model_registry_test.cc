@@ -134,25 +134,13 @@ TEST_F(ModelRegistryTest, ACraftedModelFileIsSkippedAndLoggedNeverFatal) {
   huge.input_height = huge.input_width = 130;
   huge.convs.assign(64, {1024, nn::Activation::kRelu, false});
   huge.dense = {{4096, nn::Activation::kRelu}};
-  std::string header = nn::SerializeModel(net_);
+  const std::string full = nn::SerializeModel(net_);
   nn::ByteWriter w;
-  w.Raw("RSQN", 4);
-  w.U32(nn::kModelFormatVersion);
-  for (int x : {huge.input_channels, huge.input_height, huge.input_width}) w.U32(x);
-  w.U32(huge.convs.size());
-  for (const nn::ConvSpec& c : huge.convs) {
-    w.U32(c.filters);
-    w.U32(1);
-    w.U32(0);
-  }
-  w.U32(1);
-  w.U32(4096);
-  w.U32(1);
-  w.U32(huge.num_actions);
+  nn::WriteModelHeader(huge, &w);
   w.U64(huge.ParamCount());
   w.U64(nn::Checksum64(w.data()));
   Craft(Publish(kDefaultModelName, {}), w.data());
-  Craft(Publish(kDefaultModelName, {}), header.substr(0, header.size() / 2));
+  Craft(Publish(kDefaultModelName, {}), full.substr(0, full.size() / 2));
 
   const testing::CapturedLog log;
   auto r = Make();  // Starts with them in the store.
