@@ -287,6 +287,42 @@ ValidationStats DoubleDqnTrainer::Validate() const {
   return v;
 }
 
+namespace {
+
+// A checkpoint's bytes after the magic and before the checksum, once both check out.
+absl::StatusOr<std::string_view> CheckpointBody(const std::string& bytes, const std::string& path) {
+  auto bad = [&](const std::string& why) {
+    return absl::DataLossError(absl::StrCat("checkpoint ", path, ": ", why));
+  };
+  if (bytes.size() < 16 || bytes.compare(0, 4, kCheckpointMagic, 4) != 0)
+    return bad("not a checkpoint");
+  const std::string_view body(bytes.data(), bytes.size() - 8);
+  std::uint64_t stored_sum = 0;
+  std::memcpy(&stored_sum, bytes.data() + bytes.size() - 8, 8);
+  if (stored_sum != nn::Checksum64(body)) return bad("checksum mismatch (corrupt)");
+  return body.substr(4);
+}
+
+}  // namespace
+
+absl::StatusOr<std::int64_t> CheckpointEpisode(const std::string& out_dir) {
+  const std::string path = CheckpointPath(out_dir);
+  absl::StatusOr<std::string> bytes = nn::ReadFile(path);
+  if (!bytes.ok()) return absl::NotFoundError(bytes.status().message());
+  absl::StatusOr<std::string_view> body = CheckpointBody(*bytes, path);
+  if (!body.ok()) return body.status();
+  const auto bad = [&path] { return absl::DataLossError(absl::StrCat(path, " is corrupt")); };
+  nn::ByteReader r(*body);
+  std::uint32_t version = 0;
+  std::string config;
+  std::uint64_t episode = 0;
+  if (!r.U32(&version) || version != kCheckpointVersion || !r.Bytes(&config, 1 << 24) ||
+      !r.U64(&episode)) {
+    return bad();
+  }
+  return static_cast<std::int64_t>(episode);
+}
+
 absl::Status DoubleDqnTrainer::SaveCheckpoint() const {
   nn::ByteWriter w;
   w.Raw(kCheckpointMagic, 4);
@@ -316,13 +352,9 @@ absl::Status DoubleDqnTrainer::LoadCheckpoint() {
   auto bad = [&](const std::string& why) {
     return absl::DataLossError(absl::StrCat("checkpoint ", path, ": ", why));
   };
-  if (bytes->size() < 16 || bytes->compare(0, 4, kCheckpointMagic, 4) != 0)
-    return bad("not a checkpoint");
-  const std::string_view body(bytes->data(), bytes->size() - 8);
-  std::uint64_t stored_sum = 0;
-  std::memcpy(&stored_sum, bytes->data() + bytes->size() - 8, 8);
-  if (stored_sum != nn::Checksum64(body)) return bad("checksum mismatch (corrupt)");
-  nn::ByteReader r(body.substr(4));
+  absl::StatusOr<std::string_view> body = CheckpointBody(*bytes, path);
+  if (!body.ok()) return body.status();
+  nn::ByteReader r(*body);
   std::uint32_t version = 0;
   std::string config;
   std::uint64_t episode = 0, steps = 0, updates = 0, adam_steps = 0;

@@ -65,6 +65,10 @@ struct TrainProgress {
 // parts are summed in a fixed order), which changes nothing in the algorithm: the result
 // for a seed does not depend on timing.
 //
+// The episode the checkpoint in `out_dir` was taken at: what a resumed run starts from.
+// NOT_FOUND without one, DATA_LOSS for one that is corrupt.
+absl::StatusOr<std::int64_t> CheckpointEpisode(const std::string& out_dir);
+
 // Files in out_dir: config.json, curve.csv (one row per evaluation), checkpoint.bin (all
 // training state but the replay contents), best.rsqn (lowest validation search time),
 // last.rsqn, summary.json. Not thread-safe; Run() once.

@@ -160,8 +160,16 @@ absl::StatusOr<ModelVersion> ModelStore::Publish(const std::string& name, const 
         absl::StrCat("cannot create ", model_dir.string(), ": ", ec.message()));
   const std::string weights = nn::SerializeModel(net);
   const fs::path tmp =
-      model_dir / absl::StrCat(".publishing-", ::getpid(), "-",
+      model_dir / absl::StrCat(kPublishingPrefix, ::getpid(), "-",
                                std::chrono::steady_clock::now().time_since_epoch().count());
+  // The temporary folder goes on every way out but the rename (a full disk, say).
+  struct RemoveOnExit {
+    const fs::path& dir;
+    ~RemoveOnExit() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } remove_tmp{tmp};
   fs::create_directories(tmp, ec);
   if (ec)
     return absl::InternalError(absl::StrCat("cannot create ", tmp.string(), ": ", ec.message()));
@@ -191,14 +199,28 @@ absl::StatusOr<ModelVersion> ModelStore::Publish(const std::string& name, const 
       return ReadVersion(name, next);
     }
     if (errno != EEXIST && errno != ENOTEMPTY) {
-      const int err = errno;
-      fs::remove_all(tmp, ec);
       return absl::InternalError(
-          absl::StrCat("cannot publish ", final_dir.string(), ": ", std::strerror(err)));
+          absl::StrCat("cannot publish ", final_dir.string(), ": ", std::strerror(errno)));
     }
   }
-  fs::remove_all(tmp, ec);
   return absl::AbortedError("could not claim a version number after 100 tries");
+}
+
+int ModelStore::RemoveUnfinishedPublishes(std::chrono::seconds min_age) const {
+  int removed = 0;
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& model : fs::directory_iterator(root_, ec)) {
+    if (!model.is_directory(ec)) continue;
+    for (const auto& entry : fs::directory_iterator(model.path(), ec)) {
+      const std::string file = entry.path().filename().string();
+      if (file.rfind(kPublishingPrefix, 0) != 0) continue;
+      const auto written = fs::last_write_time(entry.path(), ec);
+      if (ec || now - written < min_age) continue;
+      if (fs::remove_all(entry.path(), ec) > 0 && !ec) ++removed;
+    }
+  }
+  return removed;
 }
 
 }  // namespace radsearch

@@ -71,6 +71,12 @@ class ModelStore {
   absl::StatusOr<ModelVersion> Publish(const std::string& name, const nn::QNetwork& net,
                                        nlohmann::json metadata) const;
 
+  // Removes the temporary folders (kPublishingPrefix) of publishes that never finished (a
+  // crash between writing and renaming) and were last written at least `min_age` ago, so that
+  // a publish in progress in another process is left alone. Returns how many it removed.
+  static constexpr char kPublishingPrefix[] = ".publishing-";
+  int RemoveUnfinishedPublishes(std::chrono::seconds min_age = std::chrono::seconds(60)) const;
+
   // Whether `name` keeps to kModelNameRule.
   static bool ValidName(const std::string& name);
 

@@ -3,11 +3,17 @@
 #include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "models/nn/binary_io.h"
+#include "models/rl/double_dqn_trainer.h"
+#include "models/store/model_store.h"
 #include "server/common/log_text.h"
 #include "server/common/proto_convert.h"
 
@@ -17,6 +23,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kJobFile[] = "job.json";
+// job.json renamed so when the job's end could not be journaled: job.json.failed, ...
+constexpr v1::JobState kEnds[] = {v1::JOB_STATE_SUCCEEDED, v1::JOB_STATE_FAILED,
+                                  v1::JOB_STATE_CANCELLED};
 constexpr char kTrainDir[] = "train";
 constexpr std::int64_t kDefaultEpisodes = 6000;
 
@@ -33,6 +42,10 @@ absl::StatusOr<std::vector<Area>> Layouts(const v1::FineTuneRequest& request) {
     areas.push_back(*std::move(a));
   }
   return areas;
+}
+
+std::string EndMarker(v1::JobState end) {
+  return absl::StrCat(kJobFile, ".", server::JobStateName(end));
 }
 
 absl::Status NoJob(const std::string& job_id) {
@@ -57,6 +70,10 @@ absl::StatusOr<std::unique_ptr<JobManager>> JobManager::Create(Options options) 
     return absl::PermissionDeniedError(
         absl::StrCat("cannot create the job journal '", options.jobs_dir, "': ", ec.message()));
   }
+  if (const int removed = ModelStore(options.store_dir).RemoveUnfinishedPublishes(); removed > 0) {
+    spdlog::info("model store: removed {} folder(s) left by publishes that never finished",
+                 removed);
+  }
   std::unique_ptr<JobManager> m(new JobManager(std::move(options)));
   if (absl::Status s = m->Recover(); !s.ok()) return s;
   m->worker_ = std::thread([raw = m.get()] { raw->WorkerLoop(); });
@@ -67,17 +84,37 @@ absl::Status JobManager::Recover() {
   std::vector<std::string> ids;
   std::error_code ec;
   for (const auto& d : fs::directory_iterator(options_.jobs_dir, ec)) {
-    if (d.is_directory() && fs::exists(d.path() / kJobFile)) ids.push_back(d.path().filename());
+    if (!d.is_directory()) continue;
+    bool journaled = fs::exists(d.path() / kJobFile);
+    for (v1::JobState end : kEnds) journaled = journaled || fs::exists(d.path() / EndMarker(end));
+    if (journaled) ids.push_back(d.path().filename());
   }
   std::sort(ids.begin(), ids.end());
   const ModelStore store(options_.store_dir);
   std::lock_guard<std::mutex> lock(mu_);
   for (const std::string& id : ids) {
-    absl::StatusOr<std::string> text = nn::ReadFile(JobDir(id) + "/" + kJobFile);
+    // An end that could not be journaled outranks what the journal last said.
+    std::optional<v1::JobState> unjournaled_end;
+    std::string file = JobDir(id) + "/" + kJobFile;
+    for (v1::JobState end : kEnds) {
+      if (fs::exists(JobDir(id) + "/" + EndMarker(end))) {
+        unjournaled_end = end;
+        file = JobDir(id) + "/" + EndMarker(end);
+      }
+    }
+    absl::StatusOr<std::string> text = nn::ReadFile(file);
     Entry e;
     if (!text.ok() || !google::protobuf::util::JsonStringToMessage(*text, &e.job).ok()) {
-      spdlog::error("job journal: {} is unreadable; left alone", JobDir(id));
+      spdlog::error("job journal: {} is unreadable; left alone", file);
       continue;
+    }
+    if (unjournaled_end) {
+      e.job.set_state(*unjournaled_end);
+      e.job.set_message(absl::StrCat(
+          server::JobStateName(*unjournaled_end),
+          " while its record could not be written (a full disk?); what it said then is in the "
+          "trainer's log of that time"));
+      spdlog::warn("job {}: {}", id, e.job.message());
     }
     int n = 0;
     if (std::sscanf(id.c_str(), "job-%d", &n) == 1) next_id_ = std::max(next_id_, n + 1);
@@ -92,10 +129,13 @@ absl::Status JobManager::Recover() {
           e.job.set_evaluation_json(v->metadata["evaluation"].dump());
         }
       } else {
-        e.resume = fs::exists(JobDir(id) + "/" + kTrainDir + "/checkpoint.bin");
+        // The checkpoint says where the job resumes: progress reports may have gone further.
+        absl::StatusOr<std::int64_t> at = rl::CheckpointEpisode(JobDir(id) + "/" + kTrainDir);
+        e.resume = at.ok();
         e.job.set_state(v1::JOB_STATE_QUEUED);
-        e.job.set_message(e.resume ? absl::StrCat("resuming from the checkpoint at episode ",
-                                                  e.job.episodes_done(), " after a restart")
+        e.job.set_episodes_done(at.ok() ? *at : 0);
+        e.job.set_message(e.resume ? absl::StrCat("resuming from the checkpoint at episode ", *at,
+                                                  " after a restart")
                                    : "starting over after a restart (no checkpoint yet)");
         spdlog::info("job {}: interrupted by a stop; {}", id, e.job.message());
       }
@@ -125,12 +165,23 @@ void JobManager::Changed(Entry& e) {
   std::string json;
   google::protobuf::util::JsonPrintOptions po;
   po.add_whitespace = true;
+  const std::string dir = JobDir(e.job.job_id());
   if (google::protobuf::util::MessageToJsonString(e.job, &json, po).ok()) {
     std::error_code ec;
-    fs::create_directories(JobDir(e.job.job_id()), ec);
-    if (absl::Status s = nn::WriteFileAtomic(JobDir(e.job.job_id()) + "/" + kJobFile, json);
-        !s.ok()) {
+    fs::create_directories(dir, ec);
+    if (absl::Status s = options_.write_file(dir + "/" + kJobFile, json); !s.ok()) {
       spdlog::error("job {}: cannot journal: {}", e.job.job_id(), s.ToString());
+      if (server::JobEnded(e.job.state())) {
+        // The end must survive a restart, or the job would run again: a rename needs no
+        // space where a write does.
+        const std::string marker = dir + "/" + EndMarker(e.job.state());
+        if (::rename((dir + "/" + kJobFile).c_str(), marker.c_str()) != 0) {
+          spdlog::critical("job {}: cannot mark its end ({}) either: {}", e.job.job_id(),
+                           server::JobStateName(e.job.state()), std::strerror(errno));
+        }
+      }
+    } else {
+      for (v1::JobState end : kEnds) fs::remove(dir + "/" + EndMarker(end), ec);
     }
   }
   changed_.notify_all();

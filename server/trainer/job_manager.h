@@ -8,14 +8,17 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/nn/binary_io.h"
 #include "models/policy/policy_registry.h"
 #include "models/rl/fine_tune.h"
 #include "radsearch/v1/radsearch.pb.h"
@@ -34,11 +37,19 @@ class JobManager {
     rl::TrainConfig recipe = rl::FineTuneRecipe();
     int eval_searches = 100;        // Per layout, base vs tuned.
     double progress_seconds = 1.0;  // How often a running job's progress is updated.
+    // Writes a journal file atomically (tests give one that fails, as a full disk would).
+    std::function<absl::Status(const std::string& path, std::string_view bytes)> write_file =
+        nn::WriteFileAtomic;
   };
 
-  // Reads the journal: queued jobs are queued again; a job that was running resumes from
-  // its last checkpoint (or starts over when it had none), or is marked succeeded when it
-  // had already published. Then starts the worker.
+  // Removes what interrupted publishes left in the store, and reads the journal: queued jobs
+  // are queued again; a job that was running resumes from its last checkpoint (or starts
+  // over when it had none), or is marked succeeded when it had already published; a job
+  // whose end could not be journaled (a full disk) keeps that end. Then starts the worker.
+  //
+  // A job's end is journaled before anyone is told of it. Where job.json cannot be written,
+  // it is renamed job.json.<state> ("failed", "cancelled", "succeeded"), which needs no
+  // space, so that a restart does not run an ended job again.
   static absl::StatusOr<std::unique_ptr<JobManager>> Create(Options options);
   // Stops the running job at its next episode with a checkpoint; it stays "running" in
   // the journal and resumes when a trainer starts on the same store again.

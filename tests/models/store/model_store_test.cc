@@ -86,6 +86,22 @@ TEST_F(ModelStoreTest, CorruptVersionsAreSkippedAndReported) {
   EXPECT_FALSE(store.Publish("../x", net_, {}).ok());
 }
 
+TEST_F(ModelStoreTest, LeftoversOfUnfinishedPublishesAreRemovedOnceTheyAreOld) {
+  ModelStore store(scratch_.str());
+  ASSERT_TRUE(store.Publish("dqn", net_, {}).ok());
+  const auto old = scratch_.path() / "dqn" / ".publishing-7-1";
+  const auto fresh = scratch_.path() / "dqn" / ".publishing-8-2";  // Another process's.
+  std::filesystem::create_directories(old);
+  std::filesystem::create_directories(fresh);
+  std::filesystem::last_write_time(
+      old, std::filesystem::file_time_type::clock::now() - std::chrono::minutes(5));
+  EXPECT_EQ(store.RemoveUnfinishedPublishes(), 1);
+  EXPECT_FALSE(std::filesystem::exists(old));
+  EXPECT_TRUE(std::filesystem::exists(fresh));
+  EXPECT_EQ(store.RemoveUnfinishedPublishes(std::chrono::seconds(0)), 1);
+  EXPECT_EQ(store.List().size(), 1u);
+}
+
 TEST_F(ModelStoreTest, ModelNamesArePlainWordsThatNoShellOrCommandLineMisreads) {
   for (const char* good : {"dqn-10x10", "trap2.v2", "a", "A_b-9"}) {
     EXPECT_TRUE(ModelStore::ValidName(good)) << good;

@@ -5,8 +5,12 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <fstream>
+#include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "models/nn/binary_io.h"
+#include "models/rl/double_dqn_trainer.h"
 #include "models/sim/scenarios.h"
 #include "server/common/proto_convert.h"
 #include "tests/support/test_store.h"
@@ -186,15 +190,77 @@ TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
   }  // Destroyed mid-job: the job checkpoints and stays running in the journal.
   EXPECT_TRUE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/train/checkpoint.bin"));
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
+  // A trainer killed outright has reported progress past its last checkpoint: the journal
+  // says 119 episodes, the checkpoint fewer.
+  const std::string journal = store_dir_ + "/.jobs/" + id + "/job.json";
+  v1::Job killed;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(*nn::ReadFile(journal), &killed).ok());
+  killed.set_episodes_done(119);
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(killed, &json).ok());
+  ASSERT_TRUE(nn::WriteFileAtomic(journal, json).ok());
+  const std::int64_t checkpoint = *rl::CheckpointEpisode(store_dir_ + "/.jobs/" + id + "/train");
+  ASSERT_LT(checkpoint, 119);
   auto m = *JobManager::Create(Options());
   const v1::Job before = *m->Get(id, kOps);
-  EXPECT_NE(before.message().find("resum"), std::string::npos) << before.message();
+  EXPECT_NE(before.message().find(absl::StrCat("resuming from the checkpoint at episode ",
+                                               checkpoint, " after a restart")),
+            std::string::npos)
+      << before.message();
+  EXPECT_EQ(before.episodes_done(), checkpoint);
   const v1::Job done = WaitForEnd(*m, id);
   ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.episodes_done(), 120);
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 2u);
   // New jobs get new ids after a restart.
   EXPECT_EQ(m->Submit(Request(), kOps)->job_id(), "job-000002");
+}
+
+TEST_F(JobManagerTest, AFailureThatCouldNotBeJournaledStaysAFailureAfterARestart) {
+  std::string id;
+  {
+    JobManager::Options o = Options();
+    // A disk that fills up as the job fails: that state cannot be written.
+    o.write_file = [](const std::string& path, std::string_view bytes) {
+      if (bytes.find("JOB_STATE_FAILED") != std::string_view::npos) {
+        return absl::ResourceExhaustedError("No space left on device");
+      }
+      return nn::WriteFileAtomic(path, bytes);
+    };
+    auto m = *JobManager::Create(o);
+    const std::string blocker = m->Submit(Request(100000), kOps)->job_id();
+    v1::FineTuneRequest r = Request();
+    r.set_base_version(1);
+    id = m->Submit(r, kOps)->job_id();
+    // The base goes from the store before the job runs, so the job fails.
+    std::filesystem::rename(store_dir_ + "/" + kDefaultModelName + "/1", dir_.str() + "/gone");
+    ASSERT_TRUE(m->Cancel(blocker, kOps).ok());
+    const v1::Job failed = WaitForEnd(*m, id);
+    ASSERT_EQ(failed.state(), v1::JOB_STATE_FAILED) << failed.message();
+  }
+  EXPECT_TRUE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/job.json.failed"));
+  std::filesystem::rename(dir_.str() + "/gone", store_dir_ + "/" + kDefaultModelName + "/1");
+  auto m = *JobManager::Create(Options());
+  const v1::Job after = *m->Get(id, kOps);
+  EXPECT_EQ(after.state(), v1::JOB_STATE_FAILED) << after.message();
+  EXPECT_NE(after.message().find("could not be written"), std::string::npos) << after.message();
+  // Journaled properly now; it is not run again and publishes nothing.
+  EXPECT_TRUE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/job.json"));
+  EXPECT_FALSE(std::filesystem::exists(store_dir_ + "/.jobs/" + id + "/job.json.failed"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(m->Get(id, kOps)->state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
+}
+
+TEST_F(JobManagerTest, AStartRemovesWhatAnInterruptedPublishLeft) {
+  const std::string leftover = store_dir_ + "/" + kDefaultModelName + "/.publishing-1-2";
+  std::filesystem::create_directories(leftover);
+  std::ofstream(leftover + "/model.rsqn") << "half a model";
+  std::filesystem::last_write_time(
+      leftover, std::filesystem::file_time_type::clock::now() - std::chrono::hours(1));
+  auto m = *JobManager::Create(Options());
+  EXPECT_FALSE(std::filesystem::exists(leftover));
+  EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
 }
 
 TEST_F(JobManagerTest, AJobThatHadPublishedIsNotRunTwice) {
