@@ -53,12 +53,7 @@ absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Start(
             ? "is a wall"
             : absl::StrCat("lies off the ", area.width(), " x ", area.height(), " area")));
   }
-  if (!(std::isfinite(o.background_cps) && o.background_cps > 0.0 &&
-        o.background_cps <= kMaxCountRateCps)) {
-    return absl::InvalidArgumentError(absl::StrCat("the background must be > 0 and at most ",
-                                                   kMaxCountRateCps, " cps, got ",
-                                                   o.background_cps));
-  }
+  RADSEARCH_RETURN_IF_ERROR(CheckBackground(o.background_cps));
   if (o.max_steps < 0) {
     return absl::InvalidArgumentError(absl::StrCat("max_steps must be >= 0, got ", o.max_steps));
   }

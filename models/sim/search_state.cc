@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/number_text.h"
 
 namespace radsearch {
 
@@ -57,20 +58,29 @@ absl::Status SearchState::Validate(const Measurement& m) const {
   }
   if (!std::isfinite(m.dwell_seconds) || m.dwell_seconds <= 0.0 ||
       m.dwell_seconds > kMaxDwellSeconds) {
-    // Ten digits, so that a dwell just over the limit does not read as the limit itself.
-    return absl::InvalidArgumentError(absl::StrFormat("dwell must be in (0, %g] seconds, got %.10g",
-                                                      kMaxDwellSeconds, m.dwell_seconds));
+    return absl::InvalidArgumentError(absl::StrCat("dwell must be in (0, ",
+                                                   ExactText(kMaxDwellSeconds), "] seconds, got ",
+                                                   ExactText(m.dwell_seconds)));
   }
   if (!std::isfinite(m.counts) || m.counts < 0.0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("counts must be a finite number >= 0, got ", m.counts));
+        absl::StrCat("counts must be a finite number >= 0, got ", ExactText(m.counts)));
   }
   if (m.counts / m.dwell_seconds > kMaxCountRateCps) {
-    return absl::InvalidArgumentError(absl::StrCat("count rate ", m.counts / m.dwell_seconds,
-                                                   " cps is beyond any detector (limit ",
-                                                   kMaxCountRateCps, " cps)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("count rate ", ExactText(m.counts / m.dwell_seconds),
+                     " cps is beyond any detector (limit ", kMaxCountRateCps, " cps)"));
   }
   return absl::OkStatus();
+}
+
+absl::Status CheckBackground(double cps, const std::string& what) {
+  if (std::isfinite(cps) && cps >= kMinBackgroundCps && cps <= kMaxCountRateCps) {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrCat(what, " must be in ", ExactText(kMinBackgroundCps),
+                                                 "..", ExactText(kMaxCountRateCps), " cps, got ",
+                                                 ExactText(cps)));
 }
 
 absl::Status SearchState::Observe(const Measurement& m) {

@@ -4,6 +4,7 @@
 #ifndef RADSEARCH_MODELS_SIM_SEARCH_STATE_H_
 #define RADSEARCH_MODELS_SIM_SEARCH_STATE_H_
 
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -21,7 +22,14 @@ struct Measurement {
 
 // Bounds on what a measurement may say; larger values are refused as absurd.
 inline constexpr double kMaxCountRateCps = 1e9;
+// The faintest background a search may assume: one count in about 17 minutes. (Below it,
+// down to denormal numbers, the likelihoods lose their meaning.)
+inline constexpr double kMinBackgroundCps = 1e-3;
 inline constexpr double kMaxDwellSeconds = 3600.0;
+
+// OK for a background rate in [kMinBackgroundCps, kMaxCountRateCps]; INVALID_ARGUMENT naming
+// `what` ("background_cps") and the value, exactly, otherwise.
+absl::Status CheckBackground(double cps, const std::string& what = "the background");
 
 // The detector's history on one area. Not thread-safe; one owner (an episode, a session).
 class SearchState {

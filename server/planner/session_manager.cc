@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/number_text.h"
 #include "common/status_macros.h"
 #include "server/common/log_text.h"
 #include "server/common/secure_random.h"
@@ -62,11 +63,9 @@ absl::StatusOr<SessionManager::Resolved> SessionManager::Validate(const StartPar
   Resolved r;
   r.background_cps =
       params.background_cps == 0.0 ? options_.default_background_cps : params.background_cps;
-  if (!std::isfinite(r.background_cps) || r.background_cps <= 0.0 ||
-      r.background_cps > kMaxCountRateCps) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "background_cps must be > 0 and at most ", kMaxCountRateCps,
-        " (0 = ", options_.default_background_cps, " cps), got ", params.background_cps));
+  if (absl::Status s = CheckBackground(r.background_cps, "background_cps"); !s.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(s.message(), " (0 = ", ExactText(options_.default_background_cps), " cps)"));
   }
   r.max_steps = params.max_steps == 0 ? options_.default_max_steps : params.max_steps;
   if (r.max_steps < 0 || r.max_steps > options_.max_steps_limit) {

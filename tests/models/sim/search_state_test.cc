@@ -111,7 +111,19 @@ TEST_F(SearchStateTest, ADwellJustOverTheLimitIsNamedAsSent) {
   const absl::Status st = s.Observe({{0, 0}, 10, 3600.0001});
   EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(st.message().find("got 3600.0001"), std::string::npos) << st;
+  EXPECT_EQ(s.Observe({{0, 0}, 10, 3600.0000001}).message(),
+            "dwell must be in (0, 3600] seconds, got 3600.0000001");
   EXPECT_TRUE(s.Observe({{0, 0}, 10, 3600}).ok());
+}
+
+TEST(CheckBackgroundTest, AFaintOrDenormalBackgroundIsRefused) {
+  EXPECT_TRUE(CheckBackground(25.0).ok());
+  EXPECT_TRUE(CheckBackground(kMinBackgroundCps).ok());
+  EXPECT_EQ(CheckBackground(1e-310, "background_cps").message(),
+            "background_cps must be in 0.001..1e+09 cps, got 1e-310");
+  EXPECT_FALSE(CheckBackground(0.0).ok());
+  EXPECT_FALSE(CheckBackground(2e9).ok());
+  EXPECT_FALSE(CheckBackground(std::nan("")).ok());
 }
 
 }  // namespace

@@ -93,6 +93,9 @@ TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
          p.start = {-1, 0};
        },
        absl::StatusCode::kInvalidArgument, "start (-1, 0) lies off the 10 x 10 area"},
+      {"denormal background", [](StartParams& p) { p.background_cps = 1e-310; },
+       absl::StatusCode::kInvalidArgument,
+       "background_cps must be in 0.001..1e+09 cps, got 1e-310 (0 = 25 cps)"},
       {"unknown policy", [](StartParams& p) { p.policy = "teleport"; }, absl::StatusCode::kNotFound,
        "unknown policy 'teleport'"},
       {"evaluation-only policy", [](StartParams& p) { p.policy = "oracle"; },
