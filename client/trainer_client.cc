@@ -36,10 +36,18 @@ absl::StatusOr<v1::Job> TrainerClient::Cancel(const std::string& job_id) {
 }
 
 absl::StatusOr<v1::ListJobsResponse> TrainerClient::List() {
-  return UnaryCall<v1::ListJobsResponse>(deadline_seconds_,
-                                         [&](grpc::ClientContext* c, v1::ListJobsResponse* r) {
-                                           return stub_->ListJobs(c, v1::ListJobsRequest(), r);
-                                         });
+  v1::ListJobsResponse all;
+  v1::ListJobsRequest request;
+  do {
+    absl::StatusOr<v1::ListJobsResponse> page = UnaryCall<v1::ListJobsResponse>(
+        deadline_seconds_, [&](grpc::ClientContext* c, v1::ListJobsResponse* r) {
+          return stub_->ListJobs(c, request, r);
+        });
+    if (!page.ok()) return page.status();
+    for (v1::Job& j : *page->mutable_jobs()) *all.add_jobs() = std::move(j);
+    request.set_page_token(page->next_page_token());
+  } while (!request.page_token().empty());
+  return all;
 }
 
 absl::StatusOr<v1::Job> TrainerClient::Watch(const std::string& job_id,

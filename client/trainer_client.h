@@ -23,6 +23,7 @@ class TrainerClient {
   absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request);
   absl::StatusOr<v1::Job> Get(const std::string& job_id);
   absl::StatusOr<v1::Job> Cancel(const std::string& job_id);
+  // Every job the caller may see, fetched a page at a time.
   absl::StatusOr<v1::ListJobsResponse> List();
   // Streams the job to `on_update` until it ends; returns its final form. A watch cut off
   // before the job ends (a trainer restart, which the job survives, or a network drop) starts

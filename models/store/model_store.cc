@@ -214,11 +214,40 @@ int ModelStore::RemoveUnfinishedPublishes(std::chrono::seconds min_age) const {
     if (!model.is_directory(ec)) continue;
     for (const auto& entry : fs::directory_iterator(model.path(), ec)) {
       const std::string file = entry.path().filename().string();
-      if (file.rfind(kPublishingPrefix, 0) != 0) continue;
+      if (file.rfind(kPublishingPrefix, 0) != 0 && file.rfind(kRemovingPrefix, 0) != 0) continue;
       const auto written = fs::last_write_time(entry.path(), ec);
       if (ec || now - written < min_age) continue;
       if (fs::remove_all(entry.path(), ec) > 0 && !ec) ++removed;
     }
+  }
+  return removed;
+}
+
+int ModelStore::PruneTaggedVersions(const std::string& name, int keep) const {
+  if (!ValidName(name)) return 0;
+  std::vector<int> tagged;
+  for (int n : VersionNumbers(name)) {
+    absl::StatusOr<ModelVersion> v = ReadVersion(name, n);
+    if (!v.ok()) continue;
+    const nlohmann::json& m = v->metadata;
+    if (m.contains("layout_hashes") && m["layout_hashes"].is_array() &&
+        !m["layout_hashes"].empty()) {
+      tagged.push_back(n);
+    }
+  }
+  int removed = 0;
+  const fs::path model_dir = fs::path(root_) / name;
+  const size_t kept = static_cast<size_t>(std::max(keep, 0));
+  for (size_t i = 0; i + kept < tagged.size(); ++i) {  // Oldest first.
+    const fs::path from = model_dir / std::to_string(tagged[i]);
+    const fs::path gone =
+        model_dir / absl::StrCat(kRemovingPrefix, tagged[i], "-", ::getpid(), "-",
+                                 std::chrono::steady_clock::now().time_since_epoch().count());
+    std::error_code ec;
+    fs::rename(from, gone, ec);
+    if (ec) continue;
+    fs::remove_all(gone, ec);
+    ++removed;
   }
   return removed;
 }

@@ -71,11 +71,19 @@ class ModelStore {
   absl::StatusOr<ModelVersion> Publish(const std::string& name, const nn::QNetwork& net,
                                        nlohmann::json metadata) const;
 
-  // Removes the temporary folders (kPublishingPrefix) of publishes that never finished (a
-  // crash between writing and renaming) and were last written at least `min_age` ago, so that
-  // a publish in progress in another process is left alone. Returns how many it removed.
+  // Removes the temporary folders of publishes (kPublishingPrefix) and removals
+  // (kRemovingPrefix) that never finished (a crash halfway) and were last written at least
+  // `min_age` ago, so that one in progress in another process is left alone. Returns how
+  // many it removed.
   static constexpr char kPublishingPrefix[] = ".publishing-";
+  static constexpr char kRemovingPrefix[] = ".removing-";
   int RemoveUnfinishedPublishes(std::chrono::seconds min_age = std::chrono::seconds(60)) const;
+
+  // The retention rule: of `name`'s versions tagged with layouts (fine-tunes: a non-empty
+  // "layout_hashes"), all but the newest `keep` are removed; untagged (general) versions are
+  // never removed. A version is renamed out of sight first, then deleted. Returns how many
+  // went. Planners drop them at their next poll; sessions that pinned one keep it.
+  int PruneTaggedVersions(const std::string& name, int keep) const;
 
   // Whether `name` keeps to kModelNameRule.
   static bool ValidName(const std::string& name);

@@ -28,6 +28,9 @@ constexpr v1::JobState kEnds[] = {v1::JOB_STATE_SUCCEEDED, v1::JOB_STATE_FAILED,
                                   v1::JOB_STATE_CANCELLED};
 constexpr char kTrainDir[] = "train";
 constexpr std::int64_t kDefaultEpisodes = 6000;
+constexpr int kDefaultPageSize = 100;
+constexpr int kMaxPageSize = 1000;
+constexpr size_t kMaxPageBytes = 1 << 20;
 
 absl::StatusOr<std::vector<Area>> Layouts(const v1::FineTuneRequest& request) {
   if (request.layouts().empty()) {
@@ -144,6 +147,7 @@ absl::Status JobManager::Recover() {
     auto [it, inserted] = jobs_.emplace(id, std::move(e));
     Changed(it->second);
   }
+  PruneEndedJobs();
   if (!jobs_.empty()) {
     spdlog::info("job journal: {} jobs, {} queued", jobs_.size(), queue_.size());
   }
@@ -197,12 +201,18 @@ const JobManager::Entry* JobManager::Visible(const std::string& job_id,
 
 absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request,
                                            const server::Identity& who) {
+  if (request.layouts_size() > options_.max_layouts) {
+    return absl::InvalidArgumentError(absl::StrCat("a job takes at most ", options_.max_layouts,
+                                                   " layouts (this trainer's --max-layouts), got ",
+                                                   request.layouts_size()));
+  }
   absl::StatusOr<std::vector<Area>> layouts = Layouts(request);
   if (!layouts.ok()) return layouts.status();
-  if (request.episodes() < 0 || request.episodes() > rl::kMaxFineTuneEpisodes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("episodes must be in 1..", rl::kMaxFineTuneEpisodes,
-                     " (0 = ", kDefaultEpisodes, "), got ", request.episodes()));
+  const std::int64_t max_episodes = std::min(options_.max_episodes, rl::kMaxFineTuneEpisodes);
+  if (request.episodes() < 0 || request.episodes() > max_episodes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "episodes must be in 1..", max_episodes,
+        " (this trainer's --max-episodes; 0 = ", kDefaultEpisodes, "), got ", request.episodes()));
   }
   if (request.base_version() < 0) {
     return absl::InvalidArgumentError(
@@ -224,6 +234,16 @@ absl::StatusOr<v1::Job> JobManager::Submit(const v1::FineTuneRequest& request,
   if (static_cast<int>(queue_.size()) >= options_.max_queued) {
     return absl::ResourceExhaustedError(
         absl::StrCat(queue_.size(), " jobs are queued already (the maximum)"));
+  }
+  int active = 0;
+  for (const auto& [id, e] : jobs_) {
+    if (e.job.owner() == who.name && !server::JobEnded(e.job.state())) ++active;
+  }
+  if (active >= options_.max_jobs_per_identity) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("'", who.name, "' has ", active,
+                     " jobs queued or running, the most one identity may "
+                     "(--max-jobs-per-identity); wait for one to end or cancel one"));
   }
   const std::string id = absl::StrFormat("job-%06d", next_id_++);
   Entry e;
@@ -254,12 +274,61 @@ absl::StatusOr<v1::Job> JobManager::Get(const std::string& job_id,
 }
 
 std::vector<v1::Job> JobManager::List(const server::Identity& who) const {
+  std::vector<v1::Job> all;
+  std::string token;
+  do {
+    absl::StatusOr<std::vector<v1::Job>> page = List(who, kMaxPageSize, token, &token);
+    if (!page.ok()) break;
+    for (v1::Job& j : *page) all.push_back(std::move(j));
+  } while (!token.empty());
+  return all;
+}
+
+absl::StatusOr<std::vector<v1::Job>> JobManager::List(const server::Identity& who, int page_size,
+                                                      const std::string& page_token,
+                                                      std::string* next_page_token) const {
+  if (page_size < 0 || page_size > kMaxPageSize) {
+    return absl::InvalidArgumentError(absl::StrCat("page_size must be in 0..", kMaxPageSize,
+                                                   " (0 = ", kDefaultPageSize, "), got ",
+                                                   page_size));
+  }
+  if (page_size == 0) page_size = kDefaultPageSize;
+  const std::string after = page_token;  // next_page_token may be the same string.
+  next_page_token->clear();
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<v1::Job> out;
-  for (const auto& [id, e] : jobs_) {
-    if (Visible(id, who) != nullptr) out.push_back(e.job);
+  size_t bytes = 0;
+  // The token is the last id of the previous page: ids sort in the order jobs came.
+  for (auto it = after.empty() ? jobs_.begin() : jobs_.upper_bound(after); it != jobs_.end();
+       ++it) {
+    if (Visible(it->first, who) == nullptr) continue;
+    const size_t size = it->second.job.ByteSizeLong();
+    if (static_cast<int>(out.size()) == page_size ||
+        (!out.empty() && bytes + size > kMaxPageBytes)) {
+      *next_page_token = out.back().job_id();
+      break;
+    }
+    out.push_back(it->second.job);
+    bytes += size;
   }
   return out;
+}
+
+void JobManager::PruneEndedJobs() {
+  int ended = 0;
+  for (const auto& [id, e] : jobs_) ended += server::JobEnded(e.job.state()) ? 1 : 0;
+  for (auto it = jobs_.begin(); it != jobs_.end() && ended > options_.keep_ended_jobs;) {
+    if (!server::JobEnded(it->second.job.state())) {
+      ++it;
+      continue;
+    }
+    std::error_code ec;
+    fs::remove_all(JobDir(it->first), ec);
+    if (ec) spdlog::warn("job {}: cannot remove its record: {}", it->first, ec.message());
+    it = jobs_.erase(it);
+    --ended;
+  }
+  changed_.notify_all();  // Watchers of a pruned job find it gone.
 }
 
 absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& job_id, const server::Identity& who) {
@@ -287,12 +356,16 @@ absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& job_id,
                                                   std::chrono::milliseconds timeout,
                                                   std::int64_t* revision) const {
   std::unique_lock<std::mutex> lock(mu_);
-  const Entry* found = Visible(job_id, who);
-  if (found == nullptr) return NoJob(job_id);
-  const Entry& e = *found;  // Entries are never erased.
-  changed_.wait_for(lock, timeout, [&] { return e.revision != seen_revision || stopping_; });
-  *revision = e.revision;
-  return e.job;
+  if (Visible(job_id, who) == nullptr) return NoJob(job_id);
+  // Looked up again at every wake: an ended job's record may be pruned meanwhile.
+  changed_.wait_for(lock, timeout, [&] {
+    auto it = jobs_.find(job_id);
+    return it == jobs_.end() || it->second.revision != seen_revision || stopping_;
+  });
+  const Entry* e = Visible(job_id, who);
+  if (e == nullptr) return NoJob(job_id);
+  *revision = e->revision;
+  return e->job;
 }
 
 void JobManager::WorkerLoop() {
@@ -379,6 +452,16 @@ void JobManager::Run(const std::string& id) {
     spdlog::error("job {} failed: {}", id, e.job.message());
   }
   Changed(e);
+  if (result.ok()) {
+    const int pruned =
+        ModelStore(options_.store_dir)
+            .PruneTaggedVersions(result->published.name, options_.keep_tagged_versions);
+    if (pruned > 0) {
+      spdlog::info("model {}: removed its {} oldest fine-tuned version(s), keeping the newest {}",
+                   result->published.name, pruned, options_.keep_tagged_versions);
+    }
+  }
+  PruneEndedJobs();
 }
 
 }  // namespace radsearch::trainer

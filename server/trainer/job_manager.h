@@ -32,8 +32,14 @@ class JobManager {
     std::string store_dir;  // Base models come from here; results are published here.
     std::string jobs_dir;   // Journal and training files; empty = <store_dir>/.jobs.
     std::string default_model = kDefaultModelName;  // Base when a request names none.
-    int max_queued = 64;  // Queued jobs at most; more: RESOURCE_EXHAUSTED.
-    int threads = 2;      // Learner threads of a running job.
+    // Quotas; past them, RESOURCE_EXHAUSTED (or INVALID_ARGUMENT for a job too large).
+    int max_queued = 64;                 // Queued jobs at most, of everyone.
+    int max_jobs_per_identity = 4;       // Queued and running jobs of one identity.
+    std::int64_t max_episodes = 200000;  // Episodes of one job (about 50 min here).
+    int max_layouts = 64;                // Layouts of one job.
+    int keep_ended_jobs = 1000;          // Records of ended jobs kept; older ones go.
+    int keep_tagged_versions = 16;       // Per model: fine-tuned versions kept.
+    int threads = 2;                     // Learner threads of a running job.
     rl::TrainConfig recipe = rl::FineTuneRecipe();
     int eval_searches = 100;        // Per layout, base vs tuned.
     double progress_seconds = 1.0;  // How often a running job's progress is updated.
@@ -62,7 +68,13 @@ class JobManager {
   // A job is seen only by its owner and by admins: to anyone else it is NOT_FOUND, as an
   // unknown id is.
   absl::StatusOr<v1::Job> Get(const std::string& job_id, const server::Identity& who) const;
-  // The jobs `who` may see, oldest first.
+  // The jobs `who` may see, oldest first: `page_size` of them at most (and about 1 MiB),
+  // from `page_token` (empty: the first); `*next_page_token` empty on the last page.
+  // INVALID_ARGUMENT for a bad token or size.
+  absl::StatusOr<std::vector<v1::Job>> List(const server::Identity& who, int page_size,
+                                            const std::string& page_token,
+                                            std::string* next_page_token) const;
+  // Every job `who` may see (tests, tools).
   std::vector<v1::Job> List(const server::Identity& who) const;
   // A queued job is cancelled at once, a running one at its next episode (it then reads
   // JOB_STATE_CANCELLED). FAILED_PRECONDITION for a job that has already ended.
@@ -91,6 +103,8 @@ class JobManager {
   absl::Status Recover();
   void WorkerLoop();
   void Run(const std::string& job_id);
+  // Removes the records of the oldest ended jobs past keep_ended_jobs; requires mu_.
+  void PruneEndedJobs();
   // Journals entry's job and wakes watchers; requires mu_.
   void Changed(Entry& entry);
   std::string JobDir(const std::string& job_id) const;

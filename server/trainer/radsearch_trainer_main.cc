@@ -33,9 +33,28 @@ int Main(int argc, char** argv) {
   app.add_option("--threads", options.jobs.threads, "learner threads of a running job")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  app.add_option("--max-queued", options.jobs.max_queued, "queued jobs at most")
+  app.add_option("--max-queued", options.jobs.max_queued, "queued jobs at most, of everyone")
       ->capture_default_str()
       ->check(radsearch::Positive());
+  app.add_option("--max-jobs-per-identity", options.jobs.max_jobs_per_identity,
+                 "queued and running jobs of one identity at most")
+      ->capture_default_str()
+      ->check(radsearch::Positive());
+  app.add_option("--max-episodes", options.jobs.max_episodes, "episodes of one job at most")
+      ->capture_default_str()
+      ->check(CLI::Range(std::int64_t{1}, radsearch::rl::kMaxFineTuneEpisodes));
+  app.add_option("--max-layouts", options.jobs.max_layouts, "layouts of one job at most")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--keep-ended-jobs", options.jobs.keep_ended_jobs,
+                 "records of ended jobs kept (the oldest go first)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--keep-tuned-versions", options.jobs.keep_tagged_versions,
+                 "per model, fine-tuned (layout-tagged) versions kept after a publish; the "
+                 "oldest go first, general versions never")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--eval-searches", options.jobs.eval_searches,
                  "searches per layout in a job's base-vs-tuned evaluation")
       ->capture_default_str()

@@ -46,12 +46,15 @@ grpc::Status TrainerService::CancelJob(grpc::ServerContext* ctx, const v1::GetJo
       response);
 }
 
-grpc::Status TrainerService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest*,
+grpc::Status TrainerService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* request,
                                       v1::ListJobsResponse* response) {
   absl::StatusOr<Identity> who =
       server::Authorize(*auth_, *ctx, server::Role::kOperator, "ListJobs");
   if (!who.ok()) return AnswerStatus("ListJobs", *ctx, who.status());
-  for (v1::Job& j : jobs_->List(*who)) *response->add_jobs() = std::move(j);
+  absl::StatusOr<std::vector<v1::Job>> page = jobs_->List(
+      *who, request->page_size(), request->page_token(), response->mutable_next_page_token());
+  if (!page.ok()) return AnswerStatus("ListJobs", *ctx, page.status());
+  for (v1::Job& j : *page) *response->add_jobs() = std::move(j);
   return grpc::Status::OK;
 }
 

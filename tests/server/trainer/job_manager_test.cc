@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -120,7 +121,8 @@ TEST_F(JobManagerTest, BadRequestsAreRefused) {
     r = Request();
     r.set_episodes(episodes);
     refused(r, absl::StatusCode::kInvalidArgument,
-            "episodes must be in 1..10000000 (0 = 6000), got " + std::to_string(episodes));
+            "episodes must be in 1..200000 (this trainer's --max-episodes; 0 = 6000), got " +
+                std::to_string(episodes));
   }
   r = Request();
   r.set_base_version(-2);
@@ -261,6 +263,79 @@ TEST_F(JobManagerTest, AStartRemovesWhatAnInterruptedPublishLeft) {
   auto m = *JobManager::Create(Options());
   EXPECT_FALSE(std::filesystem::exists(leftover));
   EXPECT_EQ(ModelStore(store_dir_).List().size(), 1u);
+}
+
+TEST_F(JobManagerTest, QuotasBoundWhatOneJobAndOneIdentityMayAsk) {
+  JobManager::Options o = Options();
+  o.max_layouts = 3;
+  o.max_episodes = 1000;
+  o.max_jobs_per_identity = 2;
+  auto m = *JobManager::Create(o);
+  v1::FineTuneRequest many = Request();
+  for (int i = 0; i < 3; ++i) *many.add_layouts() = many.layouts(0);
+  const absl::Status layouts = m->Submit(many, kOps).status();
+  EXPECT_TRUE(absl::IsInvalidArgument(layouts));
+  EXPECT_EQ(layouts.message(),
+            "a job takes at most 3 layouts (this trainer's --max-layouts), got 4");
+  const absl::Status episodes = m->Submit(Request(1001), kOps).status();
+  EXPECT_TRUE(absl::IsInvalidArgument(episodes));
+  EXPECT_NE(episodes.message().find("episodes must be in 1..1000"), std::string::npos) << episodes;
+  ASSERT_TRUE(m->Submit(Request(1000), kOps).ok());
+  ASSERT_TRUE(m->Submit(Request(1000), kOps).ok());
+  const absl::Status third = m->Submit(Request(1000), kOps).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(third)) << third;
+  EXPECT_NE(third.message().find("'survey-ops' has 2 jobs queued or running"), std::string::npos);
+  // Another identity has its own quota.
+  EXPECT_TRUE(m->Submit(Request(1000), {"other-ops", server::Role::kOperator}).ok());
+}
+
+TEST_F(JobManagerTest, ListJobsComesInPages) {
+  JobManager::Options o = Options();
+  o.max_jobs_per_identity = 100;
+  auto m = *JobManager::Create(o);
+  const std::string blocker = m->Submit(Request(100000), kOps)->job_id();
+  for (int i = 0; i < 6; ++i) ASSERT_TRUE(m->Submit(Request(), kOps).ok());
+  std::vector<std::string> seen;
+  std::string token;
+  int pages = 0;
+  do {
+    absl::StatusOr<std::vector<v1::Job>> page = m->List(kOps, 3, token, &token);
+    ASSERT_TRUE(page.ok()) << page.status();
+    EXPECT_LE(page->size(), 3u);
+    for (const v1::Job& j : *page) seen.push_back(j.job_id());
+    ++pages;
+  } while (!token.empty() && pages < 10);
+  EXPECT_EQ(pages, 3);
+  ASSERT_EQ(seen.size(), 7u);
+  EXPECT_EQ(seen.front(), blocker);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_TRUE(absl::IsInvalidArgument(m->List(kOps, 5000, "", &token).status()));
+  ASSERT_TRUE(m->Cancel(blocker, kOps).ok());
+}
+
+TEST_F(JobManagerTest, OnlyTheNewestEndedJobsAndTunedVersionsAreKept) {
+  JobManager::Options o = Options();
+  o.keep_ended_jobs = 2;
+  o.keep_tagged_versions = 1;
+  o.eval_searches = 1;
+  std::vector<std::string> ids;
+  {
+    auto m = *JobManager::Create(o);
+    for (int i = 0; i < 3; ++i) {
+      ids.push_back(m->Submit(Request(5), kOps)->job_id());
+      ASSERT_EQ(WaitForEnd(*m, ids.back()).state(), v1::JOB_STATE_SUCCEEDED);
+    }
+    EXPECT_TRUE(absl::IsNotFound(m->Get(ids[0], kOps).status()));
+    EXPECT_EQ(m->List(kOps).size(), 2u);
+  }
+  EXPECT_FALSE(std::filesystem::exists(store_dir_ + "/.jobs/" + ids[0]));
+  // Of the three tuned versions (2, 3, 4) the newest stays, and the general version 1.
+  std::vector<int> versions;
+  for (const ModelVersion& v : ModelStore(store_dir_).List()) versions.push_back(v.version);
+  EXPECT_EQ(versions, std::vector<int>({1, 4}));
+  // A restart keeps to the same bounds.
+  auto m = *JobManager::Create(o);
+  EXPECT_EQ(m->List(kOps).size(), 2u);
 }
 
 TEST_F(JobManagerTest, AJobThatHadPublishedIsNotRunTwice) {

@@ -145,7 +145,7 @@ TEST_F(TrainerServiceTest, ErrorsHaveTheirStatus) {
 }
 
 TEST_F(TrainerServiceTest, CancelARunningJob) {
-  const std::string id = client_->Submit(Request(1000000))->job_id();
+  const std::string id = client_->Submit(Request(200000))->job_id();
   ASSERT_TRUE(client_->Cancel(id).ok());
   absl::StatusOr<v1::Job> last = client_->Watch(id, {});
   ASSERT_TRUE(last.ok());
