@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "models/policy/policy_registry.h"
 #include "server/common/proto_convert.h"
+#include "server/common/raw_message.h"
 #include "server/common/status_util.h"
 
 namespace radsearch::planner {
@@ -80,13 +81,6 @@ grpc::Status Answer(std::string_view call, const grpc::ServerContextBase& ctx,
                       status);
 }
 
-grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_view call,
-                                const absl::Status& status, const std::string& session_id = "") {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(Answer(call, *ctx, status, session_id));
-  return reactor;
-}
-
 }  // namespace
 
 // One search on one stream: the first message starts it, each measurement is answered
@@ -94,7 +88,7 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* ctx, std::string_vi
 // the stream with that status). Stop() may come from another thread at any time: the
 // mutex makes sure the stream is finished once, and never while an answer is being
 // written.
-class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse> {
+class SurveyReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   SurveyReactor(PlannerService* service, const grpc::CallbackServerContext* ctx, bool stopping)
       : service_(service), ctx_(ctx) {
@@ -106,7 +100,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
       Close(Answer("Survey", *ctx, who.status()));
     } else {
       owner_ = who->name;
-      StartRead(&request_);
+      StartRead(&raw_request_);
     }
   }
 
@@ -115,8 +109,11 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     if (finished_) return;
     if (!ok) return Close(grpc::Status::OK);
     response_.Clear();
-    absl::Status status;
-    if (request_.has_start()) {
+    request_.Clear();
+    absl::Status status = server::ParseRaw(raw_request_, &request_);
+    if (!status.ok()) {
+      // Bytes that are not a SurveyRequest: the stream ends here, saying so.
+    } else if (request_.has_start()) {
       status =
           session_id_.empty()
               ? Start(service_->sessions_, owner_, request_.start(), response_.mutable_started())
@@ -130,9 +127,10 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
+    if (status.ok()) status = server::SerializeRaw(response_, &raw_response_);
     if (!status.ok()) return Close(Answer("Survey", *ctx_, status, session_id_));
     writing_ = true;
-    StartWrite(&response_);
+    StartWrite(&raw_response_);
   }
 
   void OnWriteDone(bool ok) override {
@@ -141,7 +139,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
     if (finished_) return;
     if (!ok) return Close(grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
     if (stop_wanted_) return Close(ShuttingDown());
-    StartRead(&request_);
+    StartRead(&raw_request_);
   }
 
   // Ends the stream now, or after the answer being written.
@@ -179,22 +177,41 @@ class SurveyReactor final : public grpc::ServerBidiReactor<v1::SurveyRequest, v1
   bool stop_wanted_ = false;  // Stop() came while writing.
   std::string owner_;         // The caller's identity.
   std::string session_id_;
+  grpc::ByteBuffer raw_request_;   // As read; parsed into request_.
+  grpc::ByteBuffer raw_response_;  // response_ serialized, as written.
   v1::SurveyRequest request_;
   v1::SurveyResponse response_;
 };
 
 grpc::ServerUnaryReactor* PlannerService::StartSearch(grpc::CallbackServerContext* ctx,
-                                                      const v1::StartSearchRequest* request,
-                                                      v1::StartSearchResponse* response) {
+                                                      const grpc::ByteBuffer* request,
+                                                      grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::StartSearchRequest, v1::StartSearchResponse>(
+      ctx, "StartSearch", request, response,
+      [this, ctx](const v1::StartSearchRequest& r, v1::StartSearchResponse* out) {
+        return Handle(ctx, &r, out);
+      });
+}
+
+grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
+                                    const v1::StartSearchRequest* request,
+                                    v1::StartSearchResponse* response) {
   absl::StatusOr<server::Identity> who =
       server::Authorize(*auth_, *ctx, Role::kDetector, "StartSearch");
-  return Reply(ctx, "StartSearch",
-               who.ok() ? Start(sessions_, who->name, *request, response) : who.status());
+  return Answer("StartSearch", *ctx,
+                who.ok() ? Start(sessions_, who->name, *request, response) : who.status());
 }
 
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
-                                                  const v1::ObserveRequest* request,
-                                                  v1::Guidance* response) {
+                                                  const grpc::ByteBuffer* request,
+                                                  grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::ObserveRequest, v1::Guidance>(
+      ctx, "Observe", request, response,
+      [this, ctx](const v1::ObserveRequest& r, v1::Guidance* out) { return Handle(ctx, &r, out); });
+}
+
+grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
+                                    const v1::ObserveRequest* request, v1::Guidance* response) {
   absl::StatusOr<server::Identity> who =
       server::Authorize(*auth_, *ctx, Role::kDetector, "Observe");
   const absl::Status status = !who.ok() ? who.status()
@@ -202,12 +219,22 @@ grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* c
                                   ? planner::Observe(sessions_, request->session_id(), who->name,
                                                      request->measurement(), response)
                                   : absl::InvalidArgumentError("ObserveRequest has no measurement");
-  return Reply(ctx, "Observe", status, request->session_id());
+  return Answer("Observe", *ctx, status, request->session_id());
 }
 
 grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext* ctx,
-                                                    const v1::EndSearchRequest* request,
-                                                    v1::EndSearchResponse* response) {
+                                                    const grpc::ByteBuffer* request,
+                                                    grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::EndSearchRequest, v1::EndSearchResponse>(
+      ctx, "EndSearch", request, response,
+      [this, ctx](const v1::EndSearchRequest& r, v1::EndSearchResponse* out) {
+        return Handle(ctx, &r, out);
+      });
+}
+
+grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
+                                    const v1::EndSearchRequest* request,
+                                    v1::EndSearchResponse* response) {
   absl::StatusOr<server::Identity> who =
       server::Authorize(*auth_, *ctx, Role::kDetector, "EndSearch");
   absl::StatusOr<EndResult> r =
@@ -219,10 +246,10 @@ grpc::ServerUnaryReactor* PlannerService::EndSearch(grpc::CallbackServerContext*
     if (r->final_estimate)
       *response->mutable_final_estimate() = server::EstimateToProto(*r->final_estimate);
   }
-  return Reply(ctx, "EndSearch", r.status(), request->session_id());
+  return Answer("EndSearch", *ctx, r.status(), request->session_id());
 }
 
-grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* PlannerService::Survey(
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlannerService::Survey(
     grpc::CallbackServerContext* ctx) {
   std::lock_guard lock(mu_);
   auto* survey = new SurveyReactor(this, ctx, stopping_);
@@ -245,12 +272,22 @@ void PlannerService::Forget(SurveyReactor* survey) {
 }
 
 grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerContext* ctx,
-                                                       const v1::ListPoliciesRequest*,
-                                                       v1::ListPoliciesResponse* response) {
+                                                       const grpc::ByteBuffer* request,
+                                                       grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::ListPoliciesRequest, v1::ListPoliciesResponse>(
+      ctx, "ListPolicies", request, response,
+      [this, ctx](const v1::ListPoliciesRequest& r, v1::ListPoliciesResponse* out) {
+        return Handle(ctx, &r, out);
+      });
+}
+
+grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
+                                    const v1::ListPoliciesRequest*,
+                                    v1::ListPoliciesResponse* response) {
   if (absl::StatusOr<server::Identity> who =
           server::Authorize(*auth_, *ctx, Role::kDetector, "ListPolicies");
       !who.ok()) {
-    return Reply(ctx, "ListPolicies", who.status());
+    return Answer("ListPolicies", *ctx, who.status());
   }
   for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
     if (p.evaluation_only) continue;
@@ -261,7 +298,7 @@ grpc::ServerUnaryReactor* PlannerService::ListPolicies(grpc::CallbackServerConte
     info->set_takes_intensity_range(p.takes_intensity_range);
     info->set_learns_background(p.learns_background);
   }
-  return Reply(ctx, "ListPolicies", absl::OkStatus());
+  return Answer("ListPolicies", *ctx, absl::OkStatus());
 }
 
 void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* info) {
@@ -282,28 +319,46 @@ void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* 
 }
 
 grpc::ServerUnaryReactor* RegistryService::ListModels(grpc::CallbackServerContext* ctx,
-                                                      const v1::ListModelsRequest*,
-                                                      v1::ListModelsResponse* response) {
+                                                      const grpc::ByteBuffer* request,
+                                                      grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::ListModelsRequest, v1::ListModelsResponse>(
+      ctx, "ListModels", request, response,
+      [this, ctx](const v1::ListModelsRequest& r, v1::ListModelsResponse* out) {
+        return Handle(ctx, &r, out);
+      });
+}
+
+grpc::Status RegistryService::Handle(grpc::CallbackServerContext* ctx, const v1::ListModelsRequest*,
+                                     v1::ListModelsResponse* response) {
   if (absl::StatusOr<server::Identity> who =
           server::Authorize(*auth_, *ctx, Role::kDetector, "ListModels");
       !who.ok()) {
-    return Reply(ctx, "ListModels", who.status());
+    return Answer("ListModels", *ctx, who.status());
   }
   const auto models = registry_->List();
   absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
   for (const auto& model : models) {
     ModelInfoToProto(*model, def.ok() && *def == model, response->add_models());
   }
-  return Reply(ctx, "ListModels", absl::OkStatus());
+  return Answer("ListModels", *ctx, absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext* ctx,
-                                                    const v1::GetModelRequest* request,
-                                                    v1::ModelInfo* response) {
+                                                    const grpc::ByteBuffer* request,
+                                                    grpc::ByteBuffer* response) {
+  return server::ServeRaw<v1::GetModelRequest, v1::ModelInfo>(
+      ctx, "GetModel", request, response,
+      [this, ctx](const v1::GetModelRequest& r, v1::ModelInfo* out) {
+        return Handle(ctx, &r, out);
+      });
+}
+
+grpc::Status RegistryService::Handle(grpc::CallbackServerContext* ctx,
+                                     const v1::GetModelRequest* request, v1::ModelInfo* response) {
   if (absl::StatusOr<server::Identity> who =
           server::Authorize(*auth_, *ctx, Role::kDetector, "GetModel");
       !who.ok()) {
-    return Reply(ctx, "GetModel", who.status());
+    return Answer("GetModel", *ctx, who.status());
   }
   const std::string name = request->name().empty() ? registry_->default_model() : request->name();
   absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
@@ -312,7 +367,7 @@ grpc::ServerUnaryReactor* RegistryService::GetModel(grpc::CallbackServerContext*
     absl::StatusOr<std::shared_ptr<const LoadedModel>> def = registry_->Default();
     ModelInfoToProto(**model, def.ok() && *def == *model, response);
   }
-  return Reply(ctx, "GetModel", model.status());
+  return Answer("GetModel", *ctx, model.status());
 }
 
 }  // namespace radsearch::planner

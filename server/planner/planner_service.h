@@ -15,29 +15,40 @@ namespace radsearch::planner {
 
 class SurveyReactor;
 
+// The planner's methods take raw bytes and parse them themselves (server/common/raw_message.h).
+using PlannerServiceBase = v1::SearchPlanner::WithRawCallbackMethod_StartSearch<
+    v1::SearchPlanner::WithRawCallbackMethod_Observe<
+        v1::SearchPlanner::WithRawCallbackMethod_EndSearch<
+            v1::SearchPlanner::WithRawCallbackMethod_Survey<
+                v1::SearchPlanner::WithRawCallbackMethod_ListPolicies<
+                    v1::SearchPlanner::Service>>>>>;
+using RegistryServiceBase = v1::ModelRegistry::WithRawCallbackMethod_ListModels<
+    v1::ModelRegistry::WithRawCallbackMethod_GetModel<v1::ModelRegistry::Service>>;
+
 // Forwards each RPC to the SessionManager; every failure is a precise status. Survey runs
 // a whole search on one stream: its session ends with the stream. Every call is
 // authenticated (any role may search); a session answers only the identity that started it.
-class PlannerService final : public v1::SearchPlanner::CallbackService {
+// Bytes that are not the request get INVALID_ARGUMENT; on a Survey, that ends the stream.
+class PlannerService final : public PlannerServiceBase {
  public:
   // Both must outlive the service.
   PlannerService(SessionManager* sessions, const server::Authenticator* auth)
       : sessions_(sessions), auth_(auth) {}
 
   grpc::ServerUnaryReactor* StartSearch(grpc::CallbackServerContext* ctx,
-                                        const v1::StartSearchRequest* request,
-                                        v1::StartSearchResponse* response) override;
+                                        const grpc::ByteBuffer* request,
+                                        grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* Observe(grpc::CallbackServerContext* ctx,
-                                    const v1::ObserveRequest* request,
-                                    v1::Guidance* response) override;
+                                    const grpc::ByteBuffer* request,
+                                    grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* EndSearch(grpc::CallbackServerContext* ctx,
-                                      const v1::EndSearchRequest* request,
-                                      v1::EndSearchResponse* response) override;
-  grpc::ServerBidiReactor<v1::SurveyRequest, v1::SurveyResponse>* Survey(
+                                      const grpc::ByteBuffer* request,
+                                      grpc::ByteBuffer* response) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Survey(
       grpc::CallbackServerContext* ctx) override;
   grpc::ServerUnaryReactor* ListPolicies(grpc::CallbackServerContext* ctx,
-                                         const v1::ListPoliciesRequest* request,
-                                         v1::ListPoliciesResponse* response) override;
+                                         const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
   // Ends every open Survey with UNAVAILABLE ("the planner is shutting down"), once the
   // answer it is writing has gone out, and refuses new ones the same way; call before the
@@ -49,6 +60,15 @@ class PlannerService final : public v1::SearchPlanner::CallbackService {
  private:
   friend class SurveyReactor;
   void Forget(SurveyReactor* survey);
+  // The calls, on their parsed requests.
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::StartSearchRequest* request,
+                      v1::StartSearchResponse* response);
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::ObserveRequest* request,
+                      v1::Guidance* response);
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::EndSearchRequest* request,
+                      v1::EndSearchResponse* response);
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::ListPoliciesRequest* request,
+                      v1::ListPoliciesResponse* response);
 
   SessionManager* sessions_;
   const server::Authenticator* auth_;
@@ -58,19 +78,23 @@ class PlannerService final : public v1::SearchPlanner::CallbackService {
 };
 
 // Any authenticated caller may list the models.
-class RegistryService final : public v1::ModelRegistry::CallbackService {
+class RegistryService final : public RegistryServiceBase {
  public:
   RegistryService(const ModelRegistry* registry, const server::Authenticator* auth)
       : registry_(registry), auth_(auth) {}
 
   grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* ctx,
-                                       const v1::ListModelsRequest* request,
-                                       v1::ListModelsResponse* response) override;
+                                       const grpc::ByteBuffer* request,
+                                       grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetModel(grpc::CallbackServerContext* ctx,
-                                     const v1::GetModelRequest* request,
-                                     v1::ModelInfo* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
 
  private:
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::ListModelsRequest* request,
+                      v1::ListModelsResponse* response);
+  grpc::Status Handle(grpc::CallbackServerContext* ctx, const v1::GetModelRequest* request,
+                      v1::ModelInfo* response);
   const ModelRegistry* registry_;
   const server::Authenticator* auth_;
 };

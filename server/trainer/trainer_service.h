@@ -11,24 +11,34 @@
 
 namespace radsearch::trainer {
 
+// The unary calls take raw bytes and parse them themselves (server/common/raw_message.h):
+// bytes that are not the request get INVALID_ARGUMENT.
+using TrainerServiceBase = v1::Trainer::WithRawCallbackMethod_SubmitLayout<
+    v1::Trainer::WithRawCallbackMethod_GetJob<v1::Trainer::WithRawCallbackMethod_CancelJob<
+        v1::Trainer::WithRawCallbackMethod_ListJobs<v1::Trainer::Service>>>>;
+
 // Every call needs the role operator (admins see every job, operators their own).
-class TrainerService final : public v1::Trainer::Service {
+class TrainerService final : public TrainerServiceBase {
  public:
   // Both must outlive the service.
   TrainerService(JobManager* jobs, const server::Authenticator* auth) : jobs_(jobs), auth_(auth) {}
 
-  grpc::Status SubmitLayout(grpc::ServerContext* ctx, const v1::FineTuneRequest* request,
-                            v1::Job* response) override;
-  grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
-                      v1::Job* response) override;
+  grpc::ServerUnaryReactor* SubmitLayout(grpc::CallbackServerContext* ctx,
+                                         const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
+  grpc::ServerUnaryReactor* GetJob(grpc::CallbackServerContext* ctx,
+                                   const grpc::ByteBuffer* request,
+                                   grpc::ByteBuffer* response) override;
   // Writes the job now and after every change until it ends or the client goes away; ends
   // with UNAVAILABLE within 0.5 s of Stop().
   grpc::Status WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
                         grpc::ServerWriter<v1::Job>* writer) override;
-  grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
-                         v1::Job* response) override;
-  grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* request,
-                        v1::ListJobsResponse* response) override;
+  grpc::ServerUnaryReactor* CancelJob(grpc::CallbackServerContext* ctx,
+                                      const grpc::ByteBuffer* request,
+                                      grpc::ByteBuffer* response) override;
+  grpc::ServerUnaryReactor* ListJobs(grpc::CallbackServerContext* ctx,
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
 
   // Ends every watch, so that the server's shutdown need not wait for them. Thread-safe.
   void Stop() { stopping_ = true; }

@@ -17,6 +17,7 @@
 #include "server/planner/planner_server.h"
 #include "tests/support/captured_log.h"
 #include "tests/support/loopback.h"
+#include "tests/support/raw_call.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -324,6 +325,45 @@ TEST_F(PlannerServiceTest, RefusedCallsAreLoggedWithTheClientAndTheReason) {
       << log.text();
   EXPECT_NE(log.text().find("refused: NOT_FOUND: no live session 'gone'"), std::string::npos)
       << log.text();
+}
+
+TEST_F(PlannerServiceTest, BytesThatAreNotARequestAreInvalidArgumentAndLogged) {
+  const testing::CapturedLog log;
+  for (const char* method :
+       {"/radsearch.v1.SearchPlanner/StartSearch", "/radsearch.v1.SearchPlanner/Observe",
+        "/radsearch.v1.SearchPlanner/EndSearch", "/radsearch.v1.SearchPlanner/ListPolicies",
+        "/radsearch.v1.ModelRegistry/ListModels", "/radsearch.v1.ModelRegistry/GetModel"}) {
+    const grpc::Status s = testing::RawUnary(channel_, method, testing::kNotAMessage);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << method;
+    EXPECT_NE(s.error_message().find("the request (4 bytes) is not a radsearch.v1."),
+              std::string::npos)
+        << method << ": " << s.error_message();
+  }
+  EXPECT_NE(log.text().find("StartSearch from ipv4:127.0.0.1:"), std::string::npos) << log.text();
+  EXPECT_NE(log.text().find("refused: INVALID_ARGUMENT: the request (4 bytes) is not a "
+                            "radsearch.v1.StartSearchRequest"),
+            std::string::npos)
+      << log.text();
+  // The planner serves on.
+  EXPECT_TRUE(client_->StartSearch(Start()).ok());
+}
+
+TEST_F(PlannerServiceTest, ACorruptSurveyMessageEndsTheStreamWithInvalidArgument) {
+  testing::RawStream survey(channel_, "/radsearch.v1.SearchPlanner/Survey");
+  v1::SurveyRequest start;
+  *start.mutable_start() = Start();
+  ASSERT_TRUE(survey.Write(start.SerializeAsString()));
+  grpc::ByteBuffer started;
+  ASSERT_TRUE(survey.Read(&started));
+  EXPECT_EQ(server_->sessions().live_sessions(), 1);
+  ASSERT_TRUE(survey.Write(testing::kNotAMessage));
+  grpc::ByteBuffer none;
+  EXPECT_FALSE(survey.Read(&none));
+  const grpc::Status s = survey.Finish();
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_NE(s.error_message().find("is not a radsearch.v1.SurveyRequest"), std::string::npos)
+      << s.error_message();
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);  // Its session ended with it.
 }
 
 TEST_F(PlannerServiceTest, AStoppingPlannerEndsItsSurveysWithUnavailable) {

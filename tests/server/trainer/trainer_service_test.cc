@@ -14,6 +14,7 @@
 #include "server/common/status_util.h"
 #include "server/trainer/trainer_server.h"
 #include "tests/support/captured_log.h"
+#include "tests/support/raw_call.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::trainer {
@@ -102,6 +103,18 @@ TEST(TrainerAuthTest, OnlyOperatorsSubmitAndEachSeesItsOwnJobs) {
   EXPECT_TRUE(absl::IsNotFound(as("ops-b").Watch(job->job_id(), {}).status()));
   EXPECT_EQ(as("ops-a").List()->jobs_size(), 1);
   EXPECT_EQ(as("ops-a").Cancel(job->job_id())->job_id(), job->job_id());
+}
+
+TEST_F(TrainerServiceTest, BytesThatAreNotARequestAreInvalidArgument) {
+  const auto channel = client::MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
+  for (const char* method : {"/radsearch.v1.Trainer/SubmitLayout", "/radsearch.v1.Trainer/GetJob",
+                             "/radsearch.v1.Trainer/CancelJob", "/radsearch.v1.Trainer/ListJobs"}) {
+    const grpc::Status s = testing::RawUnary(channel, method, testing::kNotAMessage);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << method;
+    EXPECT_NE(s.error_message().find("is not a radsearch.v1."), std::string::npos)
+        << method << ": " << s.error_message();
+  }
+  EXPECT_TRUE(client_->List().ok());
 }
 
 TEST_F(TrainerServiceTest, SubmitWatchGetList) {
