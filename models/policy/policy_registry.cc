@@ -28,7 +28,7 @@ PolicyRegistry MakeBuiltins() {
               "ahead and preferring informative "
               "measurements while the signal is weak (no training)",
               /*evaluation_only=*/false, /*uses_model=*/false, /*takes_intensity_range=*/true,
-              /*learns_background=*/true, BayesSettings()},
+              /*learns_background=*/true, BayesSettings(), /*heavy_decisions=*/true},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {
                BayesPolicy::Options bo = BayesOptionsFrom(o.settings);
                if (o.min_intensity_cps) bo.posterior.min_intensity_cps = *o.min_intensity_cps;

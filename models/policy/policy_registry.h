@@ -55,6 +55,9 @@ struct PolicyInfo {
   // (Whether a search keeps a posterior is Policy::KeepsPosterior: for dqn it depends on
   // the model.)
   std::vector<PolicySetting> settings;  // The settings it takes (PolicyOptions::settings).
+  // Its decisions plan over a posterior and cost milliseconds a move on large areas (bayes:
+  // tens of them on 64 x 64): a planner runs them apart from the cheap ones.
+  bool heavy_decisions = false;
 };
 
 // Thread-safe after start-up: registration happens in Global()'s first call.

@@ -25,6 +25,21 @@ absl::Status ParseRaw(const grpc::ByteBuffer& bytes, google::protobuf::MessageLi
 // `message` serialized into `bytes`; INTERNAL when it cannot be.
 absl::Status SerializeRaw(const google::protobuf::MessageLite& message, grpc::ByteBuffer* bytes);
 
+// Ends a raw unary call with `status` (from AnswerStatus) and, when it is OK, `response`,
+// through `reactor`: the call's default reactor, which is taken once (null: take it now).
+template <typename Response>
+grpc::ServerUnaryReactor* FinishRaw(grpc::CallbackServerContext* ctx, std::string_view call,
+                                    grpc::Status status, const Response& response,
+                                    grpc::ByteBuffer* out,
+                                    grpc::ServerUnaryReactor* reactor = nullptr) {
+  if (status.ok()) {
+    if (absl::Status s = SerializeRaw(response, out); !s.ok()) status = AnswerStatus(call, *ctx, s);
+  }
+  if (reactor == nullptr) reactor = ctx->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
 // A raw unary call of a callback service: the request parsed from `in` (a refusal, logged,
 // when it is not a `Request`), `handle(request, &response)` gives the answer (a grpc::Status
 // from AnswerStatus), and the response goes into `out` when it is OK.
@@ -34,19 +49,10 @@ grpc::ServerUnaryReactor* ServeRaw(grpc::CallbackServerContext* ctx, std::string
                                    Handle handle) {
   Request request;
   Response response;
-  grpc::Status status;
-  if (absl::Status parsed = ParseRaw(*in, &request); !parsed.ok()) {
-    status = AnswerStatus(call, *ctx, parsed);
-  } else {
-    status = handle(request, &response);
-    if (status.ok()) {
-      if (absl::Status s = SerializeRaw(response, out); !s.ok())
-        status = AnswerStatus(call, *ctx, s);
-    }
-  }
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(status);
-  return reactor;
+  absl::Status parsed = ParseRaw(*in, &request);
+  const grpc::Status status =
+      parsed.ok() ? handle(request, &response) : AnswerStatus(call, *ctx, parsed);
+  return FinishRaw(ctx, call, status, response, out);
 }
 
 }  // namespace radsearch::server

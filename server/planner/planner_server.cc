@@ -23,7 +23,13 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   if (!registry.ok()) return registry.status();
   p->registry_ = *std::move(registry);
   p->sessions_ = std::make_unique<SessionManager>(options.sessions, p->registry_.get());
-  p->planner_service_ = std::make_unique<PlannerService>(p->sessions_.get(), &p->auth_);
+  if (options.heavy_threads >= 0) {
+    p->heavy_ = std::make_unique<server::WorkPool>(
+        options.heavy_threads > 0 ? options.heavy_threads : server::HalfTheCpus(),
+        options.max_queued_heavy);
+  }
+  p->planner_service_ =
+      std::make_unique<PlannerService>(p->sessions_.get(), &p->auth_, p->heavy_.get());
   p->registry_service_ = std::make_unique<RegistryService>(p->registry_.get(), &p->auth_);
   server::GrpcServerOptions so;
   so.listen = options.listen;
@@ -35,9 +41,9 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   p->UpdateHealth();
   spdlog::info(
       "planner listening on port {}, {}, auth {} (radsearch {}, model store {}, {} model "
-      "versions)",
+      "versions, {} thread(s) for heavy decisions)",
       p->port(), options.tls.Describe(), p->auth_.Describe(), RADSEARCH_VERSION, ro.store_dir,
-      p->registry_->List().size());
+      p->registry_->List().size(), p->heavy_ ? p->heavy_->threads() : 0);
   server::WarnAboutExposure("planner", options.listen, p->auth_, options.tls.enabled());
   if (p->registry_->List().empty()) {
     const PolicyRegistry& policies = PolicyRegistry::Global();
@@ -56,6 +62,7 @@ void PlannerServer::Shutdown() {
 
 PlannerServer::~PlannerServer() {
   Shutdown();
+  heavy_.reset();  // Empty by now: the server's shutdown waited for the calls it held.
   // The registry's poller may call UpdateHealth: stop it before the server goes.
   registry_.reset();
 }

@@ -7,6 +7,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/common/grpc_server.h"
+#include "server/common/work_pool.h"
 #include "server/planner/model_registry.h"
 #include "server/planner/planner_service.h"
 #include "server/planner/session_manager.h"
@@ -20,6 +21,12 @@ struct PlannerOptions {
   std::string store_dir;                   // Model store; empty = the shipped one.
   std::string default_model = kDefaultModelName;
   double poll_seconds = 2.0;  // How often the store is rescanned for new versions.
+  // Threads that make the heavy decisions (sessions that keep a posterior), apart from the
+  // threads that answer every other call; 0 = half the CPUs, at least 1; < 0 = none, they run
+  // with the rest (to measure what the pool is for). At most max_queued_heavy wait; more are
+  // refused with RESOURCE_EXHAUSTED.
+  int heavy_threads = 0;
+  int max_queued_heavy = 1024;
   SessionManager::Options sessions;
 };
 
@@ -44,6 +51,7 @@ class PlannerServer {
   server::Authenticator auth_;
   std::unique_ptr<ModelRegistry> registry_;
   std::unique_ptr<SessionManager> sessions_;
+  std::unique_ptr<server::WorkPool> heavy_;  // Outlives the server's calls.
   std::unique_ptr<PlannerService> planner_service_;
   std::unique_ptr<RegistryService> registry_service_;
   std::unique_ptr<server::GrpcServer> server_;

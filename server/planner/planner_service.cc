@@ -7,6 +7,7 @@
 #include "server/common/proto_convert.h"
 #include "server/common/raw_message.h"
 #include "server/common/status_util.h"
+#include "server/common/work_pool.h"
 
 namespace radsearch::planner {
 
@@ -72,6 +73,12 @@ absl::Status Observe(SessionManager* sessions, const std::string& id, const std:
   return absl::OkStatus();
 }
 
+absl::Status HeavyQueueFull(const server::WorkPool& pool) {
+  return absl::ResourceExhaustedError(absl::StrCat("the planner has ", pool.max_queued(),
+                                                   " heavy decisions (bayes sessions) waiting "
+                                                   "already; try again shortly"));
+}
+
 // AnswerStatus; a refused call on a session (a non-empty `session_id`) names the session in
 // its log line, since the refusal itself may not. The name is built only for a refusal.
 grpc::Status Answer(std::string_view call, const grpc::ServerContextBase& ctx,
@@ -119,6 +126,13 @@ class SurveyReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grp
               ? Start(service_->sessions_, owner_, request_.start(), response_.mutable_started())
               : absl::FailedPreconditionError("this Survey has already started its search");
       if (status.ok()) session_id_ = response_.started().session_id();
+    } else if (request_.has_measurement() && !session_id_.empty() && service_->heavy_ != nullptr &&
+               service_->sessions_->HeavyDecisions(session_id_)) {
+      // A heavy decision waits for the pool; the answer is written from there.
+      busy_ = true;
+      if (service_->heavy_->TrySubmit([this] { ObserveOffThread(); })) return;
+      busy_ = false;
+      status = HeavyQueueFull(*service_->heavy_);
     } else if (request_.has_measurement()) {
       status = session_id_.empty() ? absl::FailedPreconditionError(
                                          "a Survey's first message must be a StartSearchRequest")
@@ -127,6 +141,20 @@ class SurveyReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grp
     } else {
       status = absl::InvalidArgumentError("SurveyRequest carries neither start nor measurement");
     }
+    Respond(status);
+  }
+
+  // The measurement of request_, observed on the heavy-decision pool.
+  void ObserveOffThread() {
+    std::unique_lock lock(mu_);
+    busy_ = false;
+    if (stop_wanted_) return Close(ShuttingDown());
+    Respond(Observe(service_->sessions_, session_id_, owner_, request_.measurement(),
+                    response_.mutable_guidance()));
+  }
+
+  // With mu_ held: writes response_ when `status` is OK, else ends the stream with it.
+  void Respond(absl::Status status) {
     if (status.ok()) status = server::SerializeRaw(response_, &raw_response_);
     if (!status.ok()) return Close(Answer("Survey", *ctx_, status, session_id_));
     writing_ = true;
@@ -147,7 +175,7 @@ class SurveyReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grp
     std::unique_lock lock(mu_);
     if (finished_) return;
     stop_wanted_ = true;
-    if (!writing_) Close(ShuttingDown());
+    if (!writing_ && !busy_) Close(ShuttingDown());
   }
 
   void OnDone() override {
@@ -174,7 +202,8 @@ class SurveyReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grp
   std::mutex mu_;
   bool finished_ = false;     // Finish has been called.
   bool writing_ = false;      // An answer is being written.
-  bool stop_wanted_ = false;  // Stop() came while writing.
+  bool stop_wanted_ = false;  // Stop() came while writing or observing.
+  bool busy_ = false;         // A measurement is being observed on the heavy-decision pool.
   std::string owner_;         // The caller's identity.
   std::string session_id_;
   grpc::ByteBuffer raw_request_;   // As read; parsed into request_.
@@ -205,9 +234,27 @@ grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* ctx,
                                                   const grpc::ByteBuffer* request,
                                                   grpc::ByteBuffer* response) {
-  return server::ServeRaw<v1::ObserveRequest, v1::Guidance>(
-      ctx, "Observe", request, response,
-      [this, ctx](const v1::ObserveRequest& r, v1::Guidance* out) { return Handle(ctx, &r, out); });
+  auto parsed = std::make_shared<v1::ObserveRequest>();
+  if (absl::Status s = server::ParseRaw(*request, parsed.get()); !s.ok()) {
+    return server::FinishRaw(ctx, "Observe", server::AnswerStatus("Observe", *ctx, s),
+                             v1::Guidance(), response);
+  }
+  if (heavy_ == nullptr || !sessions_->HeavyDecisions(parsed->session_id())) {
+    v1::Guidance guidance;
+    const grpc::Status status = Handle(ctx, parsed.get(), &guidance);
+    return server::FinishRaw(ctx, "Observe", status, guidance, response);
+  }
+  // A heavy decision waits for the pool, not for gRPC's threads.
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  const bool queued = heavy_->TrySubmit([this, ctx, parsed, response, reactor] {
+    v1::Guidance guidance;
+    const grpc::Status status = Handle(ctx, parsed.get(), &guidance);
+    server::FinishRaw(ctx, "Observe", status, guidance, response, reactor);
+  });
+  if (!queued) {
+    reactor->Finish(Answer("Observe", *ctx, HeavyQueueFull(*heavy_), parsed->session_id()));
+  }
+  return reactor;
 }
 
 grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,

@@ -8,6 +8,7 @@
 
 #include "radsearch/v1/radsearch.grpc.pb.h"
 #include "server/common/auth.h"
+#include "server/common/work_pool.h"
 #include "server/planner/model_registry.h"
 #include "server/planner/session_manager.h"
 
@@ -31,9 +32,11 @@ using RegistryServiceBase = v1::ModelRegistry::WithRawCallbackMethod_ListModels<
 // Bytes that are not the request get INVALID_ARGUMENT; on a Survey, that ends the stream.
 class PlannerService final : public PlannerServiceBase {
  public:
-  // Both must outlive the service.
-  PlannerService(SessionManager* sessions, const server::Authenticator* auth)
-      : sessions_(sessions), auth_(auth) {}
+  // All must outlive the service. Observe calls of sessions with heavy decisions
+  // (SessionManager::HeavyDecisions) run on `heavy` when it is given, inline otherwise.
+  PlannerService(SessionManager* sessions, const server::Authenticator* auth,
+                 server::WorkPool* heavy = nullptr)
+      : sessions_(sessions), auth_(auth), heavy_(heavy) {}
 
   grpc::ServerUnaryReactor* StartSearch(grpc::CallbackServerContext* ctx,
                                         const grpc::ByteBuffer* request,
@@ -72,6 +75,7 @@ class PlannerService final : public PlannerServiceBase {
 
   SessionManager* sessions_;
   const server::Authenticator* auth_;
+  server::WorkPool* heavy_;
   std::mutex mu_;
   bool stopping_ = false;             // Guarded by mu_.
   std::set<SurveyReactor*> surveys_;  // The open ones; guarded by mu_.

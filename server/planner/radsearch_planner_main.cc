@@ -47,6 +47,11 @@ int Main(int argc, char** argv) {
                  "that node's square (models/session/search_session.h)")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
+  app.add_option("--heavy-threads", options.heavy_threads,
+                 "threads for the heavy decisions of sessions that keep a posterior (bayes), so "
+                 "that they cannot hold up the cheap ones; 0 = half the CPUs")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   app.add_option("--poll-seconds", options.poll_seconds,
                  "how often the store is rescanned for new versions")
       ->capture_default_str()

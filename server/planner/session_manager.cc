@@ -35,6 +35,7 @@ struct SessionManager::Session {
   std::unique_ptr<SearchSession> search;
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   bool large = false;                        // Counted in large_live_.
+  bool heavy = false;                        // PolicyInfo::heavy_decisions.
   Clock::time_point last_active;
 };
 
@@ -181,6 +182,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
                              SearchSession::Create(area, std::move(policy), std::move(so)));
   session->last_active = options_.clock();
   session->owner = params.owner;
+  session->heavy = r.info->heavy_decisions;
   RADSEARCH_RETURN_IF_ERROR(Admit(session, r.policy));
 
   StartResult result{session->id, r.policy, "", 0};
@@ -252,6 +254,13 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
                                      r.final_estimate->intensity_cps)
                    : "");
   return r;
+}
+
+bool SessionManager::HeavyDecisions(const std::string& session_id) {
+  Shard& shard = ShardOf(session_id);
+  std::lock_guard<std::mutex> lock(shard.mu);
+  auto it = shard.sessions.find(session_id);
+  return it != shard.sessions.end() && it->second->heavy;
 }
 
 int SessionManager::SweepIdle() {

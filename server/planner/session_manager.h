@@ -107,6 +107,10 @@ class SessionManager {
   absl::StatusOr<EndResult> EndSearch(const std::string& session_id, const std::string& owner,
                                       bool refine = false);
 
+  // Whether the session's decisions are heavy (PolicyInfo::heavy_decisions: bayes). False
+  // for an unknown id.
+  bool HeavyDecisions(const std::string& session_id);
+
   // Frees sessions idle for longer than the timeout; returns how many.
   int SweepIdle();
 

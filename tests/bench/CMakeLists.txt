@@ -17,4 +17,5 @@ target_link_libraries(radsearch-bench-planner PRIVATE radsearch_planner radsearc
 target_include_directories(radsearch-bench-planner PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(radsearch-bench-planner PRIVATE
   RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
-add_test(NAME bench_planner_smoke COMMAND radsearch-bench-planner --sessions 100 --seconds 0.5 --searches 5)
+add_test(NAME bench_planner_smoke COMMAND radsearch-bench-planner --sessions 100 --seconds 0.5 --searches 5
+         --heavy-sessions 1)

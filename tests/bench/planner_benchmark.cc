@@ -1,7 +1,9 @@
-// Planner figures: the server-side cost of one Observe, memory per idle session, and the
-// Observe latency and throughput a client sees over loopback gRPC.
+// Planner figures: the server-side cost of one Observe, memory per idle session, the Observe
+// latency and throughput a client sees over loopback gRPC, and a cheap session's latency while
+// heavy (bayes, 64 x 64) sessions loop, with the heavy-decision pool and without it.
 //
-//   build/tests/bench/radsearch-bench-planner [--sessions 10000] [--seconds 10]
+//   build/tests/bench/radsearch-bench-planner [--sessions 10000] [--seconds 10] [--heavy-sessions
+//   6]
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -12,6 +14,7 @@
 #include <fstream>
 #include <numeric>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "client/load_generator.h"
@@ -126,11 +129,44 @@ void Loopback(planner::PlannerServer& server, int sessions, double seconds,
       r->p99_us, static_cast<long long>(r->errors));
 }
 
+// A cheap session's Observe latency alone, then while `heavy` bayes sessions on 64 x 64 loop
+// (their decisions run on the planner's heavy-decision pool).
+void Starvation(planner::PlannerServer& server, int heavy, double seconds) {
+  const std::shared_ptr<grpc::Channel> channel =
+      *server::MakeClientChannel("127.0.0.1:" + std::to_string(server.port()), {});
+  client::LoadOptions cheap;
+  cheap.sessions = 1;
+  cheap.seconds = seconds;
+  cheap.policy = "dqn";
+  absl::StatusOr<client::LoadReport> idle = client::RunLoad(channel, cheap);
+  client::LoadOptions bayes;
+  bayes.sessions = heavy;
+  bayes.seconds = seconds + 3.0;
+  bayes.policy = "bayes";
+  bayes.area = Area::Empty(64, 64);
+  absl::StatusOr<client::LoadReport> loaded_heavy;
+  std::thread load([&] { loaded_heavy = client::RunLoad(channel, bayes); });
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // The bayes sessions are under way.
+  absl::StatusOr<client::LoadReport> loaded = client::RunLoad(channel, cheap);
+  load.join();
+  if (!idle.ok() || !loaded.ok() || !loaded_heavy.ok()) {
+    std::printf("starvation run failed\n");
+    return;
+  }
+  std::printf(
+      "starvation: dqn Observe p50 %.0f us (p99 %.0f) alone, %.0f us (p99 %.0f) while %d bayes "
+      "sessions on 64 x 64 loop (%.1f observations/s, p50 %.1f ms): %.2fx\n",
+      idle->p50_us, idle->p99_us, loaded->p50_us, loaded->p99_us, heavy,
+      loaded_heavy->observations_per_second, loaded_heavy->p50_us / 1000.0,
+      loaded->p50_us / idle->p50_us);
+}
+
 int Main(int argc, char** argv) {
   int idle = 10000;
   double seconds = 10.0;
   int searches = 500;
   std::string tls_dir = RADSEARCH_TLS_DIR;
+  int heavy = 6;
   CLI::App app{"radsearch-bench-planner: planner speed and memory figures"};
   app.add_option("--sessions", idle, "idle sessions for the memory figure")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring time of each loopback run")
@@ -140,6 +176,9 @@ int Main(int argc, char** argv) {
   app.add_option("--tls-dir", tls_dir,
                  "folder of ca.pem, server.pem / .key and client.pem / .key for the mutual-TLS "
                  "runs (the test certificates by default; empty: no TLS runs)")
+      ->capture_default_str();
+  app.add_option("--heavy-sessions", heavy,
+                 "bayes sessions on 64 x 64 looping in the starvation run (0: no such run)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::printf("radsearch-bench-planner on %s\n", MachineDescription().c_str());
@@ -159,6 +198,18 @@ int Main(int argc, char** argv) {
   IdleMemory((*server)->sessions(), idle);
   Loopback(**server, 1, seconds);
   Loopback(**server, 64, seconds);
+  if (heavy > 0) {
+    Starvation(**server, heavy, seconds);
+    // The same without the pool: the heavy decisions on gRPC's threads with the rest.
+    planner::PlannerOptions inline_heavy = po;
+    inline_heavy.heavy_threads = -1;
+    absl::StatusOr<std::unique_ptr<planner::PlannerServer>> unpooled =
+        planner::PlannerServer::Create(inline_heavy);
+    if (unpooled.ok()) {
+      std::printf("without the heavy-decision pool: ");
+      Starvation(**unpooled, heavy, seconds);
+    }
+  }
   if (tls_dir.empty()) return 0;
 
   // The same load over mutual TLS: what a planner serving detectors over a network pays.

@@ -1,5 +1,5 @@
 foreach(t log_budget log_text status_util proto_convert grpc_server periodic_task tls identity
-    raw_message
+    raw_message work_pool
     secure_random)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)

@@ -366,6 +366,50 @@ TEST_F(PlannerServiceTest, ACorruptSurveyMessageEndsTheStreamWithInvalidArgument
   EXPECT_EQ(server_->sessions().live_sessions(), 0);  // Its session ended with it.
 }
 
+TEST(PlannerHeavyDecisionsTest, AFullHeavyQueueRefusesHeavyDecisionsOnly) {
+  PlannerOptions o;
+  o.max_queued_heavy = 0;  // Every heavy decision finds the queue full.
+  std::unique_ptr<PlannerServer> server = testing::StartPlanner(o);
+  client::PlannerClient c(client::MakeChannel(testing::Loopback(server->port())));
+  v1::StartSearchRequest r;
+  *r.mutable_area() = AreaToProto(Area::Empty(10, 10));
+  r.set_policy("bayes");
+  absl::StatusOr<v1::StartSearchResponse> bayes = c.StartSearch(r);
+  ASSERT_TRUE(bayes.ok()) << bayes.status();
+  const absl::Status full = c.Observe(bayes->session_id(), {{0, 0}, 30, 1}).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(full)) << full;
+  EXPECT_NE(full.message().find("heavy decisions"), std::string::npos) << full;
+  r.set_policy("gradient");
+  absl::StatusOr<v1::StartSearchResponse> cheap = c.StartSearch(r);
+  ASSERT_TRUE(cheap.ok());
+  EXPECT_TRUE(c.Observe(cheap->session_id(), {{0, 0}, 30, 1}).ok());
+}
+
+TEST_F(PlannerServiceTest, HeavyDecisionsAreAnsweredFromTheirPool) {
+  v1::StartSearchRequest r = Start();
+  r.set_policy("bayes");
+  absl::StatusOr<v1::StartSearchResponse> s = client_->StartSearch(r);
+  ASSERT_TRUE(s.ok()) << s.status();
+  absl::StatusOr<v1::Guidance> g = client_->Observe(s->session_id(), {{0, 0}, 30, 1});
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_NE(g->next_move(), v1::MOVE_UNSPECIFIED);
+  // And on a Survey stream.
+  grpc::ClientContext ctx;
+  auto stream = client_->planner().Survey(&ctx);
+  v1::SurveyRequest req;
+  *req.mutable_start() = r;
+  v1::SurveyResponse resp;
+  ASSERT_TRUE(stream->Write(req) && stream->Read(&resp));
+  req.Clear();
+  *req.mutable_measurement()->mutable_position() = CellToProto({0, 0});
+  req.mutable_measurement()->set_counts(30);
+  req.mutable_measurement()->set_dwell_seconds(1);
+  ASSERT_TRUE(stream->Write(req) && stream->Read(&resp));
+  EXPECT_TRUE(resp.has_guidance());
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
 TEST_F(PlannerServiceTest, AStoppingPlannerEndsItsSurveysWithUnavailable) {
   const std::unique_ptr<StartedSurvey> survey = StartSurvey();
   ASSERT_TRUE(survey->ok);
