@@ -1,5 +1,6 @@
 #include "server/planner/session_manager.h"
 
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -242,7 +243,10 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
     shard.sessions.erase(it);
   }
   live_.fetch_sub(1);
-  if (s->large) large_live_.fetch_sub(1);
+  if (s->large) {
+    large_live_.fetch_sub(1);
+    trim_wanted_ = true;
+  }
   std::lock_guard<std::mutex> lock(s->mu);
   EndResult r;
   r.steps = s->search->state().steps();
@@ -280,12 +284,21 @@ int SessionManager::SweepIdle() {
         session_lock.unlock();
         it = shard.sessions.erase(it);
         live_.fetch_sub(1);
-        if (large) large_live_.fetch_sub(1);
+        if (large) {
+          large_live_.fetch_sub(1);
+          trim_wanted_ = true;
+        }
         ++freed;
       } else {
         ++it;
       }
     }
+  }
+  // A large session frees megabytes that malloc keeps for itself unless asked to give them
+  // back; asking costs a walk over the heap, so it is done here, once for all that ended.
+  if (trim_wanted_.exchange(false)) {
+    malloc_trim(0);
+    ++memory_trims_;
   }
   return freed;
 }

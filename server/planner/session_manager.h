@@ -111,8 +111,12 @@ class SessionManager {
   // for an unknown id.
   bool HeavyDecisions(const std::string& session_id);
 
-  // Frees sessions idle for longer than the timeout; returns how many.
+  // Frees sessions idle for longer than the timeout, and returns the memory of the large
+  // sessions that ended since the last sweep to the system (malloc_trim); returns how many
+  // sessions it freed.
   int SweepIdle();
+  // How many sweeps gave memory back.
+  std::int64_t memory_trims() const { return memory_trims_.load(); }
 
   int live_sessions() const { return live_.load(); }
 
@@ -151,6 +155,8 @@ class SessionManager {
   Shard shards_[kShards];
   std::atomic<int> live_{0};
   std::atomic<int> large_live_{0};
+  std::atomic<bool> trim_wanted_{false};  // A large session ended since the last sweep.
+  std::atomic<std::int64_t> memory_trims_{0};
   CandidateGridCache grids_;
   std::unique_ptr<server::PeriodicTask> sweeper_;  // Last: stops first.
 };

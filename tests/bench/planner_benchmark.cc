@@ -105,6 +105,10 @@ void IdleMemory(planner::SessionManager& sessions, int n) {
       n, (after - before) / n, (after - before) / n / 1024.0, before / 1048576.0,
       after / 1048576.0);
   for (const std::string& id : ids) sessions.EndSearch(id, kRover).IgnoreError();
+  const double ended = ResidentBytes();
+  sessions.SweepIdle();  // Gives the ended sessions' memory back.
+  std::printf("after they end: RSS %.1f MiB, and %.1f MiB after the next sweep\n",
+              ended / 1048576.0, ResidentBytes() / 1048576.0);
 }
 
 // One load run over a channel with `tls`; `security` names it in the figures' line.

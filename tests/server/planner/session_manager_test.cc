@@ -74,6 +74,25 @@ TEST_F(SessionManagerTest, ASessionAnswersOnlyTheIdentityThatStartedIt) {
   EXPECT_TRUE(m->EndSearch(r->session_id, kRover).ok());
 }
 
+TEST_F(SessionManagerTest, TheMemoryOfEndedLargeSessionsGoesBackAtTheNextSweep) {
+  auto m = Make();
+  absl::StatusOr<StartResult> r = m->StartSearch(Params("bayes"));
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(m->Observe(r->session_id, kRover, {{0, 0}, 30.0, 1.0}).ok());
+  m->SweepIdle();
+  EXPECT_EQ(m->memory_trims(), 0);  // Nothing ended yet.
+  ASSERT_TRUE(m->EndSearch(r->session_id, kRover).ok());
+  m->SweepIdle();
+  EXPECT_EQ(m->memory_trims(), 1);
+  m->SweepIdle();
+  EXPECT_EQ(m->memory_trims(), 1);
+  // A small session's end asks for nothing.
+  r = m->StartSearch(Params("gradient"));
+  ASSERT_TRUE(m->EndSearch(r->session_id, kRover).ok());
+  m->SweepIdle();
+  EXPECT_EQ(m->memory_trims(), 1);
+}
+
 struct BadStart {
   const char* name;
   std::function<void(StartParams&)> change;
