@@ -11,6 +11,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "server/common/auth.h"
 #include "tests/client/cli/cli_fixture.h"
 
 namespace radsearch::client {
@@ -68,6 +69,32 @@ TEST_F(RadsearchCliTest, AddressesComeFromTheEnvironmentAndServerWins) {
                           bin + " jobs list --json");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::array());
+}
+
+TEST_F(RadsearchCliTest, ATokenFileIsSentWithEveryCall) {
+  std::ofstream(dir_.str() + "/rover.token") << "secret-of-rover\n";
+  std::ofstream(dir_.str() + "/auth.json")
+      << R"({"identities": [{"name": "rover", "role": "detector", "token_sha256": ")" +
+             server::Sha256Hex("secret-of-rover") + R"("}]})";
+  planner::PlannerOptions po;
+  po.listen = "127.0.0.1:0";
+  po.store_dir = store_;
+  po.auth_file = dir_.str() + "/auth.json";
+  std::unique_ptr<planner::PlannerServer> guarded = *planner::PlannerServer::Create(po);
+  const std::string server = " --server 127.0.0.1:" + std::to_string(guarded->port());
+  const Result without = Cli("policies" + server);
+  EXPECT_EQ(without.code, 1);
+  EXPECT_NE(without.err.find("UNAUTHENTICATED"), std::string::npos) << without.err;
+  const Result with = Cli("policies --token-file " + dir_.str() + "/rover.token" + server);
+  EXPECT_EQ(with.code, 0) << with.err;
+  EXPECT_NE(with.out.find("bayes"), std::string::npos);
+  const Result by_env = testing::RunCommand(
+      "RADSEARCH_TOKEN_FILE=" + dir_.str() + "/rover.token " + RADSEARCH_CLI_BIN +
+      " search --layout empty --source 6.5,7.5 --seed 3" + server);
+  EXPECT_EQ(by_env.code, 0) << by_env.err;
+  const Result missing = Cli("policies --token-file " + dir_.str() + "/nope" + server);
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.err.find("--token-file"), std::string::npos) << missing.err;
 }
 
 }  // namespace
