@@ -33,8 +33,15 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(radsearch::Positive());
   app.add_option("--max-large-sessions", options.sessions.max_large_sessions,
-                 "of them, sessions that keep a posterior over the source (bayes: ~1 MB each; dqn "
-                 "with a source-plane model: ~0.3 MB)")
+                 "of them, sessions that keep a posterior over the source (bayes; dqn with a "
+                 "source-plane model)")
+      ->capture_default_str()
+      ->check(radsearch::Positive());
+  double session_memory_mib = options.sessions.max_session_memory_bytes / 1048576.0;
+  app.add_option("--max-session-memory", session_memory_mib,
+                 "MiB the live sessions may hold together, by each one's estimate at its start "
+                 "from its policy, area and max_steps (bayes on 64 x 64 for 100 moves: ~365 MiB; "
+                 "on 10 x 10: ~9 MiB); a search past it is refused with RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(radsearch::Positive());
   app.add_option("--session-idle-timeout", options.sessions.idle_timeout_seconds,
@@ -60,6 +67,8 @@ int Main(int argc, char** argv) {
     return *done;
   }
 
+  options.sessions.max_session_memory_bytes =
+      static_cast<std::int64_t>(session_memory_mib * 1048576.0);
   using radsearch::planner::PlannerServer;
   return radsearch::server::ServeUntilSignal<PlannerServer>(
       "planner", server_flags, [&options] { return PlannerServer::Create(options); },

@@ -37,6 +37,7 @@ struct SessionManager::Session {
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   bool large = false;                        // Counted in large_live_.
   bool heavy = false;                        // PolicyInfo::heavy_decisions.
+  std::int64_t bytes = 0;                    // EstimatedSessionBytes, reserved.
   Clock::time_point last_active;
 };
 
@@ -126,27 +127,54 @@ absl::StatusOr<std::unique_ptr<Policy>> SessionManager::MakePolicy(
   return PolicyRegistry::Global().Create(r.policy, popts);
 }
 
+std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, const Area& area,
+                                   int max_steps) {
+  const std::int64_t nodes = std::int64_t{area.width()} * area.height();
+  const std::int64_t visited = std::min<std::int64_t>(std::int64_t{max_steps} + 1, nodes);
+  if (heavy_decisions) return nodes * (32 << 10) + 600 * nodes * visited;
+  if (keeps_posterior) return nodes * (3 << 10) + 60 * nodes * visited;
+  return (8 << 10) + 64 * std::int64_t{max_steps};
+}
+
+void SessionManager::Release(const Session& session) {
+  live_.fetch_sub(1);
+  reserved_bytes_.fetch_sub(session.bytes);
+  if (session.large) {
+    large_live_.fetch_sub(1);
+    trim_wanted_ = true;
+  }
+}
+
 absl::Status SessionManager::Admit(const std::shared_ptr<Session>& session,
                                    const std::string& policy) {
-  // Reserve the slots; a race past a cap is undone here.
+  // Reserve the slots and the memory; a race past a cap is undone here.
   session->large = session->search->policy().KeepsPosterior();
+  const std::int64_t reserved = reserved_bytes_.fetch_add(session->bytes);
+  if (reserved + session->bytes > options_.max_session_memory_bytes) {
+    reserved_bytes_.fetch_sub(session->bytes);
+    const auto mib = [](std::int64_t b) { return absl::StrFormat("%.1f MiB", b / 1048576.0); };
+    return absl::ResourceExhaustedError(
+        absl::StrCat("this '", policy, "' search would hold up to an estimated ",
+                     mib(session->bytes), ", and the planner's live sessions hold ", mib(reserved),
+                     " of its ", mib(options_.max_session_memory_bytes),
+                     " (--max-session-memory); end finished searches, or ask for fewer max_steps"));
+  }
   if (session->large && large_live_.fetch_add(1) >= options_.max_large_sessions) {
     large_live_.fetch_sub(1);
+    reserved_bytes_.fetch_sub(session->bytes);
     return absl::ResourceExhaustedError(absl::StrCat(
         "the planner holds its maximum of ", options_.max_large_sessions, " live '", policy,
         "' sessions (each keeps a posterior over the source); end finished searches or use "
         "another policy"));
   }
   if (live_.fetch_add(1) >= options_.max_sessions) {
-    live_.fetch_sub(1);
-    if (session->large) large_live_.fetch_sub(1);
+    Release(*session);
     return absl::ResourceExhaustedError(
         absl::StrCat("the planner holds its maximum of ", options_.max_sessions, " live sessions"));
   }
   absl::StatusOr<std::string> id = server::SecureRandomHex(kSessionIdBytes);
   if (!id.ok()) {
-    live_.fetch_sub(1);
-    if (session->large) large_live_.fetch_sub(1);
+    Release(*session);
     return id.status();
   }
   session->id = *std::move(id);
@@ -184,6 +212,8 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->last_active = options_.clock();
   session->owner = params.owner;
   session->heavy = r.info->heavy_decisions;
+  session->bytes = EstimatedSessionBytes(session->heavy, session->search->policy().KeepsPosterior(),
+                                         area, r.max_steps);
   RADSEARCH_RETURN_IF_ERROR(Admit(session, r.policy));
 
   StartResult result{session->id, r.policy, "", 0};
@@ -242,11 +272,7 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
     s = std::move(it->second);
     shard.sessions.erase(it);
   }
-  live_.fetch_sub(1);
-  if (s->large) {
-    large_live_.fetch_sub(1);
-    trim_wanted_ = true;
-  }
+  Release(*s);
   std::lock_guard<std::mutex> lock(s->mu);
   EndResult r;
   r.steps = s->search->state().steps();
@@ -280,14 +306,9 @@ int SessionManager::SweepIdle() {
       if (session_lock.owns_lock() && now - it->second->last_active > timeout) {
         spdlog::info("session {} freed after {:.0f} s idle ({} moves)", it->first,
                      options_.idle_timeout_seconds, it->second->search->state().steps());
-        const bool large = it->second->large;
+        Release(*it->second);
         session_lock.unlock();
         it = shard.sessions.erase(it);
-        live_.fetch_sub(1);
-        if (large) {
-          large_live_.fetch_sub(1);
-          trim_wanted_ = true;
-        }
         ++freed;
       } else {
         ++it;

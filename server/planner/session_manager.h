@@ -62,6 +62,17 @@ struct EndResult {
   bool refined = false;                          // final_estimate is the full ML estimate.
 };
 
+// The most a session is estimated to hold, bytes, from its policy's kind, its area's nodes N
+// and the most nodes it may visit V = min(max_steps + 1, N): for a policy with heavy decisions
+// (bayes) 32 KiB x N for its posterior and 600 B x N x V for what each visited node adds;
+// for one that keeps a posterior otherwise (dqn with a source plane) 3 KiB x N and
+// 60 B x N x V; for any other 8 KiB and 64 B a move. An upper bound of what was measured:
+// bayes about 1 MB and 40 KB a visited node on 10 x 10, and on 64 x 64 132 MB after its first
+// measurement, 370 MB after 100 moves and 755 MB after 400; dqn with a source plane 0.3 MB
+// and 6 KB a visited node on 10 x 10.
+std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, const Area& area,
+                                   int max_steps);
+
 class SessionManager {
  public:
   struct Options {
@@ -70,6 +81,9 @@ class SessionManager {
     // keeps ~1 MB and grows by ~40 KB per visited node on 10 x 10; dqn with a model that
     // reads the source plane ~0.3 MB and ~6 KB per visited node).
     int max_large_sessions = 256;
+    // What the live sessions may hold together, by EstimatedSessionBytes; a search that would
+    // pass it is refused with RESOURCE_EXHAUSTED naming the numbers.
+    std::int64_t max_session_memory_bytes = std::int64_t{4} << 30;
     double idle_timeout_seconds = 600.0;  // A session untouched this long is freed.
     std::string default_policy = "dqn";
     double default_background_cps = 25.0;
@@ -119,6 +133,8 @@ class SessionManager {
   std::int64_t memory_trims() const { return memory_trims_.load(); }
 
   int live_sessions() const { return live_.load(); }
+  // The live sessions' EstimatedSessionBytes, together.
+  std::int64_t reserved_bytes() const { return reserved_bytes_.load(); }
 
   // Thread-safe: every method may be called from any thread; calls on one session are
   // serialised by its own lock, calls on different sessions run in parallel.
@@ -149,12 +165,15 @@ class SessionManager {
   Shard& ShardOf(const std::string& id);
   // The session `id` when `owner` started it, else null.
   std::shared_ptr<Session> Find(const std::string& id, const std::string& owner);
+  // Takes a session that has left the map out of the caps and the memory budget.
+  void Release(const Session& session);
 
   Options options_;
   const ModelRegistry* registry_;
   Shard shards_[kShards];
   std::atomic<int> live_{0};
   std::atomic<int> large_live_{0};
+  std::atomic<std::int64_t> reserved_bytes_{0};
   std::atomic<bool> trim_wanted_{false};  // A large session ended since the last sweep.
   std::atomic<std::int64_t> memory_trims_{0};
   CandidateGridCache grids_;

@@ -192,6 +192,7 @@ int Main(int argc, char** argv) {
   po.listen = "127.0.0.1:0";
   po.sessions.max_sessions = idle + 100;
   po.sessions.max_large_sessions = idle + 100;  // A default model may keep a posterior.
+  po.sessions.max_session_memory_bytes = std::int64_t{1} << 40;
   absl::StatusOr<std::unique_ptr<planner::PlannerServer>> server =
       planner::PlannerServer::Create(po);
   if (!server.ok()) {

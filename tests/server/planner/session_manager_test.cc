@@ -93,6 +93,34 @@ TEST_F(SessionManagerTest, TheMemoryOfEndedLargeSessionsGoesBackAtTheNextSweep) 
   EXPECT_EQ(m->memory_trims(), 1);
 }
 
+TEST_F(SessionManagerTest, ASearchPastTheMemoryBudgetIsRefusedNamingTheNumbers) {
+  SessionManager::Options o;
+  o.max_session_memory_bytes = 500 << 20;
+  auto m = Make(o);
+  StartParams big = Params("bayes");
+  big.area = Area::Empty(64, 64);
+  big.max_steps = 100;  // An estimated 365 MiB: one fits, two do not.
+  const std::int64_t one = EstimatedSessionBytes(true, true, big.area, 100);
+  EXPECT_GT(one, 360 << 20);
+  EXPECT_LT(one, 370 << 20);
+  absl::StatusOr<StartResult> first = m->StartSearch(big);
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_EQ(m->reserved_bytes(), one);
+  const absl::Status second = m->StartSearch(big).status();
+  EXPECT_TRUE(absl::IsResourceExhausted(second)) << second;
+  EXPECT_NE(second.message().find("this 'bayes' search would hold up to an estimated 364.7 MiB, "
+                                  "and the planner's live sessions hold 364.7 MiB of its 500.0 "
+                                  "MiB (--max-session-memory)"),
+            std::string::npos)
+      << second;
+  // Small searches still fit, and the budget comes back when the big one ends.
+  ASSERT_TRUE(m->StartSearch(Params("gradient")).ok());
+  ASSERT_TRUE(m->EndSearch(first->session_id, kRover).ok());
+  EXPECT_TRUE(m->StartSearch(big).ok());
+  EXPECT_LT(EstimatedSessionBytes(true, true, OneWallArea(), 100), 10 << 20);
+  EXPECT_LT(EstimatedSessionBytes(false, false, Area::Empty(64, 64), 512), 64 << 10);
+}
+
 struct BadStart {
   const char* name;
   std::function<void(StartParams&)> change;
