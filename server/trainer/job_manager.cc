@@ -112,6 +112,7 @@ absl::Status JobManager::Recover() {
       continue;
     }
     if (unjournaled_end) {
+      e.end_marked = true;
       e.job.set_state(*unjournaled_end);
       e.job.set_message(absl::StrCat(
           server::JobStateName(*unjournaled_end),
@@ -184,8 +185,9 @@ void JobManager::Changed(Entry& e) {
                            server::JobStateName(e.job.state()), std::strerror(errno));
         }
       }
-    } else {
+    } else if (e.end_marked) {
       for (v1::JobState end : kEnds) fs::remove(dir + "/" + EndMarker(end), ec);
+      e.end_marked = false;
     }
   }
   changed_.notify_all();

@@ -94,7 +94,8 @@ class JobManager {
     v1::Job job;
     std::int64_t revision = 0;
     bool cancel = false;
-    bool resume = false;  // Continue from the checkpoint in its training folder.
+    bool resume = false;      // Continue from the checkpoint in its training folder.
+    bool end_marked = false;  // Its end is in a job.json.<state>, until job.json says it.
   };
 
   explicit JobManager(Options options) : options_(std::move(options)) {}
