@@ -131,7 +131,7 @@ std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, c
                                    int max_steps) {
   const std::int64_t nodes = std::int64_t{area.width()} * area.height();
   const std::int64_t visited = std::min<std::int64_t>(std::int64_t{max_steps} + 1, nodes);
-  if (heavy_decisions) return nodes * (32 << 10) + 600 * nodes * visited;
+  if (heavy_decisions) return nodes * (32 << 10) + 700 * nodes * visited;
   if (keeps_posterior) return nodes * (3 << 10) + 60 * nodes * visited;
   return (8 << 10) + 64 * std::int64_t{max_steps};
 }

@@ -64,12 +64,13 @@ struct EndResult {
 
 // The most a session is estimated to hold, bytes, from its policy's kind, its area's nodes N
 // and the most nodes it may visit V = min(max_steps + 1, N): for a policy with heavy decisions
-// (bayes) 32 KiB x N for its posterior and 600 B x N x V for what each visited node adds;
+// (bayes) 32 KiB x N for its posterior and 700 B x N x V for what each visited node adds;
 // for one that keeps a posterior otherwise (dqn with a source plane) 3 KiB x N and
 // 60 B x N x V; for any other 8 KiB and 64 B a move. An upper bound of what was measured:
-// bayes about 1 MB and 40 KB a visited node on 10 x 10, and on 64 x 64 132 MB after its first
-// measurement, 370 MB after 100 moves and 755 MB after 400; dqn with a source plane 0.3 MB
-// and 6 KB a visited node on 10 x 10.
+// bayes about 1 MB and 40 KB a visited node on 10 x 10; a planner's peak RSS grew by 101 MB
+// over one 92-move bayes search on an open 32 x 32 area and by 422 MB over a 100-move one on
+// 64 x 64 (estimates: 106 and 424 MB); dqn with a source plane 0.3 MB and 6 KB a visited node
+// on 10 x 10.
 std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, const Area& area,
                                    int max_steps);
 

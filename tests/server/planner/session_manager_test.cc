@@ -99,17 +99,17 @@ TEST_F(SessionManagerTest, ASearchPastTheMemoryBudgetIsRefusedNamingTheNumbers) 
   auto m = Make(o);
   StartParams big = Params("bayes");
   big.area = Area::Empty(64, 64);
-  big.max_steps = 100;  // An estimated 365 MiB: one fits, two do not.
+  big.max_steps = 100;  // An estimated 404 MiB: one fits, two do not.
   const std::int64_t one = EstimatedSessionBytes(true, true, big.area, 100);
-  EXPECT_GT(one, 360 << 20);
-  EXPECT_LT(one, 370 << 20);
+  EXPECT_GT(one, 400 << 20);
+  EXPECT_LT(one, 410 << 20);
   absl::StatusOr<StartResult> first = m->StartSearch(big);
   ASSERT_TRUE(first.ok()) << first.status();
   EXPECT_EQ(m->reserved_bytes(), one);
   const absl::Status second = m->StartSearch(big).status();
   EXPECT_TRUE(absl::IsResourceExhausted(second)) << second;
-  EXPECT_NE(second.message().find("this 'bayes' search would hold up to an estimated 364.7 MiB, "
-                                  "and the planner's live sessions hold 364.7 MiB of its 500.0 "
+  EXPECT_NE(second.message().find("this 'bayes' search would hold up to an estimated 404.2 MiB, "
+                                  "and the planner's live sessions hold 404.2 MiB of its 500.0 "
                                   "MiB (--max-session-memory)"),
             std::string::npos)
       << second;
