@@ -53,23 +53,28 @@ bool CrossesOpenSquare(Point a, Point b, Cell c) {
 
 bool SegmentBlocked(const Area& area, Point from, Point to) {
   if (area.num_walls() == 0) return false;
-  // Only squares that meet the segment's bounding box can block it.
-  const int x0 = std::max(0, static_cast<int>(std::floor(std::min(from.x, to.x) + 0.5)));
-  const int x1 =
-      std::min(area.width() - 1, static_cast<int>(std::floor(std::max(from.x, to.x) + 0.5)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(std::min(from.y, to.y) + 0.5)));
-  const int y1 =
-      std::min(area.height() - 1, static_cast<int>(std::floor(std::max(from.y, to.y) + 0.5)));
-  if (x0 > x1 || y0 > y1) return false;
-  if (area.num_walls() < (x1 - x0 + 1) * (y1 - y0 + 1)) {
-    for (Cell c : area.Walls()) {
-      if (c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1 && CrossesOpenSquare(from, to, c))
-        return true;
+  // Only squares that meet the segment can block it: column by column, the rows that the
+  // segment's part inside the column spans (widened by a hair, since CrossesOpenSquare
+  // decides exactly). The cost grows with the segment's length, not with the walls.
+  const double xl = std::min(from.x, to.x);
+  const double xh = std::max(from.x, to.x);
+  const int x0 = std::max(0, static_cast<int>(std::floor(xl + 0.5)));
+  const int x1 = std::min(area.width() - 1, static_cast<int>(std::floor(xh + 0.5)));
+  const double dx = to.x - from.x;
+  constexpr double kHair = 1e-9;
+  for (int x = x0; x <= x1; ++x) {
+    double ya = from.y;
+    double yb = to.y;
+    if (dx != 0.0) {
+      const double xa = std::max(xl, x - 0.5);
+      const double xb = std::min(xh, x + 0.5);
+      ya = from.y + (xa - from.x) / dx * (to.y - from.y);
+      yb = from.y + (xb - from.x) / dx * (to.y - from.y);
     }
-    return false;
-  }
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min(ya, yb) - kHair + 0.5)));
+    const int y1 =
+        std::min(area.height() - 1, static_cast<int>(std::floor(std::max(ya, yb) + kHair + 0.5)));
+    for (int y = y0; y <= y1; ++y) {
       const Cell c{x, y};
       if (area.IsWall(c) && CrossesOpenSquare(from, to, c)) return true;
     }
@@ -80,7 +85,7 @@ bool SegmentBlocked(const Area& area, Point from, Point to) {
 double InverseSquareGain(const Area& area, Cell detector, Point source) {
   const Point d = CenterOf(detector);
   if (SegmentBlocked(area, d, source)) return 0.0;
-  return 1.0 / std::max(SquaredDistance(d, source), kMinSquaredDistance);
+  return UnblockedGain(d, source);
 }
 
 }  // namespace radsearch

@@ -2,6 +2,8 @@
 #ifndef RADSEARCH_MODELS_SIM_RADIATION_FIELD_H_
 #define RADSEARCH_MODELS_SIM_RADIATION_FIELD_H_
 
+#include <algorithm>
+
 #include "models/sim/area.h"
 #include "models/sim/geometry.h"
 
@@ -22,6 +24,11 @@ bool SegmentBlocked(const Area& area, Point from, Point to);
 // when the line of sight from the centre of node `detector` to `source` is clear, and 0
 // when a wall blocks it.
 double InverseSquareGain(const Area& area, Cell detector, Point source);
+// The same with the line of sight known to be clear: 1 / max(d^2, floor) from `detector`
+// (a node's centre).
+inline double UnblockedGain(Point detector, Point source) {
+  return 1.0 / std::max(SquaredDistance(detector, source), kMinSquaredDistance);
+}
 
 // lambda = b + I / d^2 (or b when blocked) for one source on one area. Holds a copy of
 // the area; immutable and thread-safe.

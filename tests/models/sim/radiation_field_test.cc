@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 namespace radsearch {
 namespace {
 
@@ -45,6 +48,50 @@ TEST(RadiationFieldTest, OcclusionIsExact) {
     EXPECT_EQ(SegmentBlocked(WithWalls(c.walls), c.from, c.to), c.blocked) << c.name;
     EXPECT_EQ(SegmentBlocked(WithWalls(c.walls), c.to, c.from), c.blocked) << c.name << " reversed";
   }
+}
+
+// Random segments over random walls against a sampled reference: a sample well inside a wall
+// square blocks; every sample well outside all of them is clear; the rare case between is
+// skipped.
+TEST(RadiationFieldTest, OcclusionMatchesASampledReferenceOnRandomWalls) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> coord(-0.5, 19.5);
+  int compared = 0;
+  int blocked = 0;
+  for (int layout = 0; layout < 20; ++layout) {
+    std::vector<Cell> walls;
+    for (int k = 0; k < 40; ++k) {
+      walls.push_back({static_cast<int>(rng() % 20), static_cast<int>(rng() % 20)});
+    }
+    const Area area = *Area::FromWalls(20, 20, walls);
+    for (int trial = 0; trial < 200; ++trial) {
+      const Point a{coord(rng), coord(rng)};
+      const Point b{coord(rng), coord(rng)};
+      // The largest signed depth of a sample inside a wall square near it (negative: outside).
+      double depth = -1.0;
+      constexpr int kSamples = 20000;
+      for (int i = 0; i <= kSamples; ++i) {
+        const double t = static_cast<double>(i) / kSamples;
+        const Point p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+        const Cell n = NearestNode(p);
+        for (int y = n.y - 1; y <= n.y + 1; ++y) {
+          for (int x = n.x - 1; x <= n.x + 1; ++x) {
+            if (!area.InBounds({x, y}) || !area.IsWall({x, y})) continue;
+            depth = std::max(depth, std::min(0.5 - std::abs(p.x - x), 0.5 - std::abs(p.y - y)));
+          }
+        }
+      }
+      // The signed depth changes by at most the sample step (under 1.5e-3) between samples.
+      if (std::abs(depth) < 1e-3) continue;
+      ++compared;
+      blocked += depth > 0.0 ? 1 : 0;
+      ASSERT_EQ(SegmentBlocked(area, a, b), depth > 0.0)
+          << "(" << a.x << ", " << a.y << ") -> (" << b.x << ", " << b.y << ")";
+    }
+  }
+  EXPECT_GT(compared, 3900);
+  EXPECT_GT(blocked, 1000);  // Both outcomes are exercised.
+  EXPECT_LT(blocked, compared - 1000);
 }
 
 TEST(RadiationFieldTest, BlockedDetectorSeesBackgroundOnly) {
