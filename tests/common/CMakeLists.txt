@@ -5,3 +5,4 @@ radsearch_test(common_status_macros_test SOURCES status_macros_test.cc LIBS rads
 radsearch_test(common_command_line_test SOURCES command_line_test.cc LIBS radsearch_command_line)
 target_compile_definitions(common_command_line_test PRIVATE ${RADSEARCH_TEST_DEFS})
 radsearch_test(common_number_text_test SOURCES number_text_test.cc)
+radsearch_test(common_lru_cache_test SOURCES lru_cache_test.cc)
