@@ -31,17 +31,32 @@ Point CandidateGrid::candidate(int c) const {
   return {n.x + kSubOffsets[sub % kSubPerAxis], n.y + kSubOffsets[sub / kSubPerAxis]};
 }
 
-const float* CandidateGrid::KernelFrom(Cell detector) const {
-  return RowsFrom(detector).candidates.get();
+float CandidateGrid::Row::operator[](int c) const {
+  const int subs = grid_->num_sub_squares();
+  if (c >= subs) return rows_->nodes[static_cast<size_t>(c - subs)];
+  if (!((rows_->seen[static_cast<size_t>(c / kSubPerNode)] >> (c % kSubPerNode)) & 1u)) {
+    return 0.0f;
+  }
+  return static_cast<float>(UnblockedGain(detector_, grid_->candidate(c)));
 }
 
-const double* CandidateGrid::NodeKernelFrom(Cell detector) const {
-  return RowsFrom(detector).nodes.get();
+CandidateGrid::Row CandidateGrid::KernelFrom(Cell detector) const {
+  Row row;
+  row.grid_ = this;
+  row.rows_ = &RowsFrom(detector);
+  row.detector_ = CenterOf(detector);
+  return row;
 }
 
 const std::vector<int>& CandidateGrid::PartlyHiddenFrom(Cell detector) const {
   return RowsFrom(detector).partly_hidden;
 }
+
+std::int64_t CandidateGrid::RowBytes() const {
+  return std::int64_t{size()} * static_cast<std::int64_t>(sizeof(float) + sizeof(std::uint16_t));
+}
+
+std::int64_t CandidateGrid::MemoryBytes() const { return row_count_.load() * RowBytes(); }
 
 const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
   const size_t i = static_cast<size_t>(area_.Index(detector));
@@ -49,26 +64,25 @@ const CandidateGrid::Rows& CandidateGrid::RowsFrom(Cell detector) const {
   std::lock_guard<std::mutex> lock(mu_);
   if (rows_[i].load(std::memory_order_relaxed) == nullptr) {
     auto rows = std::make_unique<Rows>();
-    rows->candidates = std::make_unique<float[]>(static_cast<size_t>(num_candidates()));
-    rows->nodes = std::make_unique<double[]>(nodes_.size());
+    rows->nodes = std::make_unique<float[]>(nodes_.size());
+    rows->seen = std::make_unique<std::uint16_t[]>(nodes_.size());
     // The node averages from the gains in double precision (the rows keep floats).
     for (size_t k = 0; k < nodes_.size(); ++k) {
       double sum = 0.0;
-      int hidden = 0;
+      std::uint16_t seen = 0;
       for (int sub = 0; sub < kSubPerNode; ++sub) {
-        const int c = static_cast<int>(k) * kSubPerNode + sub;
-        const double g = InverseSquareGain(area_, detector, candidate(c));
-        rows->candidates[c] = static_cast<float>(g);
+        const double g =
+            InverseSquareGain(area_, detector, candidate(static_cast<int>(k) * kSubPerNode + sub));
         sum += g;
-        hidden += g == 0.0 ? 1 : 0;
+        if (g != 0.0) seen = static_cast<std::uint16_t>(seen | (1u << sub));
       }
-      if (hidden > 0 && hidden < kSubPerNode) rows->partly_hidden.push_back(static_cast<int>(k));
-      rows->nodes[k] = sum / kSubPerNode;
-      rows->candidates[static_cast<size_t>(num_sub_squares()) + k] =
-          static_cast<float>(rows->nodes[k]);
+      if (seen != 0 && seen != 0xFFFF) rows->partly_hidden.push_back(static_cast<int>(k));
+      rows->nodes[k] = static_cast<float>(sum / kSubPerNode);
+      rows->seen[k] = seen;
     }
     rows_[i].store(rows.get(), std::memory_order_release);
     storage_.push_back(std::move(rows));
+    row_count_.fetch_add(1);
   }
   return *rows_[i].load(std::memory_order_relaxed);
 }
@@ -83,7 +97,7 @@ constexpr int kBlock = 256;
 // the kernel rows of the visited nodes (rows[j] for nodes[j]); `warm` as for
 // EstimateRunning (indexed by candidate, or null). `ll` is the log-likelihood plus
 // b * sum_j T_j, the same for every candidate (the caller subtracts it once).
-void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<const float*>& rows,
+void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<CandidateGrid::Row>& rows,
               const int* index, int m, const RunningEstimatorOptions& options, float* warm,
               double* mu_out, double* ll_out) {
   using Eigen::ArrayXd;
@@ -173,7 +187,7 @@ RunningEstimate EstimateRunning(const CandidateGrid& grid, const SearchState& st
   // The visited nodes' totals and kernel rows (row j holds k(v_j, c) for every candidate
   // c, so each pass is one vectorised sweep over the candidates).
   thread_local std::vector<NodeTotals> nodes;
-  thread_local std::vector<const float*> rows;
+  thread_local std::vector<CandidateGrid::Row> rows;
   nodes.clear();
   rows.clear();
   double background_ll = 0.0;

@@ -4,6 +4,7 @@
 #define RADSEARCH_MODELS_ESTIMATE_RUNNING_ESTIMATOR_H_
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -24,8 +25,10 @@ namespace radsearch {
 // sub-squares) does as well at a sixteenth of the cost, except where a wall hides part of
 // the square from a measurement: no source in it has the mean gain. EstimateRunning says
 // which nodes get sub-squares.
-// Rows are computed on first use of a detector node and kept. Thread-safe; shared by every
-// search on the same area (and by policy `bayes` for its node-averaged gains).
+// Rows are computed on first use of a detector node and kept. A row holds, per free node,
+// its mean gain and which of its sub-squares the detector sees (6 bytes), and computes a
+// sub-square's gain from them when asked. Thread-safe; shared by every search on the same
+// area.
 class CandidateGrid {
  public:
   static constexpr int kSubPerAxis = 4;
@@ -46,22 +49,36 @@ class CandidateGrid {
   // The centre of the sub-square or node.
   Point candidate(int c) const;
 
-  // k(detector, c) for every candidate c (for a whole node, the mean over its sub-squares);
+  struct Rows;
+  // k(detector, c) for every candidate c: InverseSquareGain to a sub-square's centre (as a
+  // float), for a whole node the mean over its sub-squares. Cheap to copy.
+  class Row {
+   public:
+    float operator[](int c) const;
+
+   private:
+    friend class CandidateGrid;
+    const CandidateGrid* grid_ = nullptr;
+    const Rows* rows_ = nullptr;
+    Point detector_;
+  };
   // `detector` must be free. The row lives as long as the grid.
-  const float* KernelFrom(Cell detector) const;
-  // Per free node k: the mean of k(detector, c) over node(k)'s sub-squares (the gain
-  // averaged over the node's square).
-  const double* NodeKernelFrom(Cell detector) const;
+  Row KernelFrom(Cell detector) const;
   // The free nodes k (indices) that a wall hides from `detector` in part: some of their
   // sub-squares are seen, some are not, and the mean gain fits no source in the square.
   const std::vector<int>& PartlyHiddenFrom(Cell detector) const;
+  // The rows computed so far, bytes.
+  std::int64_t MemoryBytes() const;
+  // The bytes one more row takes.
+  std::int64_t RowBytes() const;
 
- private:
   struct Rows {
-    std::unique_ptr<float[]> candidates;
-    std::unique_ptr<double[]> nodes;
+    std::unique_ptr<float[]> nodes;         // Per free node: the mean gain over its square.
+    std::unique_ptr<std::uint16_t[]> seen;  // Per free node: bit `sub` = sub-square seen.
     std::vector<int> partly_hidden;
   };
+
+ private:
   const Rows& RowsFrom(Cell detector) const;
 
   Area area_;
@@ -70,6 +87,7 @@ class CandidateGrid {
   // Per detector node; null until first used, then set once (read without the lock).
   mutable std::unique_ptr<std::atomic<const Rows*>[]> rows_;
   mutable std::vector<std::unique_ptr<Rows>> storage_;
+  mutable std::atomic<std::int64_t> row_count_{0};
 };
 
 struct RunningEstimatorOptions {

@@ -34,6 +34,12 @@ class SourcePlane {
   void CatchUp(const SearchState& state);
   // Measurements taken in so far.
   size_t observed() const { return observed_; }
+  // What its posterior holds now, and the most after `measurements` (requires Reset), bytes.
+  std::int64_t MemoryBytes() const { return posterior_->MemoryBytes() + values_.capacity(); }
+  std::int64_t MostBytes(int measurements) const {
+    return SourcePosterior::MostBytes(posterior_->area(), posterior_->options(), measurements) +
+           posterior_->area().num_nodes();
+  }
 
   // Node values 0..255, row-major like Area::Index (requires Reset).
   const std::vector<std::uint8_t>& Values();

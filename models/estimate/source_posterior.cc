@@ -17,12 +17,15 @@ constexpr float kBackgroundReach = 3.0f;
 constexpr int kBackgroundNewtonSteps = 3;
 // Newton steps of the joint fit of intensity and b at a position the closed form holds.
 constexpr int kJointNewtonSteps = 6;
+// The gain rows of the detector nodes kept at most (the most recently used).
+constexpr size_t kMaxGainBytes = size_t{4} << 20;
 
 }  // namespace
 
 SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions& options)
     : area_(area), options_(options), levels_(std::max(1, options.intensity_levels)) {
-  const double h = options_.spacing;
+  const double h = EffectiveSpacing(area, options);
+  spacing_ = h;
   const int nx = static_cast<int>(std::ceil(area.width() / h - 1e-9));
   const int ny = static_cast<int>(std::ceil(area.height() / h - 1e-9));
   for (int iy = 0; iy < ny; ++iy) {
@@ -34,6 +37,9 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
       position_node_.push_back(area.Index(node));
     }
   }
+  node_share_.assign(static_cast<size_t>(area.num_nodes()), 0.0);
+  for (const int j : position_node_) node_share_[static_cast<size_t>(j)] += 1.0;
+  for (double& share : node_share_) share = share > 0.0 ? 1.0 / share : 0.0;
   const double lo = std::log(options_.min_intensity_cps);
   const double hi = std::log(options_.max_intensity_cps);
   for (int k = 0; k < levels_; ++k) {
@@ -57,18 +63,72 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   // Where b is known these stay as they are; Normalize updates them where it is not.
   background_mean_ = options_.background_cps;
   node_background_.assign(static_cast<size_t>(area.num_nodes()), options_.background_cps);
-  gains_.resize(static_cast<size_t>(area.num_nodes()));
+  const size_t row_bytes = std::max<size_t>(1, positions_.size() * sizeof(float));
+  gains_.Reset(std::max<size_t>(2, kMaxGainBytes / row_bytes));
+}
+
+double SourcePosterior::EffectiveSpacing(const Area& area, const SourcePosteriorOptions& options) {
+  const auto count = [&](double h) {
+    return std::ceil(area.width() / h - 1e-9) * std::ceil(area.height() / h - 1e-9);
+  };
+  double h = options.spacing;
+  if (options.max_positions <= 0 || count(h) <= options.max_positions) return h;
+  for (int k = static_cast<int>(std::floor(1.0 / h + 1e-9)); k >= 1; --k) {
+    h = 1.0 / k;
+    if (count(h) <= options.max_positions) break;
+  }
+  return std::max(h, options.spacing);
+}
+
+namespace {
+
+// The bytes of a posterior with `np` positions and `levels` levels on an area of `nodes`
+// nodes, `rows` gain rows cached and `measurements` kept (with an uncertain background).
+std::int64_t PosteriorBytes(std::int64_t np, std::int64_t levels, std::int64_t nodes,
+                            bool uncertain, std::int64_t rows, std::int64_t measurements) {
+  const std::int64_t grids = levels * np * (uncertain ? 4 : 2);  // log_post_, post_ (S1, S2).
+  // Per position: the point, its node, Y, A, T, the mass and two moments, the closed form's
+  // index and fit (at most one per position); per node: five vectors of doubles.
+  return grids * 4 + np * (16 + 4 + 3 * 4 + 3 * 8 + 4 + 16) + nodes * (5 * 8 + 8) + rows * np * 4 +
+         (uncertain ? measurements * static_cast<std::int64_t>(sizeof(Measurement)) : 0);
+}
+
+}  // namespace
+
+std::int64_t SourcePosterior::MemoryBytes() const {
+  return PosteriorBytes(
+      num_positions(), levels_, area_.num_nodes(), options_.background_uncertainty > 0.0,
+      static_cast<std::int64_t>(gains_.size()), static_cast<std::int64_t>(history_.capacity()));
+}
+
+std::int64_t SourcePosterior::MostBytes(const Area& area, const SourcePosteriorOptions& options,
+                                        int measurements) {
+  const double h = EffectiveSpacing(area, options);
+  const std::int64_t np = static_cast<std::int64_t>(std::ceil(area.width() / h - 1e-9) *
+                                                    std::ceil(area.height() / h - 1e-9));
+  const std::int64_t row_cap = std::max<std::int64_t>(
+      2, static_cast<std::int64_t>(kMaxGainBytes) / std::max<std::int64_t>(1, np * 4));
+  const std::int64_t rows = std::min<std::int64_t>(row_cap, std::max(1, measurements));
+  // A vector's capacity at most doubles past its size.
+  return PosteriorBytes(np, std::max(1, options.intensity_levels), area.num_nodes(),
+                        options.background_uncertainty > 0.0, rows, 2 * std::int64_t{measurements});
 }
 
 const std::vector<float>& SourcePosterior::Gains(Cell node) const {
-  auto& slot = gains_[area_.Index(node)];
-  if (!slot) {
-    slot = std::make_unique<std::vector<float>>(positions_.size());
+  return gains_.Get(area_.Index(node), [&] {
+    std::vector<float> row(positions_.size());
     for (size_t i = 0; i < positions_.size(); ++i) {
-      (*slot)[i] = static_cast<float>(InverseSquareGain(area_, node, positions_[i]));
+      row[i] = static_cast<float>(InverseSquareGain(area_, node, positions_[i]));
     }
-  }
-  return *slot;
+    return row;
+  });
+}
+
+void SourcePosterior::NodeMeanGains(Cell detector, std::vector<double>* out) const {
+  const std::vector<float>& g = Gains(detector);
+  out->assign(static_cast<size_t>(area_.num_nodes()), 0.0);
+  for (size_t i = 0; i < g.size(); ++i) (*out)[static_cast<size_t>(position_node_[i])] += g[i];
+  for (size_t j = 0; j < out->size(); ++j) (*out)[j] *= node_share_[j];
 }
 
 void SourcePosterior::Observe(const Measurement& m) {
@@ -338,15 +398,22 @@ double SourcePosterior::FitBackground(int position, double intensity) const {
   const double b0 = options_.background_cps;
   const double prior = 1.0 / std::pow(options_.background_uncertainty, 2);
   const double reach = kBackgroundReach * options_.background_uncertainty;
-  double s = std::log(intensity);  // log I
-  double beta = 0.0;               // log(b / b0)
+  double s = std::log(intensity);        // log I
+  double beta = 0.0;                     // log(b / b0)
+  thread_local std::vector<float> gain;  // Per measurement (as the gain rows hold them).
+  gain.resize(history_.size());
+  for (size_t i = 0; i < history_.size(); ++i) {
+    gain[i] = static_cast<float>(
+        InverseSquareGain(area_, history_[i].position, positions_[static_cast<size_t>(position)]));
+  }
   for (int step = 0; step < kJointNewtonSteps; ++step) {
     const double b = b0 * std::exp(beta);
     const double source = std::exp(s);
     double fs = 0, fb = -beta * prior, fss = 0, fbb = -prior, fsb = 0;
-    for (const Measurement& m : history_) {
+    for (size_t i = 0; i < history_.size(); ++i) {
+      const Measurement& m = history_[i];
       const double t = m.dwell_seconds;
-      const double rate = source * Gains(m.position)[static_cast<size_t>(position)];  // I g
+      const double rate = source * gain[i];  // I g
       const double lambda = b + rate;
       const double excess = m.counts / lambda - t;
       const double curve = m.counts / (lambda * lambda);

@@ -4,10 +4,12 @@
 #define RADSEARCH_MODELS_ESTIMATE_SOURCE_POSTERIOR_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "common/lru_cache.h"
 #include "models/estimate/ml_estimator.h"
 #include "models/sim/area.h"
 #include "models/sim/search_state.h"
@@ -21,6 +23,13 @@ struct SourcePosteriorOptions {
   // is above 0 each hypothesis's likelihood is integrated over b (see SourcePosterior).
   double background_uncertainty = 0.0;
   double spacing = 0.1;  // Position grid spacing in metres (a divisor of 1 works best).
+  // At most this many grid positions over the area's bounding box (0 = no limit): a larger
+  // area takes the finest spacing 1 / k m (k a whole number) coarser than `spacing` that
+  // keeps within it, so that memory and time per measurement stay bounded at any size
+  // (at the default: 0.1 m up to 18 x 18, 1/9 m on 20 x 20, 0.2 m on 32 x 32, 0.5 m on
+  // 64 x 64; each per-position array then stays below 128 KiB, which malloc serves without
+  // mapping fresh pages at every measurement).
+  int max_positions = 32768;
   double min_intensity_cps = 10.0;
   double max_intensity_cps = 100000.0;
   int intensity_levels = 24;  // Log-spaced between min and max.
@@ -39,7 +48,8 @@ struct SourcePosteriorOptions {
 // log P(m | h) = counts * log(t * lambda_h) - t * lambda_h (+ const) to every hypothesis,
 // lambda_h = b + I * InverseSquareGain(area, m.position, p): one pass over the hypotheses
 // per measurement, never a replay of the history. The geometric gains of a detector node
-// are computed once, when the node is first needed, and cached. Not thread-safe.
+// are computed when the node is first needed and cached (the most recently used, within a
+// bound). Not thread-safe.
 //
 // A position's mass is the sum of its levels' likelihoods times their prior, except where thousands
 // of counts pin the intensity more finely than the grid's step (x 1.49 at the defaults): a sum over
@@ -76,8 +86,22 @@ class SourcePosterior {
 
   const Area& area() const { return area_; }
   const SourcePosteriorOptions& options() const { return options_; }
+  // The position grid's spacing on `area` with `options` (see max_positions), metres.
+  static double EffectiveSpacing(const Area& area, const SourcePosteriorOptions& options);
+  double spacing() const { return spacing_; }
+  // What the posterior holds, bytes (its grids, per-position sums, cached gain rows, at most
+  // 4 MiB of them, and its record of measurements where the background is uncertain).
+  std::int64_t MemoryBytes() const;
+  // The most MemoryBytes() of a posterior on `area` with `options` after `measurements`
+  // measurements, without building it.
+  static std::int64_t MostBytes(const Area& area, const SourcePosteriorOptions& options,
+                                int measurements);
   int num_positions() const { return static_cast<int>(positions_.size()); }
   int num_hypotheses() const { return num_positions() * levels_; }
+
+  // Per node (Area::Index order): the gain from node `detector` averaged over the node's
+  // grid positions, 0 for walls (from the detector's cached gain row).
+  void NodeMeanGains(Cell detector, std::vector<double>* out) const;
 
   // Posterior probability that the source's nearest node is each node (row-major, like
   // Area::Index; 0 for walls).
@@ -123,6 +147,7 @@ class SourcePosterior {
   int levels_;
   std::vector<Point> positions_;
   std::vector<int> position_node_;  // Nearest node index of each position.
+  std::vector<double> node_share_;  // Per node: 1 / its number of positions (0: none).
   std::vector<float> intensities_;  // The log-spaced grid, cps.
   // levels x positions. Eigen's own (aligned) storage: the vectorised sums then group
   // their terms the same way in every run, so equal seeds give equal searches.
@@ -136,8 +161,9 @@ class SourcePosterior {
   // total dwell T.
   Eigen::ArrayXXf inverse_rate_sum_, s2_;
   double dwell_sum_ = 0.0;
-  std::vector<Measurement> history_;                                // For FitBackground.
-  mutable std::vector<std::unique_ptr<std::vector<float>>> gains_;  // Per detector node.
+  std::vector<Measurement> history_;            // For FitBackground.
+  mutable LruCache<std::vector<float>> gains_;  // Per detector node, the latest used.
+  double spacing_ = 0.1;
   // The posterior, cached until the next Observe.
   mutable bool dirty_ = true;
   mutable Eigen::ArrayXXf post_;

@@ -11,6 +11,8 @@ namespace {
 // The path length a node cut off from the detector counts with: far beyond any real one,
 // so such a node (which cannot hold the source) never draws the detector.
 constexpr double kCutOffDistance = 1000.0;
+// Bytes each of the two caches (BFS distances, node gain rows) holds at most.
+constexpr size_t kCacheBytes = size_t{2} << 20;
 
 // E|a - a'| for two independent draws from the unnormalised weights f[0..n-1] with
 // total z: 2 sum_k F(k) (1 - F(k)) with F the normalised cumulative sum.
@@ -33,16 +35,17 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
   posterior_options.background_uncertainty = setup.background_uncertainty;
   posterior_.emplace(area, posterior_options);
   observed_ = 0;
-  paths_.clear();
-  paths_.resize(static_cast<size_t>(area.num_nodes()));
+  // At most 2 MiB of BFS distances and 2 MiB of node gain rows (every node's up to 22 x 22).
+  const size_t nodes = static_cast<size_t>(area.num_nodes());
+  paths_.Reset(std::max<size_t>(16, kCacheBytes / (nodes * sizeof(int))));
+  node_gains_.Reset(std::max<size_t>(16, kCacheBytes / (nodes * sizeof(double))));
+  free_ = area.FreeCells();
   // A path visits each node at most once: lengths stay below the number of nodes.
   distance_pow_.resize(static_cast<size_t>(area.num_nodes()));
   for (size_t d = 0; d < distance_pow_.size(); ++d) {
     distance_pow_[d] = std::pow(static_cast<double>(d), options_.distance_power);
   }
   cut_off_pow_ = std::pow(kCutOffDistance, options_.distance_power);
-  // The gains depend on the area alone: a next search on the same area keeps them.
-  if (!gains_ || !(gains_->area() == area)) gains_ = std::make_unique<CandidateGrid>(area);
   return absl::OkStatus();
 }
 
@@ -52,10 +55,38 @@ void BayesPolicy::CatchUp(const SearchState& state) {
   if (!h.empty()) next_dwell_ = h.back().dwell_seconds;
 }
 
+std::int64_t BayesPolicy::MemoryBytes() const {
+  if (!posterior_) return 0;
+  const std::int64_t nodes = posterior_->area().num_nodes();
+  return posterior_->MemoryBytes() + static_cast<std::int64_t>(paths_.size()) * nodes * 4 +
+         static_cast<std::int64_t>(node_gains_.size()) * nodes * 8 +
+         static_cast<std::int64_t>(free_.capacity() * sizeof(Cell) +
+                                   distance_pow_.capacity() * sizeof(double));
+}
+
+std::int64_t BayesPolicy::MostMemoryBytes(int max_steps) const {
+  if (!posterior_) return 0;
+  const Area& area = posterior_->area();
+  const std::int64_t nodes = area.num_nodes();
+  const std::int64_t lookups = 16 * (std::int64_t{max_steps} + 1);  // Rows a search may ask.
+  return SourcePosterior::MostBytes(area, posterior_->options(), max_steps + 1) +
+         std::min<std::int64_t>(static_cast<std::int64_t>(paths_.capacity()), lookups) * nodes * 4 +
+         std::min<std::int64_t>(static_cast<std::int64_t>(node_gains_.capacity()), lookups) *
+             nodes * 8 +
+         nodes * static_cast<std::int64_t>(sizeof(Cell) + sizeof(double));
+}
+
 const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
-  auto& slot = paths_[posterior_->area().Index(node)];
-  if (!slot) slot = std::make_unique<ShortestPaths>(posterior_->area(), node);
-  return *slot;
+  return paths_.Get(posterior_->area().Index(node),
+                    [&] { return ShortestPaths(posterior_->area(), node); });
+}
+
+const std::vector<double>& BayesPolicy::NodeGainsFrom(Cell detector) {
+  return node_gains_.Get(posterior_->area().Index(detector), [&] {
+    std::vector<double> row;
+    posterior_->NodeMeanGains(detector, &row);
+    return row;
+  });
 }
 
 std::optional<double> BayesPolicy::LearnedBackground(const SearchState& state) {
@@ -72,26 +103,27 @@ bool BayesPolicy::SourceReached(const SearchState& state) {
 
 double BayesPolicy::NodeSpread(const std::vector<double>& mass) {
   const Area& area = posterior_->area();
-  marginal_x_.assign(static_cast<size_t>(area.width()), 0.0);
-  marginal_y_.assign(static_cast<size_t>(area.height()), 0.0);
+  thread_local std::vector<double> marginal_x, marginal_y;
+  marginal_x.assign(static_cast<size_t>(area.width()), 0.0);
+  marginal_y.assign(static_cast<size_t>(area.height()), 0.0);
   double total = 0.0;
   for (int i = 0; i < area.num_nodes(); ++i) {
     const Cell c = area.CellAt(i);
-    marginal_x_[static_cast<size_t>(c.x)] += mass[i];
-    marginal_y_[static_cast<size_t>(c.y)] += mass[i];
+    marginal_x[static_cast<size_t>(c.x)] += mass[i];
+    marginal_y[static_cast<size_t>(c.y)] += mass[i];
     total += mass[i];
   }
-  return MeanAbsDifference(marginal_x_.data(), area.width(), total) +
-         MeanAbsDifference(marginal_y_.data(), area.height(), total);
+  return MeanAbsDifference(marginal_x.data(), area.width(), total) +
+         MeanAbsDifference(marginal_y.data(), area.height(), total);
 }
 
 double BayesPolicy::NetSignal(Cell here, const std::vector<double>& mass) {
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
-  const double* g = gains_->NodeKernelFrom(here);
+  const std::vector<double>& g = NodeGainsFrom(here);
   double net = 0.0;
-  for (int k = 0; k < gains_->size(); ++k) {
-    const size_t j = static_cast<size_t>(posterior_->area().Index(gains_->node(k)));
-    net += mass[j] * g[k] * intensity[j];
+  for (const Cell c : free_) {
+    const size_t j = static_cast<size_t>(posterior_->area().Index(c));
+    net += mass[j] * g[j] * intensity[j];
   }
   return net;
 }
@@ -127,91 +159,96 @@ BayesPolicy::Preview BayesPolicy::PreviewAt(Cell node, const std::vector<double>
   const int here = area.Index(node);
   const std::vector<double>& intensity = posterior_->NodeIntensityMean();
   const std::vector<double>& intensity_var = posterior_->NodeIntensityVariance();
-  const double* g = gains_->NodeKernelFrom(node);
-  active_.clear();  // Candidate indices of the grid.
-  for (int k = 0; k < gains_->size(); ++k) {
-    const int j = area.Index(gains_->node(k));
-    if (j != here && mass[j] > kMinMass) active_.push_back(k);
+  const std::vector<double>& g = NodeGainsFrom(node);
+  // Per-thread scratch (a planner holds many policies).
+  thread_local std::vector<int> active;
+  thread_local Eigen::ArrayXd u_mean, u_sd, weight;
+  thread_local std::vector<Cell> next;             // The free neighbours m.
+  thread_local std::vector<double> next_distance;  // D(m, candidate), candidate-major.
+  thread_local std::vector<double> likelihood, marginal_x, marginal_y, expected_next;  // Per u.
+  active.clear();  // Indices into free_.
+  for (int k = 0; k < static_cast<int>(free_.size()); ++k) {
+    const int j = area.Index(free_[k]);
+    if (j != here && mass[j] > kMinMass) active.push_back(k);
   }
   Preview out;
-  if (active_.empty()) return out;
-  const int n = static_cast<int>(active_.size());
-  u_mean_.resize(n);
-  u_sd_.resize(n);
-  weight_.resize(n);
+  if (active.empty()) return out;
+  const int n = static_cast<int>(active.size());
+  u_mean.resize(n);
+  u_sd.resize(n);
+  weight.resize(n);
   const double t = next_dwell_;
   const std::vector<double>& background = posterior_->NodeBackgroundMean();
   for (int k = 0; k < n; ++k) {
-    const int c = active_[k];
-    const size_t j = static_cast<size_t>(area.Index(gains_->node(c)));
+    const size_t j = static_cast<size_t>(area.Index(free_[active[k]]));
     const double b = background[j];
-    // Counts given the source's node j (the grid's gain, averaged over the node's square).
-    const double mean = t * (b + g[c] * intensity[j]);
-    const double var = t * t * g[c] * g[c] * intensity_var[j];
-    u_mean_[k] = 2.0 * std::sqrt(mean);
-    u_sd_[k] = std::sqrt((mean + var) / mean);
-    weight_[k] = mass[j] / u_sd_[k];
+    // Counts given the source's node j (the gain averaged over the node's square).
+    const double mean = t * (b + g[j] * intensity[j]);
+    const double var = t * t * g[j] * g[j] * intensity_var[j];
+    u_mean[k] = 2.0 * std::sqrt(mean);
+    u_sd[k] = std::sqrt((mean + var) / mean);
+    weight[k] = mass[j] / u_sd[k];
   }
   // The path lengths from the free neighbours of `node` to each candidate.
-  next_.clear();
+  next.clear();
   if (lookahead) {
     for (Move m : kAllMoves) {
       const Cell c = Neighbor(node, m);
-      if (area.IsFree(c)) next_.push_back(c);
+      if (area.IsFree(c)) next.push_back(c);
     }
   }
-  const int moves = static_cast<int>(next_.size());
-  next_distance_.resize(static_cast<size_t>(moves) * n);
+  const int moves = static_cast<int>(next.size());
+  next_distance.resize(static_cast<size_t>(moves) * n);
   for (int q = 0; q < moves; ++q) {
-    const ShortestPaths& d = PathsFrom(next_[q]);
+    const ShortestPaths& d = PathsFrom(next[q]);
     for (int k = 0; k < n; ++k) {
-      const int dist = d.Distance(gains_->node(active_[k]));
-      next_distance_[static_cast<size_t>(k) * moves + q] = dist < 0 ? kCutOffDistance : dist;
+      const int dist = d.Distance(free_[active[k]]);
+      next_distance[static_cast<size_t>(k) * moves + q] = dist < 0 ? kCutOffDistance : dist;
     }
   }
   // Each node adds to the u grid points within kWindow of its standard deviations: per
   // point the total likelihood z, the two marginals of the posterior given u and the
   // path length expected from each next node (unnormalised, times z).
-  const double lo = (u_mean_ - kWindow * u_sd_).minCoeff();
-  const double hi = (u_mean_ + kWindow * u_sd_).maxCoeff();
+  const double lo = (u_mean - kWindow * u_sd).minCoeff();
+  const double hi = (u_mean + kWindow * u_sd).maxCoeff();
   const int points = static_cast<int>((hi - lo) / kStep) + 1;
   const int width = spread ? area.width() : 0;
   const int height = spread ? area.height() : 0;
-  z_.assign(static_cast<size_t>(points), 0.0);
-  marginal_x_.assign(static_cast<size_t>(points) * width, 0.0);
-  marginal_y_.assign(static_cast<size_t>(points) * height, 0.0);
-  expected_next_.assign(static_cast<size_t>(points) * moves, 0.0);
+  likelihood.assign(static_cast<size_t>(points), 0.0);
+  marginal_x.assign(static_cast<size_t>(points) * width, 0.0);
+  marginal_y.assign(static_cast<size_t>(points) * height, 0.0);
+  expected_next.assign(static_cast<size_t>(points) * moves, 0.0);
   for (int k = 0; k < n; ++k) {
-    const Cell c = gains_->node(active_[k]);
-    const double* dist = next_distance_.data() + static_cast<size_t>(k) * moves;
+    const Cell c = free_[active[k]];
+    const double* dist = next_distance.data() + static_cast<size_t>(k) * moves;
     const int first =
-        std::max(0, static_cast<int>(std::ceil((u_mean_[k] - kWindow * u_sd_[k] - lo) / kStep)));
+        std::max(0, static_cast<int>(std::ceil((u_mean[k] - kWindow * u_sd[k] - lo) / kStep)));
     const int last =
-        std::min(points - 1, static_cast<int>((u_mean_[k] + kWindow * u_sd_[k] - lo) / kStep));
+        std::min(points - 1, static_cast<int>((u_mean[k] + kWindow * u_sd[k] - lo) / kStep));
     for (int i = first; i <= last; ++i) {
-      const double r = (lo + i * kStep - u_mean_[k]) / u_sd_[k];
-      const double v = weight_[k] * std::exp(-0.5 * r * r);
+      const double r = (lo + i * kStep - u_mean[k]) / u_sd[k];
+      const double v = weight[k] * std::exp(-0.5 * r * r);
       const size_t at = static_cast<size_t>(i);
-      z_[at] += v;
+      likelihood[at] += v;
       if (spread) {
-        marginal_x_[at * width + c.x] += v;
-        marginal_y_[at * height + c.y] += v;
+        marginal_x[at * width + c.x] += v;
+        marginal_y[at * height + c.y] += v;
       }
-      for (int q = 0; q < moves; ++q) expected_next_[at * moves + q] += v * dist[q];
+      for (int q = 0; q < moves; ++q) expected_next[at * moves + q] += v * dist[q];
     }
   }
   double total = 0.0;
   for (int i = 0; i < points; ++i) {
     const size_t at = static_cast<size_t>(i);
-    const double z = z_[at];
+    const double z = likelihood[at];
     if (!(z > 1e-300)) continue;
     total += z;
     if (spread) {
-      out.spread += z * (MeanAbsDifference(&marginal_x_[at * width], width, z) +
-                         MeanAbsDifference(&marginal_y_[at * height], height, z));
+      out.spread += z * (MeanAbsDifference(&marginal_x[at * width], width, z) +
+                         MeanAbsDifference(&marginal_y[at * height], height, z));
     }
     if (moves > 0) {
-      const double* e = &expected_next_[at * moves];
+      const double* e = &expected_next[at * moves];
       out.distance += z + *std::min_element(e, e + moves);  // One move, then the best next.
     }
   }

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/lru_cache.h"
 #include "models/estimate/running_estimator.h"
 #include "models/estimate/source_posterior.h"
 #include "models/policy/policy.h"
@@ -105,6 +106,10 @@ class BayesPolicy final : public Policy {
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return true; }
+  // The posterior, its cached gain rows (4 MiB at most), and at most 2 MiB each of BFS
+  // distances and node gain rows; the scratch of a decision is per thread.
+  std::int64_t MemoryBytes() const override;
+  std::int64_t MostMemoryBytes(int max_steps) const override;
   // The posterior mean of the background, where it is uncertain (after taking in `state`).
   std::optional<double> LearnedBackground(const SearchState& state) override;
 
@@ -155,18 +160,14 @@ class BayesPolicy final : public Policy {
   Options options_;
   std::optional<SourcePosterior> posterior_;
   size_t observed_ = 0;
-  std::vector<std::unique_ptr<ShortestPaths>> paths_;  // BFS from each node, on demand.
-  std::vector<double> distance_pow_;                   // d^p for every path length d on the area.
-  double cut_off_pow_ = 0.0;  // The p-th power of the length given a cut-off node.
-  // Gains from a detector node to each free node's square, on demand (as the planner's
-  // running estimate has them).
-  std::unique_ptr<CandidateGrid> gains_;
-  // Scratch of PreviewAt.
-  std::vector<int> active_;
-  Eigen::ArrayXd u_mean_, u_sd_, weight_;
-  std::vector<Cell> next_;             // The free neighbours m.
-  std::vector<double> next_distance_;  // D(m, candidate), candidate-major.
-  std::vector<double> z_, marginal_x_, marginal_y_, expected_next_;  // Per u grid point.
+  LruCache<ShortestPaths> paths_;     // BFS from nodes, on demand (the latest used).
+  std::vector<double> distance_pow_;  // d^p for every path length d on the area.
+  double cut_off_pow_ = 0.0;          // The p-th power of the length given a cut-off node.
+  // Gains from a detector node to each node's square, the posterior's averaged per node
+  // (the latest used), and the free nodes.
+  const std::vector<double>& NodeGainsFrom(Cell detector);
+  LruCache<std::vector<double>> node_gains_;
+  std::vector<Cell> free_;
   double next_dwell_ = 1.0;  // Assumed dwell of the next measurement: the last one's.
 };
 

@@ -42,6 +42,13 @@ class DqnPolicy final : public Policy {
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return source_plane_.has_value(); }
+  // The source plane's posterior (models with the plane only); the network is shared.
+  std::int64_t MemoryBytes() const override {
+    return source_plane_ ? source_plane_->MemoryBytes() : 0;
+  }
+  std::int64_t MostMemoryBytes(int max_steps) const override {
+    return source_plane_ ? source_plane_->MostBytes(max_steps + 1) : 0;
+  }
   // With the source plane and an uncertain background: the plane's posterior mean of b.
   std::optional<double> LearnedBackground(const SearchState& state) override;
 

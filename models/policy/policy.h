@@ -70,6 +70,12 @@ class Policy {
   // KB, not a few): a planner caps how many such searches it holds. Valid after Reset.
   virtual bool KeepsPosterior() const { return false; }
 
+  // What the policy holds for its search now, and the most it will hold over a search of
+  // at most `max_steps` moves (an upper bound, for a planner's memory budget), bytes beyond
+  // the object itself. Valid after Reset.
+  virtual std::int64_t MemoryBytes() const { return 0; }
+  virtual std::int64_t MostMemoryBytes(int /*max_steps*/) const { return 0; }
+
   // The background rate (cps) the policy has learned from the measurements in `state`, for a
   // search whose background it was told only roughly (SearchSetup::background_uncertainty);
   // nullopt where it takes the told one as known. A planner gives it to its estimates.

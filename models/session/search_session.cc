@@ -1,5 +1,6 @@
 #include "models/session/search_session.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -115,6 +116,40 @@ absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
   }
   g.end = end_;
   return g;
+}
+
+namespace {
+
+// The session object, its options, the last estimate and the policy object, bytes (a
+// generous round figure).
+constexpr std::int64_t kSessionBaseBytes = 8 << 10;
+
+// A search's state and running estimate on `area`: the per-node sums, `measurements` of
+// history (a vector's capacity at most doubles past its size), the warm intensities.
+std::int64_t StateBytes(const Area& area, std::int64_t measurements, const CandidateGrid& grid) {
+  return std::int64_t{area.num_nodes()} * (8 + 8 + 4) +
+         measurements * static_cast<std::int64_t>(sizeof(Measurement)) +
+         std::int64_t{grid.num_candidates()} * 4;
+}
+
+}  // namespace
+
+std::int64_t SearchSession::MemoryBytes() const {
+  std::int64_t visited = 0;
+  for (int i = 0; i < state_.area().num_nodes(); ++i) {
+    visited += state_.MeasurementCount(state_.area().CellAt(i)) > 0 ? 1 : 0;
+  }
+  return kSessionBaseBytes +
+         StateBytes(state_.area(), static_cast<std::int64_t>(state_.history().capacity()), *grid_) +
+         visited * grid_->RowBytes() + policy_->MemoryBytes();
+}
+
+std::int64_t SearchSession::MostMemoryBytes() const {
+  // Measurements: one per move and the first; a failed move measures again where it is.
+  const std::int64_t measurements = std::int64_t{options_.max_steps} + 1;
+  const std::int64_t visited = std::min<std::int64_t>(measurements, grid_->size());
+  return kSessionBaseBytes + StateBytes(state_.area(), 2 * measurements, *grid_) +
+         visited * grid_->RowBytes() + policy_->MostMemoryBytes(options_.max_steps);
 }
 
 bool SearchSession::FitHoldsTheNode(Point running) const {

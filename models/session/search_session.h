@@ -107,6 +107,13 @@ class SearchSession {
   // Whether the background is learned from the counts (the policy reported one).
   bool learns_background() const { return learned_background_; }
 
+  // What the search holds now, bytes: its state, the running estimate's intensities, the
+  // policy's MemoryBytes, and the kernel rows of the nodes it has measured at (the area's
+  // grid may share them with other searches; each search counts its own).
+  std::int64_t MemoryBytes() const;
+  // The most MemoryBytes() over the search, to options.max_steps moves.
+  std::int64_t MostMemoryBytes() const;
+
  private:
   SearchSession(const Area& area, Policy* policy, SearchSessionOptions options);
   // The second part of the stopping rule above, given the running estimate's position.

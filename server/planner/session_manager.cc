@@ -37,7 +37,7 @@ struct SessionManager::Session {
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   bool large = false;                        // Counted in large_live_.
   bool heavy = false;                        // PolicyInfo::heavy_decisions.
-  std::int64_t bytes = 0;                    // EstimatedSessionBytes, reserved.
+  std::int64_t bytes = 0;                    // SearchSession::MostMemoryBytes, reserved.
   Clock::time_point last_active;
 };
 
@@ -127,15 +127,6 @@ absl::StatusOr<std::unique_ptr<Policy>> SessionManager::MakePolicy(
   return PolicyRegistry::Global().Create(r.policy, popts);
 }
 
-std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, const Area& area,
-                                   int max_steps) {
-  const std::int64_t nodes = std::int64_t{area.width()} * area.height();
-  const std::int64_t visited = std::min<std::int64_t>(std::int64_t{max_steps} + 1, nodes);
-  if (heavy_decisions) return nodes * (32 << 10) + 700 * nodes * visited;
-  if (keeps_posterior) return nodes * (3 << 10) + 60 * nodes * visited;
-  return (8 << 10) + 64 * std::int64_t{max_steps};
-}
-
 void SessionManager::Release(const Session& session) {
   live_.fetch_sub(1);
   reserved_bytes_.fetch_sub(session.bytes);
@@ -212,8 +203,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   session->last_active = options_.clock();
   session->owner = params.owner;
   session->heavy = r.info->heavy_decisions;
-  session->bytes = EstimatedSessionBytes(session->heavy, session->search->policy().KeepsPosterior(),
-                                         area, r.max_steps);
+  session->bytes = session->search->MostMemoryBytes();
   RADSEARCH_RETURN_IF_ERROR(Admit(session, r.policy));
 
   StartResult result{session->id, r.policy, "", 0};

@@ -62,18 +62,6 @@ struct EndResult {
   bool refined = false;                          // final_estimate is the full ML estimate.
 };
 
-// The most a session is estimated to hold, bytes, from its policy's kind, its area's nodes N
-// and the most nodes it may visit V = min(max_steps + 1, N): for a policy with heavy decisions
-// (bayes) 32 KiB x N for its posterior and 700 B x N x V for what each visited node adds;
-// for one that keeps a posterior otherwise (dqn with a source plane) 3 KiB x N and
-// 60 B x N x V; for any other 8 KiB and 64 B a move. An upper bound of what was measured:
-// bayes about 1 MB and 40 KB a visited node on 10 x 10; a planner's peak RSS grew by 101 MB
-// over one 92-move bayes search on an open 32 x 32 area and by 422 MB over a 100-move one on
-// 64 x 64 (estimates: 106 and 424 MB); dqn with a source plane 0.3 MB and 6 KB a visited node
-// on 10 x 10.
-std::int64_t EstimatedSessionBytes(bool heavy_decisions, bool keeps_posterior, const Area& area,
-                                   int max_steps);
-
 class SessionManager {
  public:
   struct Options {
@@ -82,7 +70,8 @@ class SessionManager {
     // keeps ~1 MB and grows by ~40 KB per visited node on 10 x 10; dqn with a model that
     // reads the source plane ~0.3 MB and ~6 KB per visited node).
     int max_large_sessions = 256;
-    // What the live sessions may hold together, by EstimatedSessionBytes; a search that would
+    // What the live sessions may hold together, by SearchSession::MostMemoryBytes (each
+    // search's most, from its policy, area and max_steps); a search that would
     // pass it is refused with RESOURCE_EXHAUSTED naming the numbers.
     std::int64_t max_session_memory_bytes = std::int64_t{4} << 30;
     double idle_timeout_seconds = 600.0;  // A session untouched this long is freed.
@@ -134,7 +123,7 @@ class SessionManager {
   std::int64_t memory_trims() const { return memory_trims_.load(); }
 
   int live_sessions() const { return live_.load(); }
-  // The live sessions' EstimatedSessionBytes, together.
+  // The live sessions' SearchSession::MostMemoryBytes, together.
   std::int64_t reserved_bytes() const { return reserved_bytes_.load(); }
 
   // Thread-safe: every method may be called from any thread; calls on one session are

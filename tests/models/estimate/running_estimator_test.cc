@@ -52,27 +52,48 @@ TEST(CandidateGridTest, SixteenSubSquaresPerFreeNode) {
 TEST(CandidateGridTest, KernelsArePointGainsAndNodeKernelsTheirMean) {
   const Area area = OneWallArea();
   const CandidateGrid grid(area);
-  const float* row = grid.KernelFrom({0, 0});
-  EXPECT_EQ(row, grid.KernelFrom({0, 0}));  // Computed once.
-  for (int c = 0; c < grid.num_sub_squares(); c += 7) {
-    EXPECT_FLOAT_EQ(row[c], InverseSquareGain(area, {0, 0}, grid.candidate(c)));
+  const CandidateGrid::Row row = grid.KernelFrom({0, 0});
+  EXPECT_EQ(grid.MemoryBytes(), grid.RowBytes());
+  grid.KernelFrom({0, 0});
+  EXPECT_EQ(grid.MemoryBytes(), grid.RowBytes());  // Computed once.
+  EXPECT_EQ(grid.RowBytes(), 6 * grid.size());
+  for (int c = 0; c < grid.num_sub_squares(); ++c) {
+    EXPECT_EQ(row[c], static_cast<float>(InverseSquareGain(area, {0, 0}, grid.candidate(c))));
   }
-  const double* nodes = grid.NodeKernelFrom({0, 0});
   for (int k = 0; k < grid.size(); ++k) {
     double sum = 0.0;
-    for (int sub = 0; sub < 16; ++sub) sum += row[16 * k + sub];
-    EXPECT_NEAR(nodes[k], sum / 16, 1e-6 * nodes[k]);
-    EXPECT_FLOAT_EQ(row[grid.num_sub_squares() + k], nodes[k]);  // The whole node's.
+    for (int sub = 0; sub < 16; ++sub) {
+      sum += InverseSquareGain(area, {0, 0}, grid.candidate(16 * k + sub));
+    }
+    EXPECT_EQ(row[grid.num_sub_squares() + k], static_cast<float>(sum / 16));  // The whole node's.
   }
   // Finite even at the detector's own node: no sub-square centre is at the node centre.
-  EXPECT_GT(nodes[0], 1.0);
-  EXPECT_LT(nodes[0], 100.0);
+  EXPECT_GT(row[grid.num_sub_squares()], 1.0f);
+  EXPECT_LT(row[grid.num_sub_squares()], 100.0f);
+}
+
+TEST(CandidateGridTest, APartlyHiddenNodeSeesOnlyItsVisibleSubSquares) {
+  const Area area = OneWallArea();  // Wall x = 5, y = 0..5.
+  const CandidateGrid grid(area);
+  const Cell detector{4, 3};
+  const CandidateGrid::Row row = grid.KernelFrom(detector);
+  ASSERT_FALSE(grid.PartlyHiddenFrom(detector).empty());
+  for (const int k : grid.PartlyHiddenFrom(detector)) {
+    int seen = 0;
+    for (int sub = 0; sub < 16; ++sub) {
+      const int c = 16 * k + sub;
+      EXPECT_EQ(row[c], static_cast<float>(InverseSquareGain(area, detector, grid.candidate(c))));
+      seen += row[c] > 0.0f ? 1 : 0;
+    }
+    EXPECT_GT(seen, 0);
+    EXPECT_LT(seen, 16);
+  }
 }
 
 TEST(CandidateGridTest, SubSquaresBehindAWallGetNoKernel) {
   const Area area = OneWallArea();  // Wall x = 5, y = 0..5.
   const CandidateGrid grid(area);
-  const float* row = grid.KernelFrom({4, 0});
+  const CandidateGrid::Row row = grid.KernelFrom({4, 0});
   for (int c = 0; c < grid.num_candidates(); ++c) {
     if (grid.node(c / 16) == Cell{6, 0}) {
       EXPECT_EQ(row[c], 0.0f);

@@ -181,5 +181,29 @@ TEST(SearchSessionTest, ASharedGridGivesTheSameSearchAsItsOwn) {
   EXPECT_EQ(a.source_probability, b.source_probability);
 }
 
+// A bayes search on 64 x 64 that never finds a source (every count is the background): its
+// policy's memory is flat once its caches are full, and the whole search stays within its
+// stated most, at most 32 MiB.
+TEST(SearchSessionTest, ABayesSearchOn64x64StaysWithinItsBoundAndItsPolicyFlat) {
+  const Area area = Area::Empty(64, 64);
+  absl::StatusOr<std::unique_ptr<SearchSession>> s =
+      SearchSession::Create(area, Make("bayes"), At(kStart, 600));
+  ASSERT_TRUE(s.ok()) << s.status();
+  const std::int64_t most = (*s)->MostMemoryBytes();
+  EXPECT_LE(most, 32 << 20);
+  Measurement m{kStart, 25.0, 1.0};
+  std::int64_t policy_at_300 = 0;
+  for (int step = 1; step <= 500; ++step) {
+    absl::StatusOr<Guidance> g = (*s)->Observe(m);
+    ASSERT_TRUE(g.ok()) << g.status();
+    ASSERT_TRUE(g->next_move) << "ended after " << step;
+    m = {Neighbor(m.position, *g->next_move), 25.0, 1.0};
+    if (step == 300) policy_at_300 = (*s)->policy().MemoryBytes();
+  }
+  EXPECT_GT(policy_at_300, 4 << 20);
+  EXPECT_EQ((*s)->policy().MemoryBytes(), policy_at_300);
+  EXPECT_LE((*s)->MemoryBytes(), most);
+}
+
 }  // namespace
 }  // namespace radsearch

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "absl/strings/str_format.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
@@ -94,31 +95,36 @@ TEST_F(SessionManagerTest, TheMemoryOfEndedLargeSessionsGoesBackAtTheNextSweep) 
 }
 
 TEST_F(SessionManagerTest, ASearchPastTheMemoryBudgetIsRefusedNamingTheNumbers) {
-  SessionManager::Options o;
-  o.max_session_memory_bytes = 500 << 20;
-  auto m = Make(o);
   StartParams big = Params("bayes");
   big.area = Area::Empty(64, 64);
-  big.max_steps = 100;  // An estimated 404 MiB: one fits, two do not.
-  const std::int64_t one = EstimatedSessionBytes(true, true, big.area, 100);
-  EXPECT_GT(one, 400 << 20);
-  EXPECT_LT(one, 410 << 20);
+  big.max_steps = 512;  // 8 x the side.
+  std::int64_t one = 0;
+  {
+    auto probe = Make(SessionManager::Options{});
+    ASSERT_TRUE(probe->StartSearch(big).ok());
+    one = probe->reserved_bytes();
+  }
+  EXPECT_GT(one, 8 << 20);
+  EXPECT_LE(one, 32 << 20);  // The bound that a bayes search on 64 x 64 keeps within.
+  SessionManager::Options o;
+  o.max_session_memory_bytes = one * 3 / 2;  // One fits, two do not.
+  auto m = Make(o);
   absl::StatusOr<StartResult> first = m->StartSearch(big);
   ASSERT_TRUE(first.ok()) << first.status();
   EXPECT_EQ(m->reserved_bytes(), one);
   const absl::Status second = m->StartSearch(big).status();
   EXPECT_TRUE(absl::IsResourceExhausted(second)) << second;
-  EXPECT_NE(second.message().find("this 'bayes' search would hold up to an estimated 404.2 MiB, "
-                                  "and the planner's live sessions hold 404.2 MiB of its 500.0 "
-                                  "MiB (--max-session-memory)"),
+  const double mib = one / 1048576.0;
+  EXPECT_NE(second.message().find(absl::StrFormat(
+                "this 'bayes' search would hold up to an estimated %.1f MiB, and the planner's "
+                "live sessions hold %.1f MiB of its %.1f MiB (--max-session-memory)",
+                mib, mib, o.max_session_memory_bytes / 1048576.0)),
             std::string::npos)
       << second;
   // Small searches still fit, and the budget comes back when the big one ends.
   ASSERT_TRUE(m->StartSearch(Params("gradient")).ok());
   ASSERT_TRUE(m->EndSearch(first->session_id, kRover).ok());
   EXPECT_TRUE(m->StartSearch(big).ok());
-  EXPECT_LT(EstimatedSessionBytes(true, true, OneWallArea(), 100), 10 << 20);
-  EXPECT_LT(EstimatedSessionBytes(false, false, Area::Empty(64, 64), 512), 64 << 10);
 }
 
 struct BadStart {
