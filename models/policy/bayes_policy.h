@@ -45,10 +45,11 @@ namespace radsearch {
 // (both terms): given the
 // source's node j (intensity mean I_j and variance V_j from the posterior), u = 2 sqrt(z)
 // is normal with mean 2 sqrt(mu_j) and variance (mu_j + var_j) / mu_j, mu_j = t (b + g I_j),
-// var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over j's square (CandidateGrid, 0 behind a
-// wall), b the search's background and t the last measurement's dwell; E_z is a sum over
-// a grid of u with step 1, one pass for both terms. Cost per move: O(nodes x u points x 4)
-// per neighbour plus one pass over the hypotheses.
+// var_j = t^2 g^2 V_j, g = 1 / d^2 averaged over the posterior's positions in j's square
+// (0 behind a wall), b the search's background and t the last measurement's dwell; E_z is a
+// sum over a grid of u with step 1, one pass for both terms. Cost per move: O(nodes x u
+// points x 4) per neighbour plus one pass over the hypotheses. Memory is bounded at any area
+// size: the posterior's (SourcePosteriorOptions::max_positions) and three LRU caches.
 //
 // The weight w is spread_weight while the posterior-expected net signal at the detector
 // (counts per second above the background) is at most
