@@ -52,6 +52,7 @@ int Bench(const ChannelPtr& channel, const BenchFlags& f) {
                {"observations_per_second", r->observations_per_second},
                {"searches", r->searches},
                {"errors", r->errors},
+               {"first_error", r->first_error},
                {"observe_latency_us",
                 {{"p50", r->p50_us}, {"p90", r->p90_us}, {"p99", r->p99_us}, {"max", r->max_us}}}});
   } else {

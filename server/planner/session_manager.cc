@@ -214,7 +214,7 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   const bool intensity_range = params.min_intensity_cps != 0.0 || params.max_intensity_cps != 0.0;
   spdlog::info(
       "session {} started by '{}': policy {}{}{}{}, area {}x{} ({} walls, hash {}), start ({}, "
-      "{})",
+      "{}), max {} moves, memory up to {:.1f} MiB",
       result.session_id, server::LogSafe(params.owner), r.policy,
       session->model ? absl::StrCat(", model ", result.model, "/", result.model_version) : "",
       intensity_range ? absl::StrCat(", intensity ", IntensityEnd(params.min_intensity_cps), " to ",
@@ -224,7 +224,8 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
           ? absl::StrCat(", background ", r.background_cps, " cps, log sd ",
                          params.background_uncertainty)
           : "",
-      area.width(), area.height(), area.num_walls(), area.Hash(), params.start.x, params.start.y);
+      area.width(), area.height(), area.num_walls(), area.Hash(), params.start.x, params.start.y,
+      r.max_steps, session->bytes / 1048576.0);
   return result;
 }
 
