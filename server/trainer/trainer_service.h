@@ -1,5 +1,5 @@
-// The gRPC face of the trainer: a thin layer over JobManager. Synchronous (one thread per
-// call): trainer calls are few, and WatchJob simply waits for the job to change.
+// The gRPC face of the trainer: a thin layer over JobManager, on the callback API. Trainer
+// calls are few: each WatchJob has a thread of its own that waits for its job to change.
 #ifndef RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 #define RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 
@@ -11,11 +11,12 @@
 
 namespace radsearch::trainer {
 
-// The unary calls take raw bytes and parse them themselves (server/common/raw_message.h):
-// bytes that are not the request get INVALID_ARGUMENT.
-using TrainerServiceBase = v1::Trainer::WithRawCallbackMethod_SubmitLayout<
-    v1::Trainer::WithRawCallbackMethod_GetJob<v1::Trainer::WithRawCallbackMethod_CancelJob<
-        v1::Trainer::WithRawCallbackMethod_ListJobs<v1::Trainer::Service>>>>;
+// Every call takes raw bytes and parses them itself (server/common/raw_message.h): bytes
+// that are not the request get INVALID_ARGUMENT.
+using TrainerServiceBase =
+    v1::Trainer::WithRawCallbackMethod_SubmitLayout<v1::Trainer::WithRawCallbackMethod_GetJob<
+        v1::Trainer::WithRawCallbackMethod_CancelJob<v1::Trainer::WithRawCallbackMethod_ListJobs<
+            v1::Trainer::WithRawCallbackMethod_WatchJob<v1::Trainer::Service>>>>>;
 
 // Every call needs the role operator (admins see every job, operators their own).
 class TrainerService final : public TrainerServiceBase {
@@ -31,8 +32,8 @@ class TrainerService final : public TrainerServiceBase {
                                    grpc::ByteBuffer* response) override;
   // Writes the job now and after every change until it ends or the client goes away; ends
   // with UNAVAILABLE within 0.5 s of Stop().
-  grpc::Status WatchJob(grpc::ServerContext* ctx, const v1::GetJobRequest* request,
-                        grpc::ServerWriter<v1::Job>* writer) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* WatchJob(grpc::CallbackServerContext* ctx,
+                                                       const grpc::ByteBuffer* request) override;
   grpc::ServerUnaryReactor* CancelJob(grpc::CallbackServerContext* ctx,
                                       const grpc::ByteBuffer* request,
                                       grpc::ByteBuffer* response) override;
@@ -44,6 +45,8 @@ class TrainerService final : public TrainerServiceBase {
   void Stop() { stopping_ = true; }
 
  private:
+  class Watch;
+
   JobManager* jobs_;
   const server::Authenticator* auth_;
   std::atomic<bool> stopping_{false};

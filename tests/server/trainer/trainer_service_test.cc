@@ -108,7 +108,8 @@ TEST(TrainerAuthTest, OnlyOperatorsSubmitAndEachSeesItsOwnJobs) {
 TEST_F(TrainerServiceTest, BytesThatAreNotARequestAreInvalidArgument) {
   const auto channel = client::MakeChannel("127.0.0.1:" + std::to_string(server_->port()));
   for (const char* method : {"/radsearch.v1.Trainer/SubmitLayout", "/radsearch.v1.Trainer/GetJob",
-                             "/radsearch.v1.Trainer/CancelJob", "/radsearch.v1.Trainer/ListJobs"}) {
+                             "/radsearch.v1.Trainer/CancelJob", "/radsearch.v1.Trainer/ListJobs",
+                             "/radsearch.v1.Trainer/WatchJob"}) {
     const grpc::Status s = testing::RawUnary(channel, method, testing::kNotAMessage);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << method;
     EXPECT_NE(s.error_message().find("is not a radsearch.v1."), std::string::npos)
