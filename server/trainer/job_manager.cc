@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "models/nn/binary_io.h"
 #include "models/rl/double_dqn_trainer.h"
 #include "models/store/model_store.h"
@@ -59,6 +60,20 @@ absl::Status NoJob(const std::string& job_id) {
 
 std::string JobManager::JobDir(const std::string& job_id) const {
   return options_.jobs_dir + "/" + job_id;
+}
+
+std::string JobManager::WithoutServerPaths(std::string_view message) const {
+  std::string out(message);
+  // The journal first: by default it lies inside the store.
+  for (const auto& [dir, name] :
+       {std::pair{options_.jobs_dir, "<jobs>"}, std::pair{options_.store_dir, "<store>"}}) {
+    if (dir.empty()) continue;
+    out = absl::StrReplaceAll(out, {{dir, name}});
+    std::error_code ec;
+    const std::string absolute = fs::absolute(dir, ec).lexically_normal().string();
+    if (!ec && absolute != dir) out = absl::StrReplaceAll(out, {{absolute, name}});
+  }
+  return out;
 }
 
 absl::StatusOr<std::unique_ptr<JobManager>> JobManager::Create(Options options) {
@@ -450,8 +465,10 @@ void JobManager::Run(const std::string& id) {
     spdlog::info("job {} cancelled", id);
   } else {
     e.job.set_state(v1::JOB_STATE_FAILED);
-    e.job.set_message(std::string(result.status().message()));
-    spdlog::error("job {} failed: {}", id, e.job.message());
+    // Clients read the failure without the server's folders; the log keeps them.
+    const std::string failure(result.status().message());
+    e.job.set_message(WithoutServerPaths(failure));
+    spdlog::error("job {} failed: {}", id, server::LogSafe(failure));
   }
   Changed(e);
   if (result.ok()) {

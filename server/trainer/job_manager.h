@@ -99,6 +99,8 @@ class JobManager {
   };
 
   explicit JobManager(Options options) : options_(std::move(options)) {}
+  // `message` with the journal's and the store's folders written <jobs> and <store>.
+  std::string WithoutServerPaths(std::string_view message) const;
   // The entry of `job_id` when `who` may see it, else null; requires mu_.
   const Entry* Visible(const std::string& job_id, const server::Identity& who) const;
   absl::Status Recover();

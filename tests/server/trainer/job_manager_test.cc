@@ -218,6 +218,22 @@ TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
   EXPECT_EQ(m->Submit(Request(), kOps)->job_id(), "job-000002");
 }
 
+TEST_F(JobManagerTest, AFailedJobsMessageNamesNoServerFolder) {
+  // A file where the first job's training folder goes: the job cannot train.
+  const std::string train = store_dir_ + "/.jobs/job-000001/train";
+  std::filesystem::create_directories(store_dir_ + "/.jobs/job-000001");
+  ASSERT_TRUE(nn::WriteFileAtomic(train, "in the way").ok());
+  auto m = *JobManager::Create(Options());
+  const std::string id = m->Submit(Request(), kOps)->job_id();
+  ASSERT_EQ(id, "job-000001");
+  const v1::Job failed = WaitForEnd(*m, id);
+  ASSERT_EQ(failed.state(), v1::JOB_STATE_FAILED) << failed.message();
+  EXPECT_EQ(failed.message().find(store_dir_), std::string::npos) << failed.message();
+  EXPECT_EQ(failed.message().find(dir_.str()), std::string::npos) << failed.message();
+  EXPECT_NE(failed.message().find("<jobs>/job-000001/train"), std::string::npos)
+      << failed.message();
+}
+
 TEST_F(JobManagerTest, AFailureThatCouldNotBeJournaledStaysAFailureAfterARestart) {
   std::string id;
   {
