@@ -25,19 +25,36 @@ CandidateGrid::CandidateGrid(Area area)
 }
 
 Point CandidateGrid::candidate(int c) const {
+  static_assert(kSubPerAxis == 4, "the shifts and the masks below");
   if (c >= num_sub_squares()) return CenterOf(nodes_[static_cast<size_t>(c - num_sub_squares())]);
-  const Cell n = nodes_[static_cast<size_t>(c / kSubPerNode)];
-  const int sub = c % kSubPerNode;
-  return {n.x + kSubOffsets[sub % kSubPerAxis], n.y + kSubOffsets[sub / kSubPerAxis]};
+  const Cell n = nodes_[static_cast<size_t>(c >> 4)];
+  return {n.x + kSubOffsets[c & 3], n.y + kSubOffsets[(c >> 2) & 3]};
 }
 
 float CandidateGrid::Row::operator[](int c) const {
   const int subs = grid_->num_sub_squares();
   if (c >= subs) return rows_->nodes[static_cast<size_t>(c - subs)];
-  if (!((rows_->seen[static_cast<size_t>(c / kSubPerNode)] >> (c % kSubPerNode)) & 1u)) {
-    return 0.0f;
-  }
+  if (!((rows_->seen[static_cast<size_t>(c >> 4)] >> (c & 15)) & 1u)) return 0.0f;
   return static_cast<float>(UnblockedGain(detector_, grid_->candidate(c)));
+}
+
+void CandidateGrid::Row::Gather(const int* index, int m, double* out) const {
+  const int subs = grid_->num_sub_squares();
+  const float* nodes = rows_->nodes.get();
+  const std::uint16_t* seen = rows_->seen.get();
+  const Cell* cells = grid_->nodes_.data();
+  for (int i = 0; i < m; ++i) {
+    const int c = index[i];
+    if (c >= subs) {
+      out[i] = nodes[c - subs];
+    } else if (!((seen[c >> 4] >> (c & 15)) & 1u)) {
+      out[i] = 0.0;
+    } else {
+      const Cell n = cells[c >> 4];
+      const Point p{n.x + kSubOffsets[c & 3], n.y + kSubOffsets[(c >> 2) & 3]};
+      out[i] = static_cast<float>(UnblockedGain(detector_, p));
+    }
+  }
 }
 
 CandidateGrid::Row CandidateGrid::KernelFrom(Cell detector) const {
@@ -105,9 +122,7 @@ void FitBlock(const std::vector<NodeTotals>& nodes, const std::vector<CandidateG
   const Eigen::Index v = static_cast<Eigen::Index>(nodes.size());
   thread_local Eigen::ArrayXXd kernel;  // Column j: k(v_j, c) for the block's candidates.
   kernel.resize(m, v);
-  for (Eigen::Index j = 0; j < v; ++j) {
-    for (int i = 0; i < m; ++i) kernel(i, j) = rows[j][index[i]];
-  }
+  for (Eigen::Index j = 0; j < v; ++j) rows[j].Gather(index, m, &kernel(0, j));
   // The profile intensity of every candidate solves h(mu) = C with
   // h(mu) = sum_j M_j k_j / (b + mu k_j) (decreasing, convex) and C = sum_j T_j k_j. Newton
   // runs on 1 / h(mu) = 1 / C instead: 1 / h is increasing, concave and nearly linear in

@@ -55,6 +55,8 @@ class CandidateGrid {
   class Row {
    public:
     float operator[](int c) const;
+    // out[i] = (*this)[index[i]] for i < m (as doubles), in one pass.
+    void Gather(const int* index, int m, double* out) const;
 
    private:
     friend class CandidateGrid;
