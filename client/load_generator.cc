@@ -119,7 +119,14 @@ class Detector {
           if (guidance_.search_ended() || !move || env_.done() || shared_->stopping.load()) {
             return EndSearch();
           }
-          Observe(env_.Step(*move).measurement);
+          const Measurement next = env_.Step(*move).measurement;
+          if (!(shared_->options->dwell_seconds > 0.0)) return Observe(next);
+          // The next measurement after the dwell (a new alarm: see Fail).
+          pace_ = std::make_unique<grpc::Alarm>();
+          pace_->Set(std::chrono::system_clock::now() +
+                         std::chrono::microseconds(
+                             static_cast<std::int64_t>(shared_->options->dwell_seconds * 1e6)),
+                     [this, next](bool) { Observe(next); });
         });
   }
 
@@ -138,6 +145,7 @@ class Detector {
   SearchEnv env_;
   std::unique_ptr<grpc::ClientContext> ctx_;
   std::unique_ptr<grpc::Alarm> retry_;  // Paces the next search after a failed call.
+  std::unique_ptr<grpc::Alarm> pace_;   // The dwell before the next measurement.
   v1::StartSearchRequest start_request_;
   v1::StartSearchResponse start_response_;
   v1::ObserveRequest observe_request_;
@@ -161,6 +169,7 @@ absl::StatusOr<LoadReport> RunLoad(const std::shared_ptr<grpc::Channel>& channel
                                    const LoadOptions& options) {
   if (options.sessions < 1) return absl::InvalidArgumentError("sessions must be >= 1");
   if (!(options.seconds > 0.0)) return absl::InvalidArgumentError("seconds must be > 0");
+  if (!(options.dwell_seconds >= 0.0)) return absl::InvalidArgumentError("dwell must be >= 0");
   auto stub = v1::SearchPlanner::NewStub(channel);
   Shared shared(stub.get(), &options);
   {

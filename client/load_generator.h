@@ -27,6 +27,9 @@ struct LoadOptions {
   double intensity_cps = 1000.0;
   std::string policy;  // Empty: the planner's default.
   std::uint64_t seed = 1;
+  // Seconds each session waits between an answer and its next measurement, as a detector
+  // dwells (0: at once, a closed loop that measures the planner's throughput).
+  double dwell_seconds = 0.0;
 };
 
 struct LoadReport {

@@ -27,6 +27,7 @@ struct BenchFlags {
   std::string policy;
   std::uint64_t seed = 1;
   bool json = false;
+  double dwell = 0.0;
 };
 
 int Bench(const ChannelPtr& channel, const BenchFlags& f) {
@@ -39,6 +40,7 @@ int Bench(const ChannelPtr& channel, const BenchFlags& f) {
   o.intensity_cps = f.intensity;
   o.policy = f.policy;
   o.seed = f.seed;
+  o.dwell_seconds = f.dwell;
   if (!f.json) {
     std::fprintf(stderr, "%d sessions searching %s at %.0f cps through %s for %.0f s...\n",
                  f.sessions, f.layout.c_str(), f.intensity, f.server.c_str(), f.seconds);
@@ -86,6 +88,12 @@ Command AddBenchCommand(CLI::App& tool) {
       ->capture_default_str()
       ->check(NonNegative());
   bench->add_option("--policy", f->policy, "navigator; default: the planner's");
+  bench
+      ->add_option("--dwell", f->dwell,
+                   "seconds each session waits between an answer and its next measurement, as "
+                   "a detector dwells (0: at once, which measures the planner's throughput)")
+      ->capture_default_str()
+      ->check(NonNegative());
   AddSeedOption(*bench, &f->seed, "seeds the searches")->capture_default_str();
   bench->add_flag("--json", f->json, "JSON output");
 

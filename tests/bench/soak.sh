@@ -1,13 +1,14 @@
 #!/bin/bash
 # Soak run: one planner on 127.0.0.1 serving 1,000 concurrent searches for SECONDS, mixed
 # policies and areas from 10 x 10 to 64 x 64 (each group a `radsearch bench` client), within
-# the planner's default budgets. Prints the planner's RSS every 30 s and each group's
-# observations per second, Observe latency p50 / p99 and errors. A tool with figures, not a
-# ctest test.
-#   tests/bench/soak.sh [SECONDS=600] [BUILD_DIR=build]
+# the planner's default budgets, each detector dwelling DWELL seconds between measurements.
+# Prints the planner's RSS every 30 s and each group's observations per second, Observe
+# latency p50 / p99 and errors. A tool with figures, not a ctest test.
+#   tests/bench/soak.sh [SECONDS=600] [BUILD_DIR=build] [DWELL=1]
 set -eu
 seconds=${1:-600}
 build=${2:-build}
+dwell=${3:-1}
 dir=$(mktemp -d)
 pids=()
 cleanup() {
@@ -49,25 +50,26 @@ for _ in $(seq 50); do
   sleep 0.2
 done
 
-# sessions policy layout
-groups="300 dqn empty
-150 gradient trap2
-100 uniform1 one-wall
-100 bayes trap1-4m
-100 gradient $dir/open20.txt
-60 gradient $dir/obstacles32.txt
-60 bayes $dir/open20.txt
-50 bayes $dir/obstacles32.txt
-50 gradient $dir/open64.txt
-30 bayes $dir/open64.txt"
-echo "soak: $(echo "$groups" | awk '{s += $1} END {print s}') sessions for $seconds s against" \
-  "the planner at $addr (pid $planner) on $(nproc) CPUs"
+# sessions policy layout: 240 of them keep a posterior (dqn's shipped model reads the source
+# plane), within the planner's --max-large-sessions (256).
+groups="80 dqn empty
+200 gradient trap2
+160 uniform1 one-wall
+40 bayes trap1-4m
+150 gradient $dir/open20.txt
+40 bayes $dir/open20.txt
+130 gradient $dir/obstacles32.txt
+40 bayes $dir/obstacles32.txt
+120 gradient $dir/open64.txt
+40 bayes $dir/open64.txt"
+echo "soak: $(echo "$groups" | awk '{s += $1} END {print s}') sessions dwelling $dwell s, for" \
+  "$seconds s, against the planner at $addr (pid $planner) on $(nproc) CPUs"
 i=0
 clients=()
 while read -r n policy layout; do
   "$build/client/radsearch" bench --server "$addr" --sessions "$n" --seconds "$seconds" \
-    --policy "$policy" --layout "$layout" --seed "$((i + 1))" --json >"$dir/group$i.json" \
-    2>"$dir/group$i.err" &
+    --policy "$policy" --layout "$layout" --seed "$((i + 1))" --dwell "$dwell" --json \
+    >"$dir/group$i.json" 2>"$dir/group$i.err" &
   clients+=($!)
   pids+=($!)
   i=$((i + 1))

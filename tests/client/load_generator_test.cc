@@ -41,6 +41,26 @@ TEST_F(LoadGeneratorTest, ManySessionsSearchAndAreMeasured) {
   EXPECT_EQ(server_->sessions().live_sessions(), 0);
 }
 
+// Sessions that dwell between measurements, as detectors do: each measures at most once per
+// dwell.
+TEST_F(LoadGeneratorTest, ADwellPacesEachSession) {
+  LoadOptions o;
+  o.sessions = 4;
+  o.seconds = 1.0;
+  o.warmup_seconds = 0.1;
+  o.dwell_seconds = 0.25;
+  absl::StatusOr<LoadReport> r = RunLoad(channel_, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->errors, 0) << r->first_error;
+  EXPECT_GT(r->observations, 4);
+  // Within the measured second each session waits out 0.25 s before every measurement but
+  // the first of a search: at most 4 + 1 each.
+  EXPECT_LE(r->observations, 4 * 5);
+  EXPECT_EQ(server_->sessions().live_sessions(), 0);
+  o.dwell_seconds = -1.0;
+  EXPECT_TRUE(absl::IsInvalidArgument(RunLoad(channel_, o).status()));
+}
+
 // A planner that goes away mid-run: each session waits a little after a failed call instead
 // of calling again at once, and the report names the error's code.
 TEST_F(LoadGeneratorTest, APlannerThatStopsIsNotHammered) {
