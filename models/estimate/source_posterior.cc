@@ -108,7 +108,9 @@ std::int64_t SourcePosterior::MostBytes(const Area& area, const SourcePosteriorO
                                                     std::ceil(area.height() / h - 1e-9));
   const std::int64_t row_cap = std::max<std::int64_t>(
       2, static_cast<std::int64_t>(kMaxGainBytes) / std::max<std::int64_t>(1, np * 4));
-  const std::int64_t rows = std::min<std::int64_t>(row_cap, std::max(1, measurements));
+  // One row per detector node measured at, the latest row_cap of them.
+  const std::int64_t rows = std::min<std::int64_t>(
+      {row_cap, std::int64_t{std::max(1, measurements)}, std::int64_t{area.num_nodes()}});
   // A vector's capacity at most doubles past its size.
   return PosteriorBytes(np, std::max(1, options.intensity_levels), area.num_nodes(),
                         options.background_uncertainty > 0.0, rows, 2 * std::int64_t{measurements});

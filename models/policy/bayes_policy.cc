@@ -68,7 +68,8 @@ std::int64_t BayesPolicy::MostMemoryBytes(int max_steps) const {
   if (!posterior_) return 0;
   const Area& area = posterior_->area();
   const std::int64_t nodes = area.num_nodes();
-  const std::int64_t lookups = 16 * (std::int64_t{max_steps} + 1);  // Rows a search may ask.
+  // Rows a search may ask for: a few per move, and never more than the area's nodes.
+  const std::int64_t lookups = std::min<std::int64_t>(16 * (std::int64_t{max_steps} + 1), nodes);
   return SourcePosterior::MostBytes(area, posterior_->options(), max_steps + 1) +
          std::min<std::int64_t>(static_cast<std::int64_t>(paths_.capacity()), lookups) * nodes * 4 +
          std::min<std::int64_t>(static_cast<std::int64_t>(node_gains_.capacity()), lookups) *

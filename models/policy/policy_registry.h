@@ -56,7 +56,7 @@ struct PolicyInfo {
   // the model.)
   std::vector<PolicySetting> settings;  // The settings it takes (PolicyOptions::settings).
   // Its decisions plan over a posterior and cost milliseconds a move on large areas (bayes:
-  // tens of them on 64 x 64): a planner runs them apart from the cheap ones.
+  // about 3 on an empty 64 x 64): a planner runs them apart from the cheap ones.
   bool heavy_decisions = false;
 };
 

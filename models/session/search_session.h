@@ -111,7 +111,8 @@ class SearchSession {
   // policy's MemoryBytes, and the kernel rows of the nodes it has measured at (the area's
   // grid may share them with other searches; each search counts its own).
   std::int64_t MemoryBytes() const;
-  // The most MemoryBytes() over the search, to options.max_steps moves.
+  // The most memory the search will hold, to options.max_steps moves: the most MemoryBytes()
+  // and an eighth for the allocator and per-thread scratch.
   std::int64_t MostMemoryBytes() const;
 
  private:

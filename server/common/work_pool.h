@@ -1,5 +1,5 @@
 // A bounded pool of threads for work that must not hold up the rest: a planner runs its
-// heavy decisions (a bayes move on a large area takes tens of milliseconds) here, so that
+// heavy decisions (a bayes move on a large area takes milliseconds) here, so that
 // they queue behind each other and not in front of the cheap ones that gRPC's own threads
 // answer at once.
 #ifndef RADSEARCH_SERVER_COMMON_WORK_POOL_H_

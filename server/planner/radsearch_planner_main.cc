@@ -39,9 +39,10 @@ int Main(int argc, char** argv) {
       ->check(radsearch::Positive());
   double session_memory_mib = options.sessions.max_session_memory_bytes / 1048576.0;
   app.add_option("--max-session-memory", session_memory_mib,
-                 "MiB the live sessions may hold together, by each one's estimate at its start "
-                 "from its policy, area and max_steps (bayes on 64 x 64 for 100 moves: ~404 MiB; "
-                 "on 10 x 10: ~10 MiB); a search past it is refused with RESOURCE_EXHAUSTED")
+                 "MiB the live sessions may hold together, by the most each one states at its "
+                 "start from its policy, area and max_steps (bayes on 64 x 64 for 512 moves: "
+                 "~28 MiB; on 10 x 10: ~7.4 MiB); a search past it is refused with "
+                 "RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(radsearch::Positive());
   app.add_option("--session-idle-timeout", options.sessions.idle_timeout_seconds,

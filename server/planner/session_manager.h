@@ -66,9 +66,9 @@ class SessionManager {
  public:
   struct Options {
     int max_sessions = 10000;  // Live sessions; more: RESOURCE_EXHAUSTED.
-    // Of them, sessions that keep a posterior over the source (Policy::KeepsPosterior: bayes
-    // keeps ~1 MB and grows by ~40 KB per visited node on 10 x 10; dqn with a model that
-    // reads the source plane ~0.3 MB and ~6 KB per visited node).
+    // Of them, sessions that keep a posterior over the source (Policy::KeepsPosterior: bayes,
+    // up to ~7.4 MiB on 10 x 10 and ~28 MiB on 64 x 64; dqn with a model that reads the source
+    // plane, up to ~1.1 MiB on 10 x 10).
     int max_large_sessions = 256;
     // What the live sessions may hold together, by SearchSession::MostMemoryBytes (each
     // search's most, from its policy, area and max_steps); a search that would
