@@ -4,6 +4,7 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
+#include "common/number_text.h"
 
 namespace radsearch {
 
@@ -27,6 +28,13 @@ absl::Status ValidateEpisode(const Area& area, const EpisodeSpec& spec) {
   if (!std::isfinite(spec.intensity_cps) || spec.intensity_cps < 0.0) {
     return absl::InvalidArgumentError(
         absl::StrCat("intensity must be finite and >= 0, got ", spec.intensity_cps));
+  }
+  if (spec.intensity_cps > kMaxSourceIntensityCps) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("intensity ", ExactText(spec.intensity_cps), " cps is above the ",
+                     ExactText(kMaxSourceIntensityCps),
+                     " cps the simulator models (within its 0.1 m distance floor that gives ",
+                     ExactText(100.0 * kMaxSourceIntensityCps), " cps)"));
   }
   return absl::OkStatus();
 }

@@ -85,8 +85,12 @@ class SearchEnv {
   bool found_ = false;
 };
 
+// The strongest source the simulator models, cps: within the 0.1 m distance floor it gives
+// 100 x this, 1e9 cps.
+inline constexpr double kMaxSourceIntensityCps = 1e7;
+
 // Checks a spec against an area: free start, source on the area with a free nearest
-// node, finite intensity >= 0.
+// node, intensity in 0..kMaxSourceIntensityCps (INVALID_ARGUMENT naming the limit).
 absl::Status ValidateEpisode(const Area& area, const EpisodeSpec& spec);
 
 }  // namespace radsearch

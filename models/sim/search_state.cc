@@ -75,11 +75,11 @@ absl::Status SearchState::Validate(const Measurement& m) const {
 }
 
 absl::Status CheckBackground(double cps, const std::string& what) {
-  if (std::isfinite(cps) && cps >= kMinBackgroundCps && cps <= kMaxCountRateCps) {
+  if (std::isfinite(cps) && cps >= kMinBackgroundCps && cps <= kMaxBackgroundCps) {
     return absl::OkStatus();
   }
   return absl::InvalidArgumentError(absl::StrCat(what, " must be in ", ExactText(kMinBackgroundCps),
-                                                 "..", ExactText(kMaxCountRateCps), " cps, got ",
+                                                 "..", ExactText(kMaxBackgroundCps), " cps, got ",
                                                  ExactText(cps)));
 }
 

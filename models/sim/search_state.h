@@ -20,14 +20,18 @@ struct Measurement {
   double dwell_seconds = 1.0;  // Length of the dwell.
 };
 
-// Bounds on what a measurement may say; larger values are refused as absurd.
-inline constexpr double kMaxCountRateCps = 1e9;
+// Bounds on what a search may be told; larger values are refused as absurd. The largest
+// background, and the largest count rate a measurement may report: above what the strongest
+// source modelled (kMaxSourceIntensityCps, search_env.h) gives within the distance floor over
+// the largest background.
+inline constexpr double kMaxBackgroundCps = 1e9;
+inline constexpr double kMaxCountRateCps = 1e10;
 // The faintest background a search may assume: one count in about 17 minutes. (Below it,
 // down to denormal numbers, the likelihoods lose their meaning.)
 inline constexpr double kMinBackgroundCps = 1e-3;
 inline constexpr double kMaxDwellSeconds = 3600.0;
 
-// OK for a background rate in [kMinBackgroundCps, kMaxCountRateCps]; INVALID_ARGUMENT naming
+// OK for a background rate in [kMinBackgroundCps, kMaxBackgroundCps]; INVALID_ARGUMENT naming
 // `what` ("background_cps") and the value, exactly, otherwise.
 absl::Status CheckBackground(double cps, const std::string& what = "the background");
 

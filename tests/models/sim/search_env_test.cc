@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "models/sim/search_state.h"
+
 namespace radsearch {
 namespace {
 
@@ -113,6 +115,27 @@ TEST_F(SearchEnvTest, RefusesBadEpisodes) {
   const Area split = *Area::FromLayoutText("...\n###\n...\n");
   EXPECT_FALSE(env.Reset(split, {{0, 0}, {0, 2}, 100.0, 1}).ok());     // Cut off.
   EXPECT_TRUE(env.Reset(empty_, {{0, 0}, {-0.3, 4}, 100.0, 1}).ok());  // Negative x is on the area.
+}
+
+// The strongest source modelled, 1e7 cps, gives 1e9 cps next to it, which a search takes in;
+// a stronger one is refused before the search, naming the limit.
+TEST_F(SearchEnvTest, TheStrongestSourceIsMeasurableAndAStrongerOneRefused) {
+  SearchEnvOptions o;
+  o.end_at_source = false;
+  SearchEnv env(o);
+  EpisodeSpec spec{{0, 0}, {1.03, 0.02}, kMaxSourceIntensityCps, 3};
+  ASSERT_TRUE(env.Reset(empty_, spec).ok());
+  SearchState state(empty_);
+  ASSERT_TRUE(state.Observe(env.first_measurement()).ok());
+  const Measurement next_to_it = env.Step(Move::kRight).measurement;  // 0.04 m away.
+  EXPECT_GT(next_to_it.counts, 0.99e9);
+  EXPECT_TRUE(state.Observe(next_to_it).ok());
+  spec.intensity_cps = 1.5e7;
+  const absl::Status refused = env.Reset(empty_, spec);
+  EXPECT_TRUE(absl::IsInvalidArgument(refused)) << refused;
+  EXPECT_NE(refused.message().find("intensity 1.5e+07 cps is above the 1e+07 cps"),
+            std::string::npos)
+      << refused;
 }
 
 }  // namespace
