@@ -6,6 +6,7 @@ add_library(radsearch_sim
   search_env.cc
   search_state.cc
   shortest_paths.cc
+  site_layouts.cc
 )
 target_include_directories(radsearch_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radsearch_sim PUBLIC radsearch_status absl::status absl::statusor absl::strings)

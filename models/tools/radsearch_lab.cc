@@ -19,10 +19,12 @@
 #include "models/eval/search_runner.h"
 #include "models/eval/text_map.h"
 #include "models/experiments/reproduce.h"
+#include "models/nn/binary_io.h"
 #include "models/policy/bayes_policy.h"
 #include "models/policy/gradient_policy.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
+#include "models/sim/site_layouts.h"
 
 namespace radsearch {
 namespace {
@@ -365,6 +367,38 @@ int RunTuneGradient(CommonFlags f, const EvalFlags& e, const std::vector<double>
   return 0;
 }
 
+struct LayoutFlags {
+  std::string family;
+  int width = 20;
+  int height = 20;
+  std::uint64_t seed = 1;
+  std::string out;  // Empty: standard output.
+};
+
+int RunLayouts(const LayoutFlags& f) {
+  absl::StatusOr<SiteFamily> family = ParseSiteFamily(f.family);
+  absl::StatusOr<Area> area =
+      family.ok() ? GenerateSite({*family, f.width, f.height, f.seed}) : family.status();
+  if (!area.ok()) {
+    std::fprintf(stderr, "radsearch-lab layouts: %s\n",
+                 std::string(area.status().message()).c_str());
+    return 2;
+  }
+  const std::string text = area->ToLayoutText();
+  if (f.out.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return 0;
+  }
+  if (absl::Status s = nn::WriteFileAtomic(f.out, text); !s.ok()) {
+    std::fprintf(stderr, "radsearch-lab layouts: %s\n", std::string(s.message()).c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "wrote %s: %s, %d x %d, %d walls, seed %llu\n", f.out.c_str(),
+               f.family.c_str(), f.width, f.height, area->num_walls(),
+               static_cast<unsigned long long>(f.seed));
+  return 0;
+}
+
 int RunPolicies(bool json) {
   nlohmann::json list = nlohmann::json::array();
   for (const PolicyInfo& p : PolicyRegistry::Global().List()) {
@@ -450,6 +484,26 @@ int Main(int argc, char** argv) {
   CLI::App* pol = app.add_subcommand("policies", "List the navigators");
   pol->add_flag("--json", policies_json, "Print JSON");
 
+  LayoutFlags layout;
+  int side = 0;
+  CLI::App* lay = app.add_subcommand(
+      "layouts",
+      "Write a seeded layout of a site family as text (the layout-file format): open (no "
+      "wall), obstacles (4-7 rectangles of 2-5 m), floor (7 m deep rooms with 1 m doors off "
+      "2 m corridors, some rooms behind rooms), warehouse (racks with 2 m aisles and cross "
+      "aisles); node (0, 0) is free and reaches every free node");
+  lay->add_option("--family", layout.family, "open, obstacles, floor or warehouse")->required();
+  lay->add_option("--size", side, "nodes a side of a square area (sets --width and --height)")
+      ->check(CLI::Range(Area::kMinSide, Area::kMaxSide));
+  lay->add_option("--width", layout.width, "nodes along x")
+      ->check(CLI::Range(Area::kMinSide, Area::kMaxSide))
+      ->capture_default_str();
+  lay->add_option("--height", layout.height, "nodes along y")
+      ->check(CLI::Range(Area::kMinSide, Area::kMaxSide))
+      ->capture_default_str();
+  AddSeedOption(*lay, &layout.seed, "Seeds the layout")->capture_default_str();
+  lay->add_option("--out", layout.out, "Layout file to write (default: standard output)");
+
   experiments::ReproduceOptions repro;
   repro.layout_dir = ShippedLayoutDir();
   CLI::App* rep = app.add_subcommand(
@@ -475,6 +529,10 @@ int Main(int argc, char** argv) {
   if (eval->parsed()) return RunEvaluate(eval_flags, eval_extra);
   if (tune->parsed()) return RunTuneGradient(tune_flags, tune_extra, qs);
   if (pol->parsed()) return RunPolicies(policies_json);
+  if (lay->parsed()) {
+    if (side > 0) layout.width = layout.height = side;
+    return RunLayouts(layout);
+  }
   return 2;
 }
 

@@ -1,5 +1,6 @@
 // Runs the radsearch-lab binary as a user would and checks its output contract.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -40,6 +41,31 @@ TEST(RadsearchLabTest, SimulateJsonContract) {
   for (const char* k : {"x", "y", "intensity", "sigma_x", "sigma_y", "sigma_intensity"}) {
     EXPECT_TRUE(j["estimate"].contains(k)) << k;
   }
+}
+
+// A generated site is a layout file the other commands search; the strongest source modelled
+// runs to the end, and a stronger one is refused before any search.
+TEST(RadsearchLabTest, LayoutsWritesASiteThatEvaluateSearches) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("radsearch-lab-layouts-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "floor.txt").string();
+  RunResult r = RunLab("layouts --family floor --size 24 --seed 2 --out " + file, true);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("floor, 24 x 24"), std::string::npos) << r.out;
+  EXPECT_EQ(RunLab("layouts --family floor --size 24 --seed 2").out,
+            RunLab("layouts --family floor --width 24 --height 24 --seed 2").out);
+  r = RunLab("evaluate --layout " + file + " --policy oracle --episodes 5 --intensity 1e7", true);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("found 5"), std::string::npos) << r.out;
+  r = RunLab("evaluate --layout " + file + " --policy oracle --episodes 5 --intensity 2e7", true);
+  EXPECT_NE(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("is above the 1e+07 cps the simulator models"), std::string::npos) << r.out;
+  r = RunLab("layouts --family castle", true);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("the families are open, obstacles, floor and warehouse"), std::string::npos)
+      << r.out;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RadsearchLabTest, AnIntensityRangeBoundsThePosteriorAndTheEstimate) {
