@@ -23,7 +23,9 @@ namespace radsearch {
 //   U1: lanes 4 m apart, rows 1, 5, 9, columns 1..7:  2 + 3 * 6 + 2 * 4 = 28 moves
 //   U2: lanes 3 m apart, rows 0, 3, 6, 9, columns 0..7:  4 * 7 + 3 * 3 = 37 moves
 //   U3: lanes 2 m apart, rows 1, 3, 5, 7, 9, full width:  1 + 5 * 9 + 4 * 2 = 54 moves
-// The insets of U1 and U2 are what makes their lengths match the paper's times.
+// The insets of U1 and U2 are what makes their lengths match the paper's times. On an open
+// area of any size no node lies farther from a lane node than on 10 x 10: 2.83 m (U1),
+// 2.24 m (U2), 1 m (U3); walls skip lane nodes, and nodes beside them may lie farther.
 class UniformScanPolicy final : public Policy {
  public:
   struct Options {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "models/eval/search_runner.h"
@@ -82,6 +84,32 @@ TEST(UniformPolicyTest, KeepsLaneSpacingOnOtherSizesAndAroundWalls) {
     for (Cell c : path) seen.insert(walls.Index(c));
     for (Cell c : UniformScanPolicy::Waypoints(walls, UniformScanPolicy::PaperScan(level))) {
       EXPECT_TRUE(seen.count(walls.Index(c))) << "U" << level << " " << c.x << "," << c.y;
+    }
+  }
+}
+
+// The farthest any node of an empty side x side area lies from the scan's lane nodes, metres.
+double Reach(int side, int level) {
+  const Area area = Area::Empty(side, side);
+  const std::vector<Cell> lanes =
+      UniformScanPolicy::Waypoints(area, UniformScanPolicy::PaperScan(level));
+  double farthest = 0.0;
+  for (const Cell c : area.FreeCells()) {
+    double nearest = 1e9;
+    for (const Cell w : lanes) nearest = std::min(nearest, std::hypot(c.x - w.x, c.y - w.y));
+    farthest = std::max(farthest, nearest);
+  }
+  return farthest;
+}
+
+// Every scan covers an open area of any size as it covers the paper's 10 x 10: no node lies
+// farther from its lanes (U1 2.83 m, U2 2.24 m, U3 1 m).
+TEST(UniformPolicyTest, TheScansCoverAnyOpenAreaAsTheyCoverTenByTen) {
+  const double expected[] = {0.0, 2.0 * std::sqrt(2.0), std::sqrt(5.0), 1.0};
+  for (int level = 1; level <= 3; ++level) {
+    EXPECT_NEAR(Reach(10, level), expected[level], 1e-9) << "U" << level;
+    for (const int side : {20, 32, 64}) {
+      EXPECT_LE(Reach(side, level), expected[level] + 1e-9) << "U" << level << " on " << side;
     }
   }
 }
