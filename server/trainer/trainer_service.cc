@@ -109,7 +109,15 @@ class TrainerService::Watch final : public grpc::ServerWriteReactor<grpc::ByteBu
     changed_.notify_all();
   }
   void OnDone() override {
-    if (thread_.joinable()) thread_.join();
+    // Finish is the thread's last act; should gRPC call OnDone from within it, the thread
+    // cannot join itself, and returns without touching the reactor again.
+    if (thread_.joinable()) {
+      if (thread_.get_id() == std::this_thread::get_id()) {
+        thread_.detach();
+      } else {
+        thread_.join();
+      }
+    }
     delete this;
   }
 
