@@ -24,18 +24,26 @@ CandidateGrid::CandidateGrid(Area area)
   for (int i = 0; i < area_.num_nodes(); ++i) rows_[i].store(nullptr);
 }
 
-Point CandidateGrid::candidate(int c) const {
-  static_assert(kSubPerAxis == 4, "the shifts and the masks below");
-  if (c >= num_sub_squares()) return CenterOf(nodes_[static_cast<size_t>(c - num_sub_squares())]);
-  const Cell n = nodes_[static_cast<size_t>(c >> 4)];
+namespace {
+
+// The centre of sub-square c (< num_sub_squares()) of the free nodes `nodes`.
+inline Point SubSquareCentre(const Cell* nodes, int c) {
+  static_assert(CandidateGrid::kSubPerAxis == 4, "the shifts and the masks below");
+  const Cell n = nodes[c >> 4];
   return {n.x + kSubOffsets[c & 3], n.y + kSubOffsets[(c >> 2) & 3]};
 }
 
+}  // namespace
+
+Point CandidateGrid::candidate(int c) const {
+  if (c >= num_sub_squares()) return CenterOf(nodes_[static_cast<size_t>(c - num_sub_squares())]);
+  return SubSquareCentre(nodes_.data(), c);
+}
+
 float CandidateGrid::Row::operator[](int c) const {
-  const int subs = grid_->num_sub_squares();
-  if (c >= subs) return rows_->nodes[static_cast<size_t>(c - subs)];
-  if (!((rows_->seen[static_cast<size_t>(c >> 4)] >> (c & 15)) & 1u)) return 0.0f;
-  return static_cast<float>(UnblockedGain(detector_, grid_->candidate(c)));
+  double gain = 0.0;
+  Gather(&c, 1, &gain);
+  return static_cast<float>(gain);
 }
 
 void CandidateGrid::Row::Gather(const int* index, int m, double* out) const {
@@ -50,9 +58,7 @@ void CandidateGrid::Row::Gather(const int* index, int m, double* out) const {
     } else if (!((seen[c >> 4] >> (c & 15)) & 1u)) {
       out[i] = 0.0;
     } else {
-      const Cell n = cells[c >> 4];
-      const Point p{n.x + kSubOffsets[c & 3], n.y + kSubOffsets[(c >> 2) & 3]};
-      out[i] = static_cast<float>(UnblockedGain(detector_, p));
+      out[i] = static_cast<float>(UnblockedGain(detector_, SubSquareCentre(cells, c)));
     }
   }
 }
