@@ -104,8 +104,13 @@ absl::StatusOr<EvaluationSummary> Evaluate(const ScenarioGenerator& scenarios,
     for (int i = next++; i < options.episodes; i = next++) {
       const std::uint64_t episode_seed = DeriveSeed(options.seed, static_cast<std::uint64_t>(i));
       const Scenario sc = scenarios.Generate(episode_seed);
+      SearchOptions episode_search = search;
+      if (sc.background_cps) {  // The scene's own background, simulated and told.
+        episode_search.env.background_cps = *sc.background_cps;
+        episode_search.told_background_cps = 0.0;
+      }
       absl::StatusOr<SearchRecord> r =
-          RunSearch(sc.area, sc.spec, policy, DeriveSeed(episode_seed, 0x90), search);
+          RunSearch(sc.area, sc.spec, policy, DeriveSeed(episode_seed, 0x90), episode_search);
       if (r.ok()) {
         EpisodeOutcome& o = outcomes[i];
         o.found = r->found;

@@ -5,6 +5,7 @@ add_library(radsearch_sim
   scenarios.cc
   search_env.cc
   search_state.cc
+  node_visibility.cc
   shortest_paths.cc
   site_layouts.cc
 )

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "models/sim/shortest_paths.h"
+#include "models/sim/site_layouts.h"
 
 namespace radsearch {
 
@@ -32,6 +33,27 @@ MixedScenarios::MixedScenarios(TrainingScenarioOptions options, std::vector<Area
       options_(options),
       layouts_(std::move(layouts)),
       layout_share_(layout_share) {}
+
+Scenario RadA2cScenes::Generate(std::uint64_t seed) const {
+  Rng rng = MakeRng(seed, 0x7ada2c);
+  SiteOptions site{SiteFamily::kObstacles, 20, 20, DeriveSeed(seed, 0x51)};
+  site.obstacles = UniformInt(rng, 0, 7);
+  Area area = *GenerateSite(site);  // A valid size: never an error.
+  const std::vector<Cell> free = area.FreeCells();
+  const double intensity = std::exp(UniformReal(rng, std::log(1e5), std::log(1e6)));
+  const double background = UniformReal(rng, 10.0, 51.0);
+  for (;;) {
+    const Cell node = free[UniformInt(rng, 0, static_cast<int>(free.size()) - 1)];
+    const Point source = UniformPointInNode(node, rng);
+    std::vector<Cell> starts;
+    for (const Cell c : free) {  // Every free node reaches every other (GenerateSite).
+      if (SquaredDistance(CenterOf(c), source) >= 100.0) starts.push_back(c);
+    }
+    if (starts.empty()) continue;
+    const Cell start = starts[UniformInt(rng, 0, static_cast<int>(starts.size()) - 1)];
+    return {std::move(area), {start, source, intensity, DeriveSeed(seed, 0x90)}, background};
+  }
+}
 
 Scenario MixedScenarios::Generate(std::uint64_t seed) const {
   Rng rng = MakeRng(seed, 0x313);
@@ -88,7 +110,7 @@ Scenario TrainingScenarios::Generate(std::uint64_t seed) const {
   while (start == source_node || paths.Distance(start) == ShortestPaths::kUnreachable) {
     start = pick();
   }
-  Scenario s{std::move(a), {}};
+  Scenario s{std::move(a), {}, std::nullopt};
   s.spec.start = start;
   s.spec.source = UniformPointInNode(source_node, rng);
   s.spec.intensity_cps = UniformReal(rng, options_.min_intensity_cps, options_.max_intensity_cps);
@@ -113,7 +135,7 @@ TestScenarios::TestScenarios(Area area, Cell start, double intensity_cps, Point 
 
 Scenario TestScenarios::Generate(std::uint64_t seed) const {
   Rng rng = MakeRng(seed, 0x7e57);
-  Scenario s{area_, {}};
+  Scenario s{area_, {}, std::nullopt};
   s.spec.start = start_;
   s.spec.intensity_cps = intensity_cps_;
   s.spec.seed = DeriveSeed(seed, 0xe1);

@@ -19,6 +19,9 @@ namespace radsearch {
 struct Scenario {
   Area area;
   EpisodeSpec spec;
+  // The scene's background rate b in cps, where it is its own (the evaluator's otherwise);
+  // the search is told it.
+  std::optional<double> background_cps;
 };
 
 // Draws scenarios. Generate(seed) is a pure function of the seed, so scenario i of a run
@@ -94,6 +97,16 @@ class MixedScenarios final : public ScenarioGenerator {
   TrainingScenarioOptions options_;
   std::vector<Area> layouts_;
   double layout_share_;
+};
+
+// Scenes like those RAD-A2C (Proximal Policy Optimization for radiation source search,
+// 2021) is tested on: a 20 x 20 area with 0-7 rectangular obstacles of 2-5 m (SiteFamily
+// kObstacles, the count uniform), I log-uniform over 1e5-1e6 cps, b uniform over 10-51 cps,
+// the source uniform over the free area and the start a uniform free node at least 10 m
+// from it (both reachable from each other). The step limit (120 moves) is the caller's.
+class RadA2cScenes final : public ScenarioGenerator {
+ public:
+  Scenario Generate(std::uint64_t seed) const override;
 };
 
 // The one-wall test area of the paper's Figure 4b as shipped in models/layouts/one-wall.txt:

@@ -74,10 +74,12 @@ int Uniform(std::mt19937_64& rng, int lo, int hi) {  // lo..hi, both included.
   return std::uniform_int_distribution<int>(lo, hi)(rng);
 }
 
-void Obstacles(Grid& g, std::mt19937_64& rng) {
-  // 4-7 on 20 x 20 and larger, fewer on smaller areas (at least one).
-  const double scale = std::min(1.0, g.width() * g.height() / 400.0);
-  const int count = std::max(1, static_cast<int>(Uniform(rng, 4, 7) * scale + 0.5));
+void Obstacles(Grid& g, std::mt19937_64& rng, int count) {
+  if (count < 0) {
+    // 4-7 on 20 x 20 and larger, fewer on smaller areas (at least one).
+    const double scale = std::min(1.0, g.width() * g.height() / 400.0);
+    count = std::max(1, static_cast<int>(Uniform(rng, 4, 7) * scale + 0.5));
+  }
   for (int placed = 0, tries = 0; placed < count && tries < 100 * count; ++tries) {
     const int w = Uniform(rng, 2, std::min(5, g.width() - 1));
     const int h = Uniform(rng, 2, std::min(5, g.height() - 1));
@@ -192,7 +194,7 @@ absl::StatusOr<Area> GenerateSite(const SiteOptions& o) {
     case SiteFamily::kOpen:
       break;
     case SiteFamily::kObstacles:
-      Obstacles(g, rng);
+      Obstacles(g, rng, o.obstacles);
       break;
     case SiteFamily::kBuildingFloor:
       BuildingFloor(g, rng);

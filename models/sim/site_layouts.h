@@ -37,6 +37,9 @@ struct SiteOptions {
   int width = 20;  // Area::kMinSide..Area::kMaxSide.
   int height = 20;
   std::uint64_t seed = 1;
+  // kObstacles: this many obstacles (0 = none), or where negative as many as the family
+  // draws.
+  int obstacles = -1;
 };
 
 // The layout of `options`: the same seed gives the same area. The corner node (0, 0), where

@@ -1,6 +1,6 @@
 set(RADSEARCH_TEST_DEFS RADSEARCH_LAYOUT_DIR="${RADSEARCH_LAYOUT_DIR}")
 
-foreach(t geometry area radiation_field shortest_paths search_state search_env scenarios
+foreach(t geometry area radiation_field shortest_paths node_visibility search_state search_env scenarios
         site_layouts)
   radsearch_test(sim_${t}_test SOURCES sim/${t}_test.cc LIBS radsearch_sim)
   target_compile_definitions(sim_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})

@@ -112,6 +112,27 @@ TEST(EvaluatorTest, OracleMatchesItsOwnLowerBound) {
   EXPECT_NEAR(s->mean_oracle_steps, 900.0 / 99.0, 0.6);
 }
 
+// One scene whose background is its own: 400 cps and no source.
+class LoudScene final : public ScenarioGenerator {
+ public:
+  Scenario Generate(std::uint64_t seed) const override {
+    return {Area::Empty(6, 6), {{0, 0}, {5.0, 5.0}, 0.0, seed}, 400.0};
+  }
+};
+
+TEST(EvaluatorTest, AScenesOwnBackgroundIsSimulatedAndTold) {
+  // With b = 400 cps simulated and told, no count looks like a source and the estimate
+  // finds none; simulated at 400 but told the evaluator's 25, every count would.
+  EvaluationOptions o;
+  o.policy = "uniform2";
+  o.episodes = 4;
+  o.search.estimate = true;
+  o.search.env.max_steps = 10;
+  absl::StatusOr<EvaluationSummary> s = Evaluate(LoudScene(), o);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->estimates_with_signal, 0);
+}
+
 TEST(EvaluatorTest, SameSeedSameSourcesForEveryPolicyAndThreadCount) {
   TestScenarios scenarios(*Area::FromLayoutFile(RADSEARCH_LAYOUT_DIR "/one-wall.txt"), {0, 0},
                           1000.0);

@@ -48,7 +48,7 @@ class CorridorScenarios final : public ScenarioGenerator {
  public:
   Scenario Generate(std::uint64_t seed) const override {
     Rng rng = MakeRng(seed);
-    Scenario s{area, {}};
+    Scenario s{area, {}, std::nullopt};
     s.spec.start = {UniformInt(rng, 0, 4), 0};
     s.spec.source = {5.0, 0.0};
     s.spec.intensity_cps = 2000;

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "models/sim/shortest_paths.h"
+#include "models/sim/site_layouts.h"
 
 namespace radsearch {
 namespace {
@@ -68,6 +69,42 @@ TEST(ScenariosTest, TestProtocolDrawsSourcesOverTheFreeArea) {
     nodes.insert(area.Index(n));
   }
   EXPECT_EQ(nodes.size(), 100u - 6u - 1u);  // Every free node but the start.
+}
+
+TEST(ScenariosTest, RadA2cScenesDrawTheirAreasStrengthsBackgroundsAndStarts) {
+  const RadA2cScenes scenes;
+  std::set<int> wall_counts;
+  double lo_i = 1e9, hi_i = 0, lo_b = 1e9, hi_b = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Scenario sc = scenes.Generate(DeriveSeed(5, static_cast<std::uint64_t>(i)));
+    EXPECT_EQ(sc.area.width(), 20);
+    EXPECT_EQ(sc.area.height(), 20);
+    wall_counts.insert(sc.area.num_walls());
+    ASSERT_TRUE(sc.background_cps.has_value());
+    lo_b = std::min(lo_b, *sc.background_cps);
+    hi_b = std::max(hi_b, *sc.background_cps);
+    lo_i = std::min(lo_i, sc.spec.intensity_cps);
+    hi_i = std::max(hi_i, sc.spec.intensity_cps);
+    EXPECT_TRUE(sc.area.IsFree(sc.spec.start));
+    EXPECT_TRUE(sc.area.IsFree(NearestNode(sc.spec.source)));
+    EXPECT_GE(std::sqrt(SquaredDistance(CenterOf(sc.spec.start), sc.spec.source)), 10.0);
+    EXPECT_GE(ShortestPaths(sc.area, NearestNode(sc.spec.source)).Distance(sc.spec.start), 10);
+  }
+  EXPECT_TRUE(wall_counts.count(0));   // Some scenes have no obstacle ...
+  EXPECT_GT(wall_counts.size(), 20u);  // ... and the others many layouts.
+  EXPECT_GE(lo_i, 1e5);
+  EXPECT_LE(hi_i, 1e6);
+  EXPECT_LT(lo_i, 1.3e5);
+  EXPECT_GT(hi_i, 0.8e6);
+  EXPECT_GE(lo_b, 10.0);
+  EXPECT_LE(hi_b, 51.0);
+  EXPECT_LT(lo_b, 13.0);
+  EXPECT_GT(hi_b, 48.0);
+  const Scenario a = scenes.Generate(42);
+  const Scenario b = scenes.Generate(42);
+  EXPECT_EQ(a.area, b.area);
+  EXPECT_EQ(a.spec.start, b.spec.start);
+  EXPECT_EQ(*a.background_cps, *b.background_cps);
 }
 
 }  // namespace

@@ -92,6 +92,18 @@ TEST(SiteLayoutsTest, AWarehouseHasRacksAndAisles) {
   EXPECT_TRUE(a.IsFree({10, 3}) && a.IsFree({10, 4}));  // The aisle above it.
 }
 
+TEST(SiteLayoutsTest, AnObstacleCountCanBeGiven) {
+  SiteOptions o{SiteFamily::kObstacles, 20, 20, 3};
+  o.obstacles = 0;
+  EXPECT_EQ(GenerateSite(o)->num_walls(), 0);
+  o.obstacles = 1;
+  const int one = GenerateSite(o)->num_walls();
+  EXPECT_GE(one, 4);  // One rectangle of 2-5 m a side.
+  EXPECT_LE(one, 25);
+  o.obstacles = 7;
+  EXPECT_GT(GenerateSite(o)->num_walls(), one);
+}
+
 TEST(SiteLayoutsTest, NamesAndBadOptions) {
   for (const SiteFamily f : AllSiteFamilies()) {
     EXPECT_EQ(*ParseSiteFamily(SiteFamilyName(f)), f);
