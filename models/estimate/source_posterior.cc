@@ -18,7 +18,7 @@ constexpr int kBackgroundNewtonSteps = 3;
 // Newton steps of the joint fit of intensity and b at a position the closed form holds.
 constexpr int kJointNewtonSteps = 6;
 // The gain rows of the detector nodes kept at most (the most recently used).
-constexpr size_t kMaxGainBytes = size_t{4} << 20;
+constexpr size_t kMaxGainBytes = size_t{2} << 20;
 
 }  // namespace
 

@@ -90,7 +90,7 @@ class SourcePosterior {
   static double EffectiveSpacing(const Area& area, const SourcePosteriorOptions& options);
   double spacing() const { return spacing_; }
   // What the posterior holds, bytes (its grids, per-position sums, cached gain rows, at most
-  // 4 MiB of them, and its record of measurements where the background is uncertain).
+  // 2 MiB of them, and its record of measurements where the background is uncertain).
   std::int64_t MemoryBytes() const;
   // The most MemoryBytes() of a posterior on `area` with `options` after `measurements`
   // measurements, without building it.

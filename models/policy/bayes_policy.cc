@@ -46,6 +46,9 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
     distance_pow_[d] = std::pow(static_cast<double>(d), options_.distance_power);
   }
   cut_off_pow_ = std::pow(kCutOffDistance, options_.distance_power);
+  visibility_ = options_.tour ? NodeVisibility::For(area) : nullptr;
+  target_.reset();
+  target_seen_ = 0.0;
   return absl::OkStatus();
 }
 
@@ -61,7 +64,8 @@ std::int64_t BayesPolicy::MemoryBytes() const {
   return posterior_->MemoryBytes() + static_cast<std::int64_t>(paths_.size()) * nodes * 4 +
          static_cast<std::int64_t>(node_gains_.size()) * nodes * 8 +
          static_cast<std::int64_t>(free_.capacity() * sizeof(Cell) +
-                                   distance_pow_.capacity() * sizeof(double));
+                                   distance_pow_.capacity() * sizeof(double)) +
+         (visibility_ ? visibility_->MemoryBytes() : 0);
 }
 
 std::int64_t BayesPolicy::MostMemoryBytes(int max_steps) const {
@@ -74,7 +78,8 @@ std::int64_t BayesPolicy::MostMemoryBytes(int max_steps) const {
          std::min<std::int64_t>(static_cast<std::int64_t>(paths_.capacity()), lookups) * nodes * 4 +
          std::min<std::int64_t>(static_cast<std::int64_t>(node_gains_.capacity()), lookups) *
              nodes * 8 +
-         nodes * static_cast<std::int64_t>(sizeof(Cell) + sizeof(double));
+         nodes * static_cast<std::int64_t>(sizeof(Cell) + sizeof(double)) +
+         (visibility_ ? visibility_->MemoryBytes() : 0);
 }
 
 const ShortestPaths& BayesPolicy::PathsFrom(Cell node) {
@@ -292,10 +297,93 @@ double BayesPolicy::ExpectedSpread(const SearchState& state, Cell node) {
   return PreviewAt(node, posterior_->NodeMass(), false, true).spread;
 }
 
+bool BayesPolicy::Gathered(const std::vector<double>& mass) {
+  const Area& area = posterior_->area();
+  const int top = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
+  const ShortestPaths& d = PathsFrom(area.CellAt(top));
+  double near = 0.0;
+  for (const Cell c : free_) {
+    const int dist = d.Distance(c);
+    if (dist >= 0 && dist <= options_.local_moves) near += mass[static_cast<size_t>(area.Index(c))];
+  }
+  return near >= options_.local_mass;
+}
+
+const std::vector<BayesPolicy::Candidate>& BayesPolicy::Candidates(
+    const std::vector<double>& mass) {
+  constexpr double kMinMass = 1e-6;  // Nodes below it are left out.
+  thread_local std::vector<Candidate> out;
+  out.clear();
+  const Area& area = posterior_->area();
+  const std::vector<double>& intensity = posterior_->NodeIntensityMean();
+  const double rate = options_.see_ratio * posterior_->BackgroundMean();
+  for (const Cell c : free_) {
+    const int j = area.Index(c);
+    if (mass[j] > kMinMass) out.push_back({j, c, mass[j], intensity[j] / rate});
+  }
+  return out;
+}
+
+bool BayesPolicy::SeenBy(int node, const Candidate& c) const {
+  const Cell n = posterior_->area().CellAt(node);
+  const double dx = c.cell.x - n.x;
+  const double dy = c.cell.y - n.y;
+  return dx * dx + dy * dy <= c.reach2 && visibility_->Sees(node, c.index);
+}
+
+double BayesPolicy::Seen(int node, const std::vector<Candidate>& candidates) const {
+  double seen = 0.0;
+  for (const Candidate& c : candidates) {
+    if (SeenBy(node, c)) seen += c.mass;
+  }
+  return seen;
+}
+
+std::optional<Move> BayesPolicy::TourMove(Cell here, const std::vector<double>& mass) {
+  const Area& area = posterior_->area();
+  if (target_ == here) target_.reset();
+  // What the detector sees from here is the rule's to weigh; a target is worth only what
+  // it would show beyond that.
+  const std::vector<Candidate>& all = Candidates(mass);
+  thread_local std::vector<Candidate> unseen;
+  unseen.clear();
+  const int at = area.Index(here);
+  double seen_here = 0.0;
+  for (const Candidate& c : all) {
+    if (SeenBy(at, c)) {
+      seen_here += c.mass;
+    } else {
+      unseen.push_back(c);
+    }
+  }
+  if (seen_here >= options_.local_mass) return std::nullopt;
+  if (target_ && Seen(area.Index(*target_), unseen) < 0.5 * target_seen_) target_.reset();
+  if (!target_) {
+    const ShortestPaths& from_here = PathsFrom(here);
+    double best = 0.0;
+    for (const Cell c : free_) {
+      const int dist = from_here.Distance(c);
+      if (dist <= 0) continue;
+      const double seen = Seen(area.Index(c), unseen);
+      if (seen > best * dist) {
+        best = seen / dist;
+        target_ = c;
+        target_seen_ = seen;
+      }
+    }
+    if (!target_) return std::nullopt;
+  }
+  return PathsFrom(*target_).StepToward(here);
+}
+
 std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();
   const Cell here = state.position();
+  if (visibility_ && !Gathered(mass)) {
+    if (std::optional<Move> m = TourMove(here, mass)) return m;
+  }
+  target_.reset();
   // The net signal sets the weight w and whether the power mean applies (the plain rule
   // needs neither).
   const bool plain = options_.spread_weight <= 0.0 && options_.distance_power == 1.0;

@@ -11,6 +11,7 @@
 #include "models/estimate/running_estimator.h"
 #include "models/estimate/source_posterior.h"
 #include "models/policy/policy.h"
+#include "models/sim/node_visibility.h"
 #include "models/sim/shortest_paths.h"
 
 namespace radsearch {
@@ -65,16 +66,40 @@ namespace radsearch {
 // measurements stop changing the posterior, and two neighbours can keep pointing at
 // each other. Ties go to the first of up, down, left, right.
 //
+// The tour (options.tour). Where the posterior's mass is spread over places the detector
+// cannot see from where it stands (rooms off a corridor, the far side of a large area), the
+// rule above waits between them: its expected path is shortest in the middle. So the
+// detector walks the shortest path to a target node instead, unless the mass has gathered
+// (at least local_mass of it within local_moves moves of the most likely node) or the
+// detector sees at least local_mass from where it stands (a signal the rule should follow).
+// A node n sees the mass at node j when no wall blocks the line from n to any part of j's
+// square (NodeVisibility) and E[I | j] / |n - j|^2 >= see_ratio * b: a measurement at n
+// would show the source at least see_ratio times the background above it. The target is
+// the node maximising
+//   seen(n) / D(detector, n),  seen(n) = the mass n sees that the detector does not,
+// the mass newly shown per move of the way. The detector keeps the target until it stands
+// on it, or until seen(target) has fallen below half its value when chosen (the
+// measurements on the way ruled that mass out); then it picks the next. Cost: a pass over
+// free nodes x nodes holding mass per target chosen, O(nodes holding mass) per other move,
+// and the area's visibility matrix (shared by the searches on one layout).
+//
 // How each default was chosen, with its figures: docs/bayes-tuning.md.
 class BayesPolicy final : public Policy {
  public:
-  // SourcePosteriorOptions' defaults but for the intensity prior, proportional to
-  // I^kIntensityPriorPower over the log-spaced levels (density I^-1/2 in I) instead of
-  // uniform over them: it favours strong sources, so that the measurements that see no
-  // source rule out the ground they cover more sharply.
+  // SourcePosteriorOptions' defaults but for the intensity range and prior. The range,
+  // kMaxIntensityCps over kIntensityLevels log-spaced levels (a step of x 1.68), reaches past
+  // the strongest source a search accepts (kMaxSourceIntensityCps, 1e7 cps), so that no
+  // source is stronger than every hypothesis. The prior is proportional to
+  // I^kIntensityPriorPower over the levels (density I^-1/2 in I) instead of uniform over
+  // them: it favours strong sources, so that the measurements that see no source rule out
+  // the ground they cover more sharply.
+  static constexpr double kMaxIntensityCps = 1e8;
+  static constexpr int kIntensityLevels = 32;
   static constexpr double kIntensityPriorPower = 0.5;
   static SourcePosteriorOptions DefaultPosterior() {
     SourcePosteriorOptions o;
+    o.max_intensity_cps = kMaxIntensityCps;
+    o.intensity_levels = kIntensityLevels;
     o.intensity_prior_power = kIntensityPriorPower;
     return o;
   }
@@ -94,6 +119,12 @@ class BayesPolicy final : public Policy {
     double strong_spread_min = 1.0;
 
     double revisit_penalty = 0.15;
+
+    // The tour above; false = the rule above everywhere.
+    bool tour = true;
+    double see_ratio = 1.0;   // Net rate a target must show, times the background.
+    double local_mass = 0.3;  // The rule above applies once this much mass lies ...
+    int local_moves = 3;      // ... within this many moves of the most likely node.
     // SourceReached() when the posterior puts at least this probability on the source
     // lying within reach_radius of the detector's node (as the planner's rule,
     // RunningEstimatorOptions::reach_radius).
@@ -107,7 +138,7 @@ class BayesPolicy final : public Policy {
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
   bool KeepsPosterior() const override { return true; }
-  // The posterior, its cached gain rows (4 MiB at most), and at most 2 MiB each of BFS
+  // The posterior, its cached gain rows (2 MiB at most), and at most 2 MiB each of BFS
   // distances and node gain rows; the scratch of a decision is per thread.
   std::int64_t MemoryBytes() const override;
   std::int64_t MostMemoryBytes(int max_steps) const override;
@@ -131,6 +162,9 @@ class BayesPolicy final : public Policy {
   // The weight w of the rule above for the next move from the detector's node (after taking
   // in `state`).
   double SpreadWeight(const SearchState& state);
+
+  // The node the tour walks to, where it does (after the latest NextMove).
+  std::optional<Cell> tour_target() const { return target_; }
 
   // The stopping rule: the posterior probability that the source lies within
   // options.reach_radius of the detector's node is at least options.stop_probability
@@ -158,8 +192,26 @@ class BayesPolicy final : public Policy {
   };
   Preview PreviewAt(Cell node, const std::vector<double>& mass, bool lookahead, bool spread);
 
+  // Whether local_mass of the mass lies within local_moves of the most likely node.
+  bool Gathered(const std::vector<double>& mass);
+  // The nodes holding mass, with what seen() needs of them.
+  struct Candidate {
+    int index;
+    Cell cell;
+    double mass;
+    double reach2;  // The squared distance within which a node sees it, m^2.
+  };
+  const std::vector<Candidate>& Candidates(const std::vector<double>& mass);
+  bool SeenBy(int node, const Candidate& c) const;
+  double Seen(int node, const std::vector<Candidate>& candidates) const;
+  // The tour's next move, or nullopt where it has no target worth walking to.
+  std::optional<Move> TourMove(Cell here, const std::vector<double>& mass);
+
   Options options_;
   std::optional<SourcePosterior> posterior_;
+  std::shared_ptr<const NodeVisibility> visibility_;  // With options.tour.
+  std::optional<Cell> target_;
+  double target_seen_ = 0.0;  // seen(target) when it was chosen.
   size_t observed_ = 0;
   LruCache<ShortestPaths> paths_;     // BFS from nodes, on demand (the latest used).
   std::vector<double> distance_pow_;  // d^p for every path length d on the area.

@@ -57,6 +57,22 @@ std::vector<PolicySetting> BayesSettings() {
                     "levels (0 = log-uniform in I, 1 = uniform in I; default ",
                     d.posterior.intensity_prior_power, ")"),
        Kind::kNumber, 0.0, 4.0},
+      {"no-tour",
+       "the rule alone everywhere: no tour to the places that see the most unseen mass while the "
+       "posterior is spread",
+       Kind::kFlag},
+      {"see-ratio",
+       absl::StrCat("tour: a target node sees the mass whose expected net rate there is at least "
+                    "this many times the background (default ",
+                    d.see_ratio, ")"),
+       Kind::kNumber, 0.0, kLarge},
+      {"local-mass",
+       absl::StrCat("tour: the rule takes over once this share of the mass lies within "
+                    "--local-moves moves of the most likely node (default ",
+                    d.local_mass, ")"),
+       Kind::kNumber, 0.0, 1.0},
+      {"local-moves", absl::StrCat("tour: see --local-mass (default ", d.local_moves, ")"),
+       Kind::kInteger, 0.0, 128.0},
       {"revisit-penalty",
        absl::StrCat("cost per earlier measurement at a move's node (loop breaker; default ",
                     d.revisit_penalty, ")"),
@@ -76,6 +92,12 @@ BayesPolicy::Options BayesOptionsFrom(const PolicySettings& given) {
   set("strong-spread-weight", &o.strong_spread_weight);
   set("intensity-prior-power", &o.posterior.intensity_prior_power);
   set("revisit-penalty", &o.revisit_penalty);
+  set("see-ratio", &o.see_ratio);
+  set("local-mass", &o.local_mass);
+  if (std::optional<double> v = SettingOf(given, "local-moves")) {
+    o.local_moves = static_cast<int>(*v);
+  }
+  if (SettingOf(given, "no-tour")) o.tour = false;
   if (SettingOf(given, "no-lookahead")) o.lookahead = false;
   if (SettingOf(given, "levels-sum")) o.posterior.narrow_peaks = false;
   if (std::optional<double> v = SettingOf(given, "intensity-levels")) {

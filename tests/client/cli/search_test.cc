@@ -46,10 +46,10 @@ TEST_F(RadsearchCliTest, SearchDrawsTheMapWithoutATerminal) {
 }
 
 TEST_F(RadsearchCliTest, ASearchThatPassesTheSourceSaysWhereItStopped) {
-  // No source signal: the first move (right) walks over the source's node, the planner never
-  // declares the source, and the search ends at the step limit.
+  // No source signal: the scan's first move (right) walks over the source's node, the planner
+  // never declares the source, and the search ends at the step limit.
   const Result r =
-      Cli("search --layout empty --source 1,0.2 --intensity 0 --policy bayes "
+      Cli("search --layout empty --source 1,0.2 --intensity 0 --policy uniform2 "
           "--max-steps 30" +
           planner_addr_);
   ASSERT_EQ(r.code, 0) << r.err;

@@ -6,8 +6,11 @@
 #include <cstdio>
 
 #include "models/eval/search_runner.h"
+#include "models/sim/node_visibility.h"
 #include "models/sim/radiation_field.h"
 #include "models/sim/scenarios.h"
+#include "models/sim/shortest_paths.h"
+#include "models/sim/site_layouts.h"
 
 namespace radsearch {
 namespace {
@@ -253,6 +256,11 @@ TEST(BayesPolicyTest, AWeakSignalKeepsThePlainMeanDistance) {
   BayesPolicy::Options o;
   o.lookahead = false;
   o.distance_power = 2.5;
+  // Sources up to 1e5 cps: two background counts then leave almost no expected signal at the
+  // detector (with the default range up to 1e8 cps, the hypotheses of the strongest sources
+  // far out of sight still add to it).
+  o.posterior.max_intensity_cps = 1e5;
+  o.posterior.intensity_levels = 24;
   BayesPolicy power(o);
   o.distance_power = 1.0;
   BayesPolicy mean(o);
@@ -436,6 +444,104 @@ TEST(BayesPolicyTest, SearchesFasterKnowingTheBackground) {
               right, wrong);
   EXPECT_LT(right, wrong - 0.1);
   EXPECT_LT(right, 1.4);
+}
+
+TEST(BayesPolicyTest, FindsSourcesInClosedRoomsOfABuildingFloor) {
+  // Sources in rooms whose squares no node of the left corridor sees, 1000 cps from the
+  // corner, step limit 8 x the side.
+  const Area floor = *GenerateSite({SiteFamily::kBuildingFloor, 20, 20, 7});
+  const NodeVisibility sight(floor);
+  const ShortestPaths from_start(floor, {0, 0});
+  std::vector<Cell> hidden;
+  for (const Cell c : floor.FreeCells()) {
+    bool seen = false;
+    for (int y = 0; y < floor.height() && !seen; ++y) {
+      for (int x = 0; x < 2 && !seen; ++x) {
+        seen = floor.IsFree({x, y}) && sight.Sees(floor.Index({x, y}), floor.Index(c));
+      }
+    }
+    if (!seen && from_start.Distance(c) >= 15) hidden.push_back(c);
+  }
+  ASSERT_GE(hidden.size(), 40u);
+  BayesPolicy p({});
+  SearchOptions o;
+  o.estimate = false;
+  o.env.max_steps = 160;
+  for (size_t k = 0; k < 6; ++k) {
+    const Cell c = hidden[k * hidden.size() / 6];
+    absl::StatusOr<SearchRecord> r =
+        RunSearch(floor, {{0, 0}, {c.x + 0.2, c.y - 0.1}, 1000.0, k}, p, k, o);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_TRUE(r->found) << "source at node " << c.x << "," << c.y;
+  }
+}
+
+TEST(BayesPolicyTest, TheTourWalksToTheRoomItCannotSeeIntoAndYieldsToASignal) {
+  // A corridor along the bottom, a closed room above it with a door at x = 12. After
+  // background counts at the corridor's left end, the target is a node that sees into the
+  // room, and the moves head for it.
+  const Area area = *Area::FromLayoutText(
+      "#...............\n"
+      "#...............\n"
+      "#...............\n"
+      "#...............\n"
+      "#...............\n"
+      "############.###\n"
+      "................\n");
+  BayesPolicy p({});
+  ASSERT_TRUE(p.Reset(area, {{0, 0}, std::nullopt, 1}).ok());
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{0, 0}, 25, 1.0}).ok());
+  std::optional<Move> m = p.NextMove(s);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(*m, Move::kRight);
+  ASSERT_TRUE(p.tour_target().has_value());
+  EXPECT_GE(p.tour_target()->y, 1);  // In the door or the room beyond it.
+  EXPECT_GE(p.tour_target()->x, 11);
+  // Strong counts where it stands: the source is in sight, and the rule takes over.
+  BayesPolicy q({});
+  ASSERT_TRUE(q.Reset(area, {{0, 0}, std::nullopt, 1}).ok());
+  SearchState loud(area);
+  ASSERT_TRUE(loud.Observe({{0, 0}, 25, 1.0}).ok());
+  ASSERT_TRUE(loud.Observe({{1, 0}, 900, 1.0}).ok());
+  ASSERT_TRUE(q.NextMove(loud).has_value());
+  EXPECT_FALSE(q.tour_target().has_value());
+  // Without the tour there is never a target.
+  BayesPolicy::Options off;
+  off.tour = false;
+  BayesPolicy plain(off);
+  ASSERT_TRUE(plain.Reset(area, {{0, 0}, std::nullopt, 1}).ok());
+  ASSERT_TRUE(plain.NextMove(s).has_value());
+  EXPECT_FALSE(plain.tour_target().has_value());
+  // Fresh, the two differ by the area's visibility matrix, which only the tour holds.
+  BayesPolicy fresh_tour({});
+  BayesPolicy fresh_plain(off);
+  ASSERT_TRUE(fresh_tour.Reset(area, {{0, 0}, std::nullopt, 1}).ok());
+  ASSERT_TRUE(fresh_plain.Reset(area, {{0, 0}, std::nullopt, 1}).ok());
+  EXPECT_EQ(fresh_tour.MemoryBytes() - fresh_plain.MemoryBytes(),
+            NodeVisibility::For(area)->MemoryBytes());
+}
+
+TEST(BayesPolicyTest, FindsSourcesFarStrongerThanTheOldRange) {
+  // 1e6 and 1e7 cps, beyond the 1e5 cps the range once ended at, on the empty 10 x 10 area.
+  const TestScenarios strong(Area::Empty(10, 10), {0, 0}, 1e7);
+  const TestScenarios medium(Area::Empty(10, 10), {0, 0}, 1e6);
+  BayesPolicy p({});
+  SearchOptions o;
+  o.estimate = false;
+  for (const TestScenarios* gen : {&strong, &medium}) {
+    int moves = 0;
+    int shortest = 0;
+    for (int i = 0; i < 10; ++i) {
+      const Scenario sc = gen->Generate(100 + i);
+      absl::StatusOr<SearchRecord> r = RunSearch(sc.area, sc.spec, p, i, o);
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_TRUE(r->found) << i;
+      moves += r->search_time();
+      shortest += r->oracle_steps;
+    }
+    EXPECT_LE(moves, shortest + 10);  // At most one move lost per search on average.
+  }
 }
 
 }  // namespace

@@ -16,6 +16,10 @@ TEST(BayesSettingsTest, NoSettingsGiveTheDefaultOptions) {
   EXPECT_EQ(o.posterior.intensity_levels, d.posterior.intensity_levels);
   EXPECT_EQ(o.posterior.narrow_peaks, d.posterior.narrow_peaks);
   EXPECT_EQ(o.revisit_penalty, d.revisit_penalty);
+  EXPECT_EQ(o.tour, d.tour);
+  EXPECT_EQ(o.see_ratio, d.see_ratio);
+  EXPECT_EQ(o.local_mass, d.local_mass);
+  EXPECT_EQ(o.local_moves, d.local_moves);
 }
 
 TEST(BayesSettingsTest, EverySettingReachesItsField) {
@@ -28,7 +32,11 @@ TEST(BayesSettingsTest, EverySettingReachesItsField) {
                                                    {"levels-sum", 1},
                                                    {"intensity-levels", 16},
                                                    {"intensity-prior-power", 1.0},
-                                                   {"revisit-penalty", 0.9}});
+                                                   {"revisit-penalty", 0.9},
+                                                   {"no-tour", 1},
+                                                   {"see-ratio", 0.5},
+                                                   {"local-mass", 0.4},
+                                                   {"local-moves", 5}});
   EXPECT_EQ(o.distance_power, 2.5);
   EXPECT_EQ(o.power_signal_ratio, 0.7);
   EXPECT_FALSE(o.lookahead);
@@ -39,6 +47,10 @@ TEST(BayesSettingsTest, EverySettingReachesItsField) {
   EXPECT_EQ(o.posterior.intensity_levels, 16);
   EXPECT_EQ(o.posterior.intensity_prior_power, 1.0);
   EXPECT_EQ(o.revisit_penalty, 0.9);
+  EXPECT_FALSE(o.tour);
+  EXPECT_EQ(o.see_ratio, 0.5);
+  EXPECT_EQ(o.local_mass, 0.4);
+  EXPECT_EQ(o.local_moves, 5);
 }
 
 TEST(BayesSettingsTest, NamesAreUniqueAndEachHasHelpAndARange) {
@@ -50,7 +62,7 @@ TEST(BayesSettingsTest, NamesAreUniqueAndEachHasHelpAndARange) {
       EXPECT_LT(s.min, s.max) << s.name;
     }
   }
-  EXPECT_EQ(names.size(), 10u);
+  EXPECT_EQ(names.size(), 14u);
   // The ranges refuse what the policy cannot take.
   EXPECT_FALSE(CheckSettings("bayes", BayesSettings(), {{"distance-power", 0.5}}).ok());
   EXPECT_FALSE(CheckSettings("bayes", BayesSettings(), {{"intensity-levels", 1}}).ok());

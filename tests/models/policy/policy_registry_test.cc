@@ -146,7 +146,7 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityRange) {
   std::unique_ptr<BayesPolicy> bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
   EXPECT_EQ(bayes->posterior().options().min_intensity_cps, 10.0);
-  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 100000.0);
+  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 1e8);
   o.min_intensity_cps = 300.0;
   o.max_intensity_cps = 800.0;
   bayes = ResetBayes(o, area);
@@ -157,7 +157,7 @@ TEST(PolicyRegistryTest, BayesTakesItsIntensityRange) {
   o.max_intensity_cps.reset();
   bayes = ResetBayes(o, area);
   ASSERT_NE(bayes, nullptr);
-  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 100000.0);
+  EXPECT_EQ(bayes->posterior().options().max_intensity_cps, 1e8);
   const double inf = std::numeric_limits<double>::infinity();
   for (const auto& [lo, hi] : {std::pair{800.0, 300.0}, std::pair{500.0, 500.0},
                                std::pair{0.0, 300.0}, std::pair{-5.0, 300.0}, std::pair{300.0, inf},

@@ -192,16 +192,17 @@ TEST(SearchSessionTest, ABayesSearchOn64x64StaysWithinItsBoundAndItsPolicyFlat) 
   const std::int64_t most = (*s)->MostMemoryBytes();
   EXPECT_LE(most, 32 << 20);
   Measurement m{kStart, 25.0, 1.0};
-  std::int64_t policy_at_300 = 0;
+  std::int64_t policy_at_400 = 0;
   for (int step = 1; step <= 500; ++step) {
     absl::StatusOr<Guidance> g = (*s)->Observe(m);
     ASSERT_TRUE(g.ok()) << g.status();
     ASSERT_TRUE(g->next_move) << "ended after " << step;
     m = {Neighbor(m.position, *g->next_move), 25.0, 1.0};
-    if (step == 300) policy_at_300 = (*s)->policy().MemoryBytes();
+    if (step == 400) policy_at_400 = (*s)->policy().MemoryBytes();
   }
-  EXPECT_GT(policy_at_300, 4 << 20);
-  EXPECT_EQ((*s)->policy().MemoryBytes(), policy_at_300);
+  // Its caches (the tour's paths from and to many nodes among them) are full by move 400.
+  EXPECT_GT(policy_at_400, 4 << 20);
+  EXPECT_EQ((*s)->policy().MemoryBytes(), policy_at_400);
   EXPECT_LE((*s)->MemoryBytes(), most);
 }
 
