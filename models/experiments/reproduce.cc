@@ -14,6 +14,7 @@
 #include "models/eval/machine.h"
 #include "models/eval/search_runner.h"
 #include "models/experiments/metrics.h"
+#include "models/experiments/sites.h"
 #include "models/experiments/svg_plot.h"
 #include "models/nn/binary_io.h"
 #include "models/policy/policy_registry.h"
@@ -91,6 +92,7 @@ class Runner {
   absl::StatusOr<Section> GsTuning();
   absl::StatusOr<Section> Trap(bool second);
   absl::StatusOr<Section> Estimate();
+  absl::StatusOr<Section> Sites();
 
   const ReproduceOptions& o_;
 };
@@ -530,11 +532,29 @@ absl::StatusOr<Section> Runner::Estimate() {
       headline};
 }
 
+absl::StatusOr<Section> Runner::Sites() {
+  SitesOptions so;
+  so.seed = o_.seed;
+  so.quick = o_.quick;
+  so.threads = o_.threads;
+  so.progress = o_.progress;
+  so.navigators = o_.navigators;  // With the fixed scans, which need no model.
+  for (const std::string scan : {"uniform1", "uniform2", "uniform3"}) {
+    if (std::find(so.navigators.begin(), so.navigators.end(), scan) == so.navigators.end()) {
+      so.navigators.insert(so.navigators.end() - (so.navigators.back() == "oracle" ? 1 : 0), scan);
+    }
+  }
+  absl::StatusOr<SitesReport> r = RunSites(so);
+  if (!r.ok()) return r.status();
+  for (const auto& [name, text] : r->files) RADSEARCH_RETURN_IF_ERROR(Write(name, text));
+  return Section{r->markdown, {}};
+}
+
 }  // namespace
 
 const std::vector<std::string>& ExperimentNames() {
-  static const std::vector<std::string> names = {"search", "gs-tuning", "trap1", "trap2",
-                                                 "estimate"};
+  static const std::vector<std::string> names = {"search", "gs-tuning", "trap1",
+                                                 "trap2",  "estimate",  "sites"};
   return names;
 }
 
@@ -560,7 +580,8 @@ absl::Status Reproduce(const ReproduceOptions& options) {
                                 : name == "gs-tuning" ? runner.GsTuning()
                                 : name == "trap1"     ? runner.Trap(false)
                                 : name == "trap2"     ? runner.Trap(true)
-                                                      : runner.Estimate();
+                                : name == "estimate"  ? runner.Estimate()
+                                                      : runner.Sites();
     if (!s.ok()) return s.status();
     for (const Headline& h : s->headline) {
       absl::StrAppend(&summary, "| ", h.experiment, " | ", h.figure, " | ", h.paper, " | ", h.ours,

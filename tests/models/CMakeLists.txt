@@ -56,7 +56,7 @@ radsearch_test(store_shipped_data_test SOURCES store/shipped_data_test.cc LIBS r
 radsearch_test(policy_bayes_policy_test SOURCES policy/bayes_policy_test.cc LIBS radsearch_policy radsearch_eval)
 target_compile_definitions(policy_bayes_policy_test PRIVATE ${RADSEARCH_TEST_DEFS})
 
-foreach(t metrics svg_plot reproduce)
+foreach(t metrics svg_plot reproduce sites)
   radsearch_test(experiments_${t}_test SOURCES experiments/${t}_test.cc LIBS radsearch_experiments)
   target_compile_definitions(experiments_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
