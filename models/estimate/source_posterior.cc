@@ -49,9 +49,13 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   level_step_ = levels_ > 1 ? (hi - lo) / (levels_ - 1) : 0.0;
   log_post_.resize(levels_, num_positions());
   for (int k = 0; k < levels_; ++k) {
-    // The log prior, relative to the top level's.
-    log_post_.row(k).setConstant(static_cast<float>(
-        options_.intensity_prior_power * std::log(intensities_[k] / intensities_.back())));
+    // The log prior, relative to the top level's (or the knee's).
+    const double knee = options_.intensity_prior_knee_cps > 0.0 ? options_.intensity_prior_knee_cps
+                                                                : intensities_.back();
+    const double above = std::log(intensities_[k] / knee);
+    log_post_.row(k).setConstant(
+        static_cast<float>(above <= 0.0 ? options_.intensity_prior_power * above
+                                        : -options_.intensity_prior_tail_power * above));
   }
   seen_counts_.setZero(num_positions());
   exposure_.setZero(num_positions());

@@ -37,6 +37,12 @@ struct SourcePosteriorOptions {
   // the log-spaced levels (log-uniform in I), 1 = uniform in I. Above 0 it favours strong
   // sources. The positions' prior is uniform.
   double intensity_prior_power = 0.0;
+  // Above this intensity (0 = none) the prior weight of a level falls as
+  // I^-intensity_prior_tail_power instead: a range that reaches far past the sources a
+  // search expects, so that no source is stronger than every hypothesis, without moving
+  // the prior's bulk to them.
+  double intensity_prior_knee_cps = 0.0;
+  double intensity_prior_tail_power = 2.0;
   // Integrate each position's intensity in closed form where its likelihood is narrower
   // than the grid's step (see SourcePosterior); false = always the sum over the levels.
   bool narrow_peaks = true;

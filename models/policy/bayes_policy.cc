@@ -349,16 +349,19 @@ std::optional<Move> BayesPolicy::TourMove(Cell here, const std::vector<double>& 
   unseen.clear();
   const int at = area.Index(here);
   double seen_here = 0.0;
+  double hidden = 0.0;  // Behind walls from here.
   for (const Candidate& c : all) {
     if (SeenBy(at, c)) {
       seen_here += c.mass;
     } else {
       unseen.push_back(c);
+      if (!visibility_->Sees(at, c.index)) hidden += c.mass;
     }
   }
   if (seen_here >= options_.local_mass) return std::nullopt;
   if (target_ && Seen(area.Index(*target_), unseen) < 0.5 * target_seen_) target_.reset();
   if (!target_) {
+    if (hidden < options_.hidden_mass) return std::nullopt;
     const ShortestPaths& from_here = PathsFrom(here);
     double best = 0.0;
     for (const Cell c : free_) {

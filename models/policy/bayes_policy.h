@@ -96,9 +96,11 @@ class BayesPolicy final : public Policy {
   static constexpr double kMaxIntensityCps = 1e8;
   static constexpr int kIntensityLevels = 32;
   static constexpr double kIntensityPriorPower = 0.5;
+  static constexpr double kIntensityPriorKneeCps = 1e5;
   static SourcePosteriorOptions DefaultPosterior() {
     SourcePosteriorOptions o;
     o.max_intensity_cps = kMaxIntensityCps;
+    o.intensity_prior_knee_cps = kIntensityPriorKneeCps;
     o.intensity_levels = kIntensityLevels;
     o.intensity_prior_power = kIntensityPriorPower;
     return o;
@@ -125,6 +127,9 @@ class BayesPolicy final : public Policy {
     double see_ratio = 1.0;   // Net rate a target must show, times the background.
     double local_mass = 0.3;  // The rule above applies once this much mass lies ...
     int local_moves = 3;      // ... within this many moves of the most likely node.
+    // The tour applies only while walls hide at least this much of the mass from the
+    // detector (on an open area the rule alone searches better).
+    double hidden_mass = 0.5;
     // SourceReached() when the posterior puts at least this probability on the source
     // lying within reach_radius of the detector's node (as the planner's rule,
     // RunningEstimatorOptions::reach_radius).

@@ -66,6 +66,11 @@ std::vector<PolicySetting> BayesSettings() {
                     "this many times the background (default ",
                     d.see_ratio, ")"),
        Kind::kNumber, 0.0, kLarge},
+      {"hidden-mass",
+       absl::StrCat("tour: applies only while walls hide at least this share of the posterior's "
+                    "mass from the detector (default ",
+                    d.hidden_mass, ")"),
+       Kind::kNumber, 0.0, 1.0},
       {"local-mass",
        absl::StrCat("tour: the rule takes over once this share of the mass lies within "
                     "--local-moves moves of the most likely node (default ",
@@ -94,6 +99,7 @@ BayesPolicy::Options BayesOptionsFrom(const PolicySettings& given) {
   set("revisit-penalty", &o.revisit_penalty);
   set("see-ratio", &o.see_ratio);
   set("local-mass", &o.local_mass);
+  set("hidden-mass", &o.hidden_mass);
   if (std::optional<double> v = SettingOf(given, "local-moves")) {
     o.local_moves = static_cast<int>(*v);
   }

@@ -338,5 +338,32 @@ TEST(SourcePosteriorTest, TheIntensityPriorWeighsTheLevels) {
   }
 }
 
+TEST(SourcePosteriorTest, AboveTheKneeThePriorFalls) {
+  // Levels 10 to 1e8 cps, the prior proportional to I^0.5 up to 1e5 cps and to I^-2 above:
+  // the prior's intensity mean is that sum's, and most of its mass stays below the knee.
+  const Area area = Area::Empty(4, 4);
+  SourcePosteriorOptions o;
+  o.max_intensity_cps = 1e8;
+  o.intensity_levels = 32;
+  o.intensity_prior_power = 0.5;
+  o.intensity_prior_knee_cps = 1e5;
+  o.intensity_prior_tail_power = 2.0;
+  const SourcePosterior post(area, o);
+  double weighted = 0.0;
+  double total = 0.0;
+  double above = 0.0;
+  for (int k = 0; k < o.intensity_levels; ++k) {
+    const double intensity = 10.0 * std::pow(1e7, static_cast<double>(k) / 31);
+    const double w =
+        intensity <= 1e5 ? std::pow(intensity / 1e5, 0.5) : std::pow(1e5 / intensity, 2.0);
+    weighted += w * intensity;
+    total += w;
+    if (intensity > 1e5) above += w;
+  }
+  EXPECT_NEAR(post.NodeIntensityMean()[area.Index({2, 1})], weighted / total,
+              1e-4 * weighted / total);
+  EXPECT_LT(above / total, 0.3);  // About a quarter.
+}
+
 }  // namespace
 }  // namespace radsearch

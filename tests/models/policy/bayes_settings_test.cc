@@ -20,6 +20,7 @@ TEST(BayesSettingsTest, NoSettingsGiveTheDefaultOptions) {
   EXPECT_EQ(o.see_ratio, d.see_ratio);
   EXPECT_EQ(o.local_mass, d.local_mass);
   EXPECT_EQ(o.local_moves, d.local_moves);
+  EXPECT_EQ(o.hidden_mass, d.hidden_mass);
 }
 
 TEST(BayesSettingsTest, EverySettingReachesItsField) {
@@ -36,7 +37,8 @@ TEST(BayesSettingsTest, EverySettingReachesItsField) {
                                                    {"no-tour", 1},
                                                    {"see-ratio", 0.5},
                                                    {"local-mass", 0.4},
-                                                   {"local-moves", 5}});
+                                                   {"local-moves", 5},
+                                                   {"hidden-mass", 0.6}});
   EXPECT_EQ(o.distance_power, 2.5);
   EXPECT_EQ(o.power_signal_ratio, 0.7);
   EXPECT_FALSE(o.lookahead);
@@ -51,6 +53,7 @@ TEST(BayesSettingsTest, EverySettingReachesItsField) {
   EXPECT_EQ(o.see_ratio, 0.5);
   EXPECT_EQ(o.local_mass, 0.4);
   EXPECT_EQ(o.local_moves, 5);
+  EXPECT_EQ(o.hidden_mass, 0.6);
 }
 
 TEST(BayesSettingsTest, NamesAreUniqueAndEachHasHelpAndARange) {
@@ -62,7 +65,7 @@ TEST(BayesSettingsTest, NamesAreUniqueAndEachHasHelpAndARange) {
       EXPECT_LT(s.min, s.max) << s.name;
     }
   }
-  EXPECT_EQ(names.size(), 14u);
+  EXPECT_EQ(names.size(), 15u);
   // The ranges refuse what the policy cannot take.
   EXPECT_FALSE(CheckSettings("bayes", BayesSettings(), {{"distance-power", 0.5}}).ok());
   EXPECT_FALSE(CheckSettings("bayes", BayesSettings(), {{"intensity-levels", 1}}).ok());
