@@ -80,7 +80,7 @@ void AddPlanOptions(CLI::App* command, PlanFlags& f, const std::string& seed_hel
       ->add_option("--intensity-range", f.intensity_range,
                    "bayes only: MIN,MAX cps the source's intensity is known to lie in; the "
                    "policy plans with it and the planner's estimates keep to it (default: the "
-                   "policy's, 10,100000)")
+                   "policy's, 10,1e8)")
       ->delimiter(',')
       ->expected(2)
       ->check(Positive());
