@@ -15,6 +15,10 @@ namespace {
 
 constexpr double kSiteIntensityCps = 1000.0;
 constexpr double kMissRadius = 1.0;  // A stop this close to the source is not a miss.
+// The fixed scans run on areas up to this side only: on larger ones nearly every search runs
+// its whole step limit (8 x the side), and each move's running estimate grows with the
+// nodes visited.
+constexpr int kMaxScanSide = 32;
 
 // What a navigator did over a set of searches.
 struct Tally {
@@ -72,7 +76,7 @@ std::string Met(bool met) { return met ? "met" : "**not met**"; }
 
 absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
   SitesReport out;
-  const int layouts_per = o.quick ? 1 : 4;
+  const int layouts_per = o.quick ? 1 : 2;
   std::string csv =
       "family,size,navigator,layouts,searches,mean_steps,mean_oracle_steps,ratio,failure_rate,"
       "wrong_stops,missed_rate\n";
@@ -99,7 +103,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
     Series bayes_failures{name};
     for (const int size : o.sizes) {
       if (o.quick && size > 32) continue;
-      const int searches = o.quick ? 3 : (size >= 64 ? 10 : 30);
+      const int searches = o.quick ? 3 : (size >= 64 ? 5 : 15);
       std::map<std::string, Tally> tallies;
       for (int k = 0; k < layouts_per; ++k) {
         // Layout seeds drawn from the run's seed: never a layout the tuning saw.
@@ -111,6 +115,9 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
         const TestScenarios scenarios(*area, {0, 0}, kSiteIntensityCps);
         for (const std::string& nav : o.navigators) {
           Tally& t = tallies[nav];
+          if (size > kMaxScanSide && nav.rfind("uniform", 0) == 0) {
+            t.unavailable = "not run: a scan's searches run to the step limit";
+          }
           if (!t.unavailable.empty()) continue;
           RADSEARCH_RETURN_IF_ERROR(
               Run(scenarios, nav, searches, 8 * size, DeriveSeed(layout_seed, 1), o.threads, &t));
@@ -145,7 +152,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
   out.files["sites-failures.svg"] = RenderLinePlot(failures);
 
   // RAD-A2C-like scenes: every navigator that takes a 20 x 20 area, 120 moves.
-  const int scene_searches = o.quick ? 6 : 400;
+  const int scene_searches = o.quick ? 6 : 200;
   std::string scenes_table =
       "| navigator | time / oracle's | failures | missed |\n|---|---|---|---|\n";
   Tally scene_bayes;
@@ -165,7 +172,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
   if (o.progress) o.progress("sites: rad-a2c scenes done");
 
   // Strong sources on the paper's empty area, bayes against the oracle.
-  const int strong_searches = o.quick ? 6 : 400;
+  const int strong_searches = o.quick ? 6 : 200;
   std::string strong_table = "| intensity | bayes time / oracle's | failures |\n|---|---|---|\n";
   std::map<double, Tally> strong;
   for (const double intensity : {1e5, 1e6, 1e7}) {

@@ -68,10 +68,12 @@ namespace radsearch {
 //
 // The tour (options.tour). Where the posterior's mass is spread over places the detector
 // cannot see from where it stands (rooms off a corridor, the far side of a large area), the
-// rule above waits between them: its expected path is shortest in the middle. So the
-// detector walks the shortest path to a target node instead, unless the mass has gathered
-// (at least local_mass of it within local_moves moves of the most likely node) or the
-// detector sees at least local_mass from where it stands (a signal the rule should follow).
+// rule above waits between them: its expected path is shortest in the middle. So while
+// walls hide at least hidden_mass of the mass from the detector, it walks the shortest path
+// to a target node instead, unless the mass has gathered (at least local_mass of it within
+// local_moves moves of the most likely node) or the detector sees at least local_mass from
+// where it stands (a signal the rule should follow). On open ground the rule alone searches
+// better, and a target already chosen is kept while the hidden share falls.
 // A node n sees the mass at node j when no wall blocks the line from n to any part of j's
 // square (NodeVisibility) and E[I | j] / |n - j|^2 >= see_ratio * b: a measurement at n
 // would show the source at least see_ratio times the background above it. The target is
@@ -90,9 +92,10 @@ class BayesPolicy final : public Policy {
   // kMaxIntensityCps over kIntensityLevels log-spaced levels (a step of x 1.68), reaches past
   // the strongest source a search accepts (kMaxSourceIntensityCps, 1e7 cps), so that no
   // source is stronger than every hypothesis. The prior is proportional to
-  // I^kIntensityPriorPower over the levels (density I^-1/2 in I) instead of uniform over
-  // them: it favours strong sources, so that the measurements that see no source rule out
-  // the ground they cover more sharply.
+  // I^kIntensityPriorPower over the levels (density I^-1/2 in I) up to
+  // kIntensityPriorKneeCps, and to I^-2 above (a quarter of its mass): it favours strong
+  // sources, so that the measurements that see no source rule out the ground they cover more
+  // sharply, but not the far stronger ones that only the counts can tell of.
   static constexpr double kMaxIntensityCps = 1e8;
   static constexpr int kIntensityLevels = 32;
   static constexpr double kIntensityPriorPower = 0.5;
