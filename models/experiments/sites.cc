@@ -61,7 +61,7 @@ absl::Status Run(const ScenarioGenerator& scenarios, const std::string& navigato
   eo.threads = threads;
   eo.search.env.max_steps = max_steps;
   absl::StatusOr<EvaluationSummary> s = Evaluate(scenarios, eo);
-  if (absl::IsInvalidArgument(s.status()) || absl::IsFailedPrecondition(s.status())) {
+  if (absl::IsInvalidArgument(s.status())) {  // The navigator refuses the area.
     tally->unavailable = std::string(s.status().message());
     return absl::OkStatus();
   }
@@ -71,6 +71,14 @@ absl::Status Run(const ScenarioGenerator& scenarios, const std::string& navigato
 }
 
 std::string Met(bool met) { return met ? "met" : "**not met**"; }
+
+// "\nn/a: dqn: why.\n" per navigator that showed n/a.
+std::string NotesOf(const std::map<std::string, std::string>& unavailable) {
+  std::string out;
+  for (const auto& [nav, why] : unavailable)
+    absl::StrAppend(&out, "\nn/a, ", nav, ": ", why, ".\n");
+  return out;
+}
 
 }  // namespace
 
@@ -85,6 +93,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
   for (size_t i = 0; i < o.navigators.size(); ++i) table += "---|";
   table += "\n";
   std::map<std::pair<SiteFamily, int>, Tally> bayes;
+  std::map<std::string, std::string> unavailable;  // Why a navigator shows n/a (the first).
   LinePlot failures{"bayes: failures by site family and size",
                     "nodes a side",
                     "failures (share of searches)",
@@ -127,6 +136,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
       for (const std::string& nav : o.navigators) {
         const Tally& t = tallies[nav];
         absl::StrAppend(&table, " ", t.Summary(), " |");
+        if (!t.unavailable.empty()) unavailable.try_emplace(nav, t.unavailable);
         if (t.unavailable.empty()) {
           absl::StrAppendFormat(&csv, "%s,%d,%s,%d,%d,%.3f,%.3f,%.4f,%.4f,%d,%.4f\n", name, size,
                                 nav, layouts_per, t.searches, t.steps / t.searches,
@@ -234,7 +244,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
       "(moves to the source's node, a failure counting at the limit) and the failures "
       "(searches that never stood on the source's node, wrong stops of the stopping rule "
       "next to it included).\n\n",
-      table,
+      table, NotesOf(unavailable),
       "\nRAD-A2C-like scenes (20 x 20, 0-7 obstacles, 1e5-1e6 cps, background 10-51 cps, start "
       "at least 10 m from the source, 120 moves; ",
       scene_searches, " scenes). Missed: neither found nor stopped within 1 m.\n\n", scenes_table,

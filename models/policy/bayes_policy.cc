@@ -46,7 +46,8 @@ absl::Status BayesPolicy::Reset(const Area& area, const SearchSetup& setup) {
     distance_pow_[d] = std::pow(static_cast<double>(d), options_.distance_power);
   }
   cut_off_pow_ = std::pow(kCutOffDistance, options_.distance_power);
-  visibility_ = options_.tour ? NodeVisibility::For(area) : nullptr;
+  // Without walls nothing is hidden, and the tour never applies.
+  visibility_ = options_.tour && area.num_walls() > 0 ? NodeVisibility::For(area) : nullptr;
   target_.reset();
   target_seen_ = 0.0;
   return absl::OkStatus();

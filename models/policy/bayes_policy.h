@@ -83,7 +83,8 @@ namespace radsearch {
 // on it, or until seen(target) has fallen below half its value when chosen (the
 // measurements on the way ruled that mass out); then it picks the next. Cost: a pass over
 // free nodes x nodes holding mass per target chosen, O(nodes holding mass) per other move,
-// and the area's visibility matrix (shared by the searches on one layout).
+// and the area's visibility matrix (shared by the searches on one layout; none on an area
+// without walls, where nothing is hidden and the tour never applies).
 //
 // How each default was chosen, with its figures: docs/bayes-tuning.md.
 class BayesPolicy final : public Policy {
@@ -217,7 +218,7 @@ class BayesPolicy final : public Policy {
 
   Options options_;
   std::optional<SourcePosterior> posterior_;
-  std::shared_ptr<const NodeVisibility> visibility_;  // With options.tour.
+  std::shared_ptr<const NodeVisibility> visibility_;  // With options.tour and walls.
   std::optional<Cell> target_;
   double target_seen_ = 0.0;  // seen(target) when it was chosen.
   size_t observed_ = 0;
