@@ -125,7 +125,9 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
         for (const std::string& nav : o.navigators) {
           Tally& t = tallies[nav];
           if (size > kMaxScanSide && nav.rfind("uniform", 0) == 0) {
-            t.unavailable = "not run: a scan's searches run to the step limit";
+            t.unavailable =
+                "not run on areas over 32 a side, where nearly every scan runs its whole step "
+                "limit";
           }
           if (!t.unavailable.empty()) continue;
           RADSEARCH_RETURN_IF_ERROR(
