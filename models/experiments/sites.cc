@@ -43,6 +43,13 @@ struct Tally {
   double Ratio() const { return oracle_steps > 0.0 ? steps / oracle_steps : 0.0; }
   double Failures() const { return searches > 0 ? 1.0 - static_cast<double>(found) / searches : 0; }
   double Missed() const { return searches > 0 ? static_cast<double>(missed) / searches : 0.0; }
+  // One row of sites.csv.
+  std::string CsvRow(const std::string& family, int size, const std::string& nav,
+                     int layouts) const {
+    return absl::StrFormat("%s,%d,%s,%d,%d,%.3f,%.3f,%.4f,%.4f,%d,%.4f\n", family, size, nav,
+                           layouts, searches, steps / searches, oracle_steps / searches, Ratio(),
+                           Failures(), wrong_stops, Missed());
+  }
   // "1.23x, 0.5 %" or "n/a".
   std::string Summary() const {
     if (!unavailable.empty()) return "n/a";
@@ -140,10 +147,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
         absl::StrAppend(&table, " ", t.Summary(), " |");
         if (!t.unavailable.empty()) unavailable.try_emplace(nav, t.unavailable);
         if (t.unavailable.empty()) {
-          absl::StrAppendFormat(&csv, "%s,%d,%s,%d,%d,%.3f,%.3f,%.4f,%.4f,%d,%.4f\n", name, size,
-                                nav, layouts_per, t.searches, t.steps / t.searches,
-                                t.oracle_steps / t.searches, t.Ratio(), t.Failures(), t.wrong_stops,
-                                t.Missed());
+          csv += t.CsvRow(name, size, nav, layouts_per);
           Series& s = series.try_emplace(nav, nav).first->second;
           s.x.push_back(size);
           s.y.push_back(t.Ratio());
@@ -175,10 +179,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
     if (!t.unavailable.empty()) continue;
     absl::StrAppendFormat(&scenes_table, "| %s | %.2fx | %.1f %% | %.1f %% |\n", nav, t.Ratio(),
                           100.0 * t.Failures(), 100.0 * t.Missed());
-    absl::StrAppendFormat(&csv, "rad-a2c,20,%s,%d,%d,%.3f,%.3f,%.4f,%.4f,%d,%.4f\n", nav,
-                          scene_searches, t.searches, t.steps / t.searches,
-                          t.oracle_steps / t.searches, t.Ratio(), t.Failures(), t.wrong_stops,
-                          t.Missed());
+    csv += t.CsvRow("rad-a2c", 20, nav, scene_searches);  // Each scene its own layout.
     if (nav == "bayes") scene_bayes = t;
   }
   if (o.progress) o.progress("sites: rad-a2c scenes done");
@@ -193,9 +194,7 @@ absl::StatusOr<SitesReport> RunSites(const SitesOptions& o) {
                                   strong_searches, 100, DeriveSeed(o.seed, 0x5770), o.threads, &t));
     absl::StrAppendFormat(&strong_table, "| %.0e cps | %.2fx | %.1f %% |\n", intensity, t.Ratio(),
                           100.0 * t.Failures());
-    absl::StrAppendFormat(&csv, "strong-%.0e,10,bayes,1,%d,%.3f,%.3f,%.4f,%.4f,%d,%.4f\n",
-                          intensity, t.searches, t.steps / t.searches, t.oracle_steps / t.searches,
-                          t.Ratio(), t.Failures(), t.wrong_stops, t.Missed());
+    csv += t.CsvRow(absl::StrFormat("strong-%.0e", intensity), 10, "bayes", 1);
   }
   if (o.progress) o.progress("sites: strong sources done");
   out.files["sites.csv"] = csv;
