@@ -41,6 +41,10 @@ find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)
+# Shared state of a fleet (Redis) and the servers' metrics (Prometheus).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
+find_package(prometheus-cpp CONFIG REQUIRED)
 
 # Shipped area layouts (paper test areas) used by tools and tests by name.
 set(RADSEARCH_LAYOUT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models/layouts")

@@ -26,11 +26,13 @@ absl::StatusOr<v1::StartSearchResponse> PlannerClient::StartSearch(
 }
 
 absl::StatusOr<v1::Guidance> PlannerClient::Observe(const std::string& session_id,
-                                                    const Measurement& m) {
+                                                    const Measurement& m, std::uint32_t sequence) {
   v1::ObserveRequest request;
   request.set_session_id(session_id);
+  request.set_sequence(sequence);
   *request.mutable_measurement() = server::MeasurementToProto(m);
   return UnaryCall<v1::Guidance>(deadline_seconds_, [&](grpc::ClientContext* c, v1::Guidance* r) {
+    c->AddMetadata(kSessionHeader, session_id);
     return planner_->Observe(c, request, r);
   });
 }
@@ -42,6 +44,7 @@ absl::StatusOr<v1::EndSearchResponse> PlannerClient::EndSearch(const std::string
   request.set_refine_estimate(refine_estimate);
   return UnaryCall<v1::EndSearchResponse>(deadline_seconds_,
                                           [&](grpc::ClientContext* c, v1::EndSearchResponse* r) {
+                                            c->AddMetadata(kSessionHeader, session_id);
                                             return planner_->EndSearch(c, request, r);
                                           });
 }
@@ -82,6 +85,13 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
   if (!r.ok()) return r.status();
   return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r->status());
 }
+
+namespace {
+
+// ObserveRequest.sequence of the measurement at `index` of a search's path.
+std::uint32_t Number(size_t index) { return static_cast<std::uint32_t>(index + 1); }
+
+}  // namespace
 
 absl::StatusOr<DetectorSearch> RunDetectorSearch(
     PlannerClient& client, const Area& area, Cell start_node, Detector& detector,
@@ -125,7 +135,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
         if (!again.ok()) return again.status();
         session = again->session_id();
         for (size_t i = 0; i + 1 < path.size(); ++i) {
-          if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path[i]); !g.ok())
+          if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path[i], Number(i)); !g.ok())
             return g.status();
         }
         return absl::OkStatus();
@@ -155,7 +165,15 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   path.push_back(*first);
   size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
-    absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back());
+    absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back(), Number(path.size() - 1));
+    if (ServerCutOff(g.status()) && options.resume_seconds > 0) {
+      // The planner may hold the session still, or share it with the replica that answers
+      // next: the same measurement again, by its number, is taken at most once.
+      pacer.Reset();
+      while (ServerCutOff(g.status()) && pacer.WaitForNextTry()) {
+        g = client.Observe(session, path.back(), Number(path.size() - 1));
+      }
+    }
     if (resumable(g.status()) && lost_at != path.size()) {
       lost_at = path.size();
       client.EndSearch(session).IgnoreError();  // Should the planner still hold it.
@@ -177,7 +195,9 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   if (resumable(ended.status())) {
     // Lost since the last answer: the final estimate comes from a session that replays all.
     if (absl::Status s = resume(ended.status()); !s.ok()) return s;
-    if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back()); !g.ok())
+    if (absl::StatusOr<v1::Guidance> g =
+            client.Observe(session, path.back(), Number(path.size() - 1));
+        !g.ok())
       return fail(g.status());
     ended = client.EndSearch(session, options.refine_estimate);
   }

@@ -20,6 +20,10 @@
 
 namespace radsearch::client {
 
+// The header that carries a call's session id beside the request, so that a proxy in front of
+// planner replicas sends a search's calls to one of them while it is up (deploy/proxy).
+inline constexpr char kSessionHeader[] = "radsearch-session";
+
 // Blocking calls with a per-call deadline; every failure is the server's status (or
 // UNAVAILABLE / DEADLINE_EXCEEDED from the channel). Thread-safe.
 class PlannerClient {
@@ -27,7 +31,10 @@ class PlannerClient {
   explicit PlannerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds = 10.0);
 
   absl::StatusOr<v1::StartSearchResponse> StartSearch(const v1::StartSearchRequest& request);
-  absl::StatusOr<v1::Guidance> Observe(const std::string& session_id, const Measurement& m);
+  // `sequence`: ObserveRequest.sequence, the measurement's number in the search from 1 (0 =
+  // not given), which makes the call safe to retry.
+  absl::StatusOr<v1::Guidance> Observe(const std::string& session_id, const Measurement& m,
+                                       std::uint32_t sequence = 0);
   absl::StatusOr<v1::EndSearchResponse> EndSearch(const std::string& session_id,
                                                   bool refine_estimate = false);
   absl::StatusOr<v1::ListPoliciesResponse> ListPolicies();
@@ -59,10 +66,13 @@ struct RemoteSearchOptions {
   // bayes only: how well env.background_cps is known (StartSearchRequest); 0 = exactly.
   double background_uncertainty = 0;
   bool refine_estimate = true;  // Ask EndSearch for the full ML estimate.
-  // How long a search tries to resume when the planner loses its session (a restart: NOT_FOUND,
-  // or CANCELLED in flight) or cannot be reached (UNAVAILABLE): it starts a new session pinned to
-  // the same model version, replays the measurements so far, and goes on with the next answer,
-  // which is the one the lost session would have given. 0: such an error ends the search.
+  // How long a search tries to go on when the planner cannot be reached (UNAVAILABLE) or cuts
+  // a call off (CANCELLED): it sends the measurement again, numbered so that the planner
+  // takes it once, which is all it takes where planner replicas share their sessions
+  // (--redis). Where the planner has lost the session (a restart: NOT_FOUND) it starts a new
+  // session pinned to the same model version, replays the measurements so far, and goes on
+  // with the next answer, which is the one the lost session would have given. 0: such an
+  // error ends the search.
   double resume_seconds = 30.0;
 };
 

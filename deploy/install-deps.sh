@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc grpc-proto libssl-dev
   python3-grpcio python3-protobuf
+  libhiredis-dev prometheus-cpp-dev redis-server haproxy prometheus
 )
 
 missing=()

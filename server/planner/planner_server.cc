@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "absl/strings/str_cat.h"
 #include "models/policy/policy_registry.h"
 #include "server/common/auth.h"
 
@@ -22,7 +23,21 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   absl::StatusOr<std::unique_ptr<ModelRegistry>> registry = ModelRegistry::Create(ro);
   if (!registry.ok()) return registry.status();
   p->registry_ = *std::move(registry);
-  p->sessions_ = std::make_unique<SessionManager>(options.sessions, p->registry_.get());
+  SessionManager::Options so_sessions = options.sessions;
+  if (!options.redis.empty()) {
+    server::RedisClient::Options redis;
+    redis.address = options.redis;
+    absl::StatusOr<std::unique_ptr<server::RedisClient>> client =
+        server::RedisClient::Connect(redis);
+    if (!client.ok()) return client.status();
+    p->redis_ = *std::move(client);
+    SessionStore::Options store;
+    store.key_prefix = options.redis_key_prefix;
+    store.ttl_seconds = options.sessions.idle_timeout_seconds;
+    p->store_ = std::make_unique<SessionStore>(p->redis_.get(), store);
+    so_sessions.store = p->store_.get();
+  }
+  p->sessions_ = std::make_unique<SessionManager>(so_sessions, p->registry_.get());
   if (options.heavy_threads >= 0) {
     p->heavy_ = std::make_unique<server::WorkPool>(
         options.heavy_threads > 0 ? options.heavy_threads : server::HalfTheCpus(),
@@ -41,9 +56,11 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   p->UpdateHealth();
   spdlog::info(
       "planner listening on port {}, {}, auth {} (radsearch {}, model store {}, {} model "
-      "versions, {} thread(s) for heavy decisions)",
+      "versions, {} thread(s) for heavy decisions, sessions {})",
       p->port(), options.tls.Describe(), p->auth_.Describe(), RADSEARCH_VERSION, ro.store_dir,
-      p->registry_->List().size(), p->heavy_ ? p->heavy_->threads() : 0);
+      p->registry_->List().size(), p->heavy_ ? p->heavy_->threads() : 0,
+      p->redis_ ? absl::StrCat("shared through Redis at ", p->redis_->endpoint())
+                : "in this process");
   server::WarnAboutExposure("planner", options.listen, p->auth_, options.tls.enabled());
   if (p->registry_->List().empty()) {
     const PolicyRegistry& policies = PolicyRegistry::Global();

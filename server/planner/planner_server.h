@@ -7,10 +7,12 @@
 
 #include "absl/status/statusor.h"
 #include "server/common/grpc_server.h"
+#include "server/common/redis_client.h"
 #include "server/common/work_pool.h"
 #include "server/planner/model_registry.h"
 #include "server/planner/planner_service.h"
 #include "server/planner/session_manager.h"
+#include "server/planner/session_store.h"
 
 namespace radsearch::planner {
 
@@ -28,6 +30,11 @@ struct PlannerOptions {
   int heavy_threads = 0;
   int max_queued_heavy = 1024;
   SessionManager::Options sessions;
+  // Redis that planner replicas share the records of their searches through, so that any of
+  // them answers any call (server/common/redis_client.h: host:port or redis://host:port/db);
+  // empty = every search lives in this process only.
+  std::string redis;
+  std::string redis_key_prefix = "radsearch:";  // Prefix of every key the planner writes.
 };
 
 // Health: NOT_SERVING until the registry holds a model, SERVING from then on (checked at
@@ -49,6 +56,8 @@ class PlannerServer {
   void UpdateHealth();
 
   server::Authenticator auth_;
+  std::unique_ptr<server::RedisClient> redis_;
+  std::unique_ptr<SessionStore> store_;  // Before sessions_, which uses it.
   std::unique_ptr<ModelRegistry> registry_;
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<server::WorkPool> heavy_;  // Outlives the server's calls.

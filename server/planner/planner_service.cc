@@ -32,6 +32,22 @@ absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& r
   return p;
 }
 
+v1::StartSearchRequest StartParamsToProto(const StartParams& p) {
+  v1::StartSearchRequest request;
+  *request.mutable_area() = server::AreaToProto(p.area);
+  *request.mutable_start() = server::CellToProto(p.start);
+  request.set_policy(p.policy);
+  request.set_model(p.model);
+  request.set_model_version(p.model_version);
+  request.set_background_cps(p.background_cps);
+  request.set_max_steps(p.max_steps);
+  request.set_min_intensity_cps(p.min_intensity_cps);
+  request.set_max_intensity_cps(p.max_intensity_cps);
+  request.set_background_uncertainty(p.background_uncertainty);
+  request.set_seed(p.seed);
+  return request;
+}
+
 void StartResultToProto(const StartResult& result, v1::StartSearchResponse* response) {
   response->set_session_id(result.session_id);
   response->set_policy(result.policy);
@@ -65,9 +81,10 @@ absl::Status Start(SessionManager* sessions, const std::string& owner,
 }
 
 absl::Status Observe(SessionManager* sessions, const std::string& id, const std::string& owner,
-                     const v1::Measurement& measurement, v1::Guidance* response) {
+                     const v1::Measurement& measurement, v1::Guidance* response,
+                     std::uint32_t sequence = 0) {
   absl::StatusOr<GuidanceResult> g =
-      sessions->Observe(id, owner, server::MeasurementFromProto(measurement));
+      sessions->Observe(id, owner, server::MeasurementFromProto(measurement), sequence);
   if (!g.ok()) return g.status();
   GuidanceToProto(*g, response);
   return absl::OkStatus();
@@ -261,11 +278,12 @@ grpc::Status PlannerService::Handle(grpc::CallbackServerContext* ctx,
                                     const v1::ObserveRequest* request, v1::Guidance* response) {
   absl::StatusOr<server::Identity> who =
       server::Authorize(*auth_, *ctx, Role::kDetector, "Observe");
-  const absl::Status status = !who.ok() ? who.status()
-                              : request->has_measurement()
-                                  ? planner::Observe(sessions_, request->session_id(), who->name,
-                                                     request->measurement(), response)
-                                  : absl::InvalidArgumentError("ObserveRequest has no measurement");
+  const absl::Status status =
+      !who.ok() ? who.status()
+      : request->has_measurement()
+          ? planner::Observe(sessions_, request->session_id(), who->name, request->measurement(),
+                             response, request->sequence())
+          : absl::InvalidArgumentError("ObserveRequest has no measurement");
   return Answer("Observe", *ctx, status, request->session_id());
 }
 

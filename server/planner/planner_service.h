@@ -105,6 +105,8 @@ class RegistryService final : public RegistryServiceBase {
 
 // The proto forms, shared by the services and their tests.
 absl::StatusOr<StartParams> StartParamsFromProto(const v1::StartSearchRequest& request);
+// The request of `params` (all but the owner), which StartParamsFromProto reads back.
+v1::StartSearchRequest StartParamsToProto(const StartParams& params);
 void StartResultToProto(const StartResult& result, v1::StartSearchResponse* response);
 void GuidanceToProto(const GuidanceResult& guidance, v1::Guidance* response);
 void ModelInfoToProto(const LoadedModel& model, bool is_default, v1::ModelInfo* info);

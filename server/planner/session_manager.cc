@@ -12,6 +12,7 @@
 #include "common/status_macros.h"
 #include "server/common/log_text.h"
 #include "server/common/secure_random.h"
+#include "server/planner/session_store.h"
 
 namespace radsearch::planner {
 
@@ -22,6 +23,15 @@ std::string IntensityEnd(double cps) { return cps == 0.0 ? "default" : absl::Str
 
 absl::Status NoSession(const std::string& id) {
   return absl::NotFoundError(absl::StrCat("no live session '", id, "'"));
+}
+
+absl::Status StoreUnreachable(const absl::Status& s) {
+  return absl::UnavailableError(absl::StrCat(
+      "the planner cannot reach the shared session records (", s.message(), "); try again"));
+}
+
+bool SameMeasurement(const Measurement& a, const Measurement& b) {
+  return a.position == b.position && a.counts == b.counts && a.dwell_seconds == b.dwell_seconds;
 }
 
 // Bytes of randomness in a session id.
@@ -39,6 +49,8 @@ struct SessionManager::Session {
   bool heavy = false;                        // PolicyInfo::heavy_decisions.
   std::int64_t bytes = 0;                    // SearchSession::MostMemoryBytes, reserved.
   Clock::time_point last_active;
+  std::optional<Guidance> last;      // The answer to the last measurement.
+  std::atomic<bool> dropped{false};  // Out of the map: a caller waiting on `mu` finds it again.
 };
 
 SessionManager::SessionManager(Options options, const ModelRegistry* registry)
@@ -136,8 +148,8 @@ void SessionManager::Release(const Session& session) {
   }
 }
 
-absl::Status SessionManager::Admit(const std::shared_ptr<Session>& session,
-                                   const std::string& policy) {
+absl::StatusOr<std::shared_ptr<SessionManager::Session>> SessionManager::Admit(
+    std::shared_ptr<Session> session, const std::string& policy, const std::string& id) {
   // Reserve the slots and the memory; a race past a cap is undone here.
   session->large = session->search->policy().KeepsPosterior();
   const std::int64_t reserved = reserved_bytes_.fetch_add(session->bytes);
@@ -163,27 +175,25 @@ absl::Status SessionManager::Admit(const std::shared_ptr<Session>& session,
     return absl::ResourceExhaustedError(
         absl::StrCat("the planner holds its maximum of ", options_.max_sessions, " live sessions"));
   }
-  absl::StatusOr<std::string> id = server::SecureRandomHex(kSessionIdBytes);
-  if (!id.ok()) {
-    Release(*session);
-    return id.status();
+  if (id.empty()) {
+    absl::StatusOr<std::string> fresh = server::SecureRandomHex(kSessionIdBytes);
+    if (!fresh.ok()) {
+      Release(*session);
+      return fresh.status();
+    }
+    session->id = *std::move(fresh);
+  } else {
+    session->id = id;
   }
-  session->id = *std::move(id);
   Shard& shard = ShardOf(session->id);
   std::lock_guard<std::mutex> lock(shard.mu);
-  shard.sessions[session->id] = session;
-  return absl::OkStatus();
+  auto [it, inserted] = shard.sessions.emplace(session->id, session);
+  if (!inserted) Release(*session);  // Rebuilt by another call meanwhile: that one stands.
+  return it->second;
 }
 
-absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& params) {
-  const Area& area = params.area;
-  RADSEARCH_ASSIGN_OR_RETURN(const Resolved r, Validate(params));
-  if (live_.load() >= options_.max_sessions) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("the planner holds its maximum of ", options_.max_sessions,
-                     " live sessions; end finished searches with EndSearch"));
-  }
-
+absl::StatusOr<std::shared_ptr<SessionManager::Session>> SessionManager::Build(
+    const StartParams& params, const Resolved& r) {
   auto session = std::make_shared<Session>();
   RADSEARCH_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy,
                              MakePolicy(params, r, &session->model));
@@ -197,14 +207,42 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   if (params.min_intensity_cps != 0.0) so.min_intensity_cps = params.min_intensity_cps;
   if (params.max_intensity_cps != 0.0) so.max_intensity_cps = params.max_intensity_cps;
   so.stop_probability = options_.stop_probability;
-  so.grid = grids_.For(area);
+  so.grid = grids_.For(params.area);
   RADSEARCH_ASSIGN_OR_RETURN(session->search,
-                             SearchSession::Create(area, std::move(policy), std::move(so)));
+                             SearchSession::Create(params.area, std::move(policy), std::move(so)));
   session->last_active = options_.clock();
   session->owner = params.owner;
   session->heavy = r.info->heavy_decisions;
   session->bytes = session->search->MostMemoryBytes();
-  RADSEARCH_RETURN_IF_ERROR(Admit(session, r.policy));
+  return session;
+}
+
+absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& params) {
+  const Area& area = params.area;
+  RADSEARCH_ASSIGN_OR_RETURN(const Resolved r, Validate(params));
+  if (live_.load() >= options_.max_sessions) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the planner holds its maximum of ", options_.max_sessions,
+                     " live sessions; end finished searches with EndSearch"));
+  }
+  RADSEARCH_ASSIGN_OR_RETURN(std::shared_ptr<Session> session, Build(params, r));
+  RADSEARCH_ASSIGN_OR_RETURN(session, Admit(std::move(session), r.policy));
+  if (options_.store != nullptr) {
+    // The record another replica rebuilds the search from: every default resolved here and
+    // the model version pinned, so that it makes the same search whatever its own settings.
+    StartParams record = params;
+    record.policy = r.policy;
+    record.background_cps = r.background_cps;
+    record.max_steps = r.max_steps;
+    if (session->model) {
+      record.model = session->model->version.name;
+      record.model_version = session->model->version.version;
+    }
+    if (absl::Status s = options_.store->Create(session->id, record); !s.ok()) {
+      Drop(session);
+      return StoreUnreachable(s);
+    }
+  }
 
   StartResult result{session->id, r.policy, "", 0};
   if (session->model) {
@@ -229,31 +267,145 @@ absl::StatusOr<StartResult> SessionManager::StartSearch(const StartParams& param
   return result;
 }
 
+void SessionManager::Drop(const std::shared_ptr<Session>& session) {
+  session->dropped = true;
+  Shard& shard = ShardOf(session->id);
+  std::lock_guard<std::mutex> lock(shard.mu);
+  auto it = shard.sessions.find(session->id);
+  if (it != shard.sessions.end() && it->second == session) {
+    shard.sessions.erase(it);
+    Release(*session);
+  }
+}
+
+absl::StatusOr<std::shared_ptr<SessionManager::Session>> SessionManager::Rebuild(
+    const std::string& id, const std::string& owner) {
+  const Clock::time_point began = Clock::now();
+  absl::StatusOr<std::optional<SessionRecord>> record = options_.store->Load(id);
+  if (!record.ok()) {
+    return absl::IsUnavailable(record.status()) ? StoreUnreachable(record.status())
+                                                : record.status();
+  }
+  if (!record->has_value() || (*record)->params.owner != owner) return nullptr;
+  const StartParams& params = (*record)->params;
+  RADSEARCH_ASSIGN_OR_RETURN(const Resolved r, Validate(params));
+  absl::StatusOr<std::shared_ptr<Session>> built = Build(params, r);
+  if (absl::IsNotFound(built.status())) {  // The pinned version is not loaded here (yet).
+    return absl::UnavailableError(
+        absl::StrCat("session '", id, "' runs model ", params.model, "/", params.model_version,
+                     ", which this planner does not hold: ", built.status().message()));
+  }
+  RADSEARCH_RETURN_IF_ERROR(built.status());
+  std::shared_ptr<Session> session = *std::move(built);
+  const std::vector<Measurement>& measurements = (*record)->measurements;
+  for (size_t i = 0; i < measurements.size(); ++i) {
+    absl::StatusOr<Guidance> g = session->search->Observe(measurements[i]);
+    if (!g.ok()) {
+      return absl::InternalError(absl::StrCat("replaying measurement ", i + 1, " of session '", id,
+                                              "' failed: ", g.status().message()));
+    }
+    session->last = *std::move(g);
+  }
+  RADSEARCH_ASSIGN_OR_RETURN(session, Admit(std::move(session), r.policy, id));
+  ++rebuilt_;
+  spdlog::info("session {} rebuilt from its shared record: {} measurements replayed in {:.1f} ms",
+               id, measurements.size(),
+               std::chrono::duration<double, std::milli>(Clock::now() - began).count());
+  return session;
+}
+
 absl::StatusOr<GuidanceResult> SessionManager::Observe(const std::string& session_id,
                                                        const std::string& owner,
-                                                       const Measurement& m) {
+                                                       const Measurement& m,
+                                                       std::uint32_t sequence) {
   std::shared_ptr<Session> s = Find(session_id, owner);
-  if (!s) return NoSession(session_id);
-  std::lock_guard<std::mutex> lock(s->mu);
-  absl::StatusOr<Guidance> observed = s->search->Observe(m);
-  if (absl::IsFailedPrecondition(observed.status())) {  // The search has ended.
-    return absl::FailedPreconditionError(
-        absl::StrCat(observed.status().message(), "; call EndSearch"));
+  bool fresh = false;  // Rebuilt from the store's record in this call.
+  // At most three passes: as held, and rebuilt once or twice where the record has moved on.
+  for (int pass = 0; pass < 3; ++pass) {
+    if (!s && options_.store != nullptr) {
+      RADSEARCH_ASSIGN_OR_RETURN(s, Rebuild(session_id, owner));
+      fresh = true;
+    }
+    if (!s) return NoSession(session_id);
+    std::unique_lock<std::mutex> lock(s->mu);
+    if (s->dropped) {  // Dropped while this call waited for it.
+      lock.unlock();
+      s = Find(session_id, owner);
+      continue;
+    }
+    const std::vector<Measurement>& history = s->search->state().history();
+    const std::int64_t taken = static_cast<std::int64_t>(history.size());
+    const bool stale_possible = options_.store != nullptr && !fresh;
+    if (sequence != 0 && sequence != taken + 1) {
+      if (sequence == taken && s->last && SameMeasurement(m, history.back())) return *s->last;
+      if (stale_possible) {  // Another replica may have taken more since.
+        lock.unlock();
+        Drop(s);
+        s = nullptr;
+        continue;
+      }
+      return absl::FailedPreconditionError(
+          sequence == taken
+              ? absl::StrCat("measurement ", sequence, " was taken already with other values")
+              : absl::StrCat("measurement ", sequence, " is out of order: the search has taken ",
+                             taken, "; send number ", taken + 1));
+    }
+    absl::StatusOr<Guidance> observed = s->search->Observe(m);
+    if (absl::IsFailedPrecondition(observed.status())) {  // The search has ended.
+      return absl::FailedPreconditionError(
+          absl::StrCat(observed.status().message(), "; call EndSearch"));
+    }
+    RADSEARCH_ASSIGN_OR_RETURN(Guidance g, std::move(observed));
+    if (options_.store != nullptr) {
+      absl::StatusOr<SessionStore::Appended> a = options_.store->Append(session_id, taken, m);
+      if (!a.ok() || !a->taken) {
+        // This copy has taken a measurement the record has not: it is no longer the search.
+        lock.unlock();
+        Drop(s);
+        s = nullptr;
+        if (!a.ok()) return StoreUnreachable(a.status());
+        if (a->gone) return NoSession(session_id);
+        continue;  // The record has moved on: rebuild from it and take the measurement there.
+      }
+    }
+    s->last = g;
+    s->last_active = options_.clock();
+    if (g.ended()) {
+      spdlog::info("session {} search ended after {} moves ({}){}", session_id, g.steps,
+                   SearchEndName(g.end),
+                   s->search->learns_background()
+                       ? absl::StrFormat(", background learned: %.1f cps", g.background_cps)
+                       : "");
+    }
+    return g;
   }
-  RADSEARCH_ASSIGN_OR_RETURN(Guidance g, std::move(observed));
-  s->last_active = options_.clock();
-  if (g.ended()) {
-    spdlog::info("session {} search ended after {} moves ({}){}", session_id, g.steps,
-                 SearchEndName(g.end),
-                 s->search->learns_background()
-                     ? absl::StrFormat(", background learned: %.1f cps", g.background_cps)
-                     : "");
-  }
-  return g;
+  return absl::AbortedError(absl::StrCat("session '", session_id,
+                                         "' kept changing on other planner replicas; try again"));
 }
 
 absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_id,
                                                     const std::string& owner, bool refine) {
+  if (options_.store != nullptr) {
+    // The record is the search: a copy held here that is behind it is rebuilt from it.
+    std::shared_ptr<Session> held = Find(session_id, owner);
+    absl::StatusOr<std::optional<std::int64_t>> count = options_.store->Count(session_id);
+    if (!count.ok()) return StoreUnreachable(count.status());
+    if (!count->has_value()) {
+      if (held) Drop(held);
+      return NoSession(session_id);
+    }
+    bool current = false;
+    if (held) {
+      std::lock_guard<std::mutex> lock(held->mu);
+      current = !held->dropped &&
+                static_cast<std::int64_t>(held->search->state().history().size()) == **count;
+    }
+    if (!current) {
+      if (held) Drop(held);
+      RADSEARCH_ASSIGN_OR_RETURN(std::shared_ptr<Session> rebuilt, Rebuild(session_id, owner));
+      if (!rebuilt) return NoSession(session_id);
+    }
+  }
   std::shared_ptr<Session> s;
   {
     Shard& shard = ShardOf(session_id);
@@ -265,6 +417,13 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
   }
   Release(*s);
   std::lock_guard<std::mutex> lock(s->mu);
+  s->dropped = true;
+  if (options_.store != nullptr) {
+    if (absl::Status d = options_.store->Delete(session_id); !d.ok()) {
+      spdlog::warn("session {}: its shared record stays until it expires: {}", session_id,
+                   d.ToString());
+    }
+  }
   EndResult r;
   r.steps = s->search->state().steps();
   r.final_estimate = s->search->FinalEstimate(refine, &r.refined);

@@ -25,6 +25,8 @@
 
 namespace radsearch::planner {
 
+class SessionStore;
+
 using Clock = std::chrono::steady_clock;
 
 struct StartParams {
@@ -87,6 +89,12 @@ class SessionManager {
     // Candidate grids (the running estimate's kernels) of this many recent areas are kept
     // after their last session ends, so that the next search there starts warm.
     int area_cache_size = 64;
+    // Where the records of the live searches are shared with other planner replicas
+    // (session_store.h, on Redis); must outlive the manager. Null: they live in this process
+    // only. With a store, a session this planner does not hold (another replica started it,
+    // or this one restarted) is rebuilt from its record by replaying its measurements, and a
+    // held copy that another replica has moved on from is rebuilt the same way.
+    SessionStore* store = nullptr;
   };
 
   // `registry` must outlive the manager.
@@ -103,8 +111,12 @@ class SessionManager {
   // free neighbour of it. NOT_FOUND (unknown session, or one that `owner` did not start:
   // the same answer, so that ids cannot be probed), INVALID_ARGUMENT (the measurement;
   // nothing changes), FAILED_PRECONDITION (the search has ended).
+  // `sequence`, when not 0, is the measurement's number in the search, from 1: the one
+  // taken last is answered again with its guidance (a retried call), and one out of order
+  // is FAILED_PRECONDITION naming the number expected. With a store: UNAVAILABLE when it
+  // cannot be reached (nothing changes; the call may be retried).
   absl::StatusOr<GuidanceResult> Observe(const std::string& session_id, const std::string& owner,
-                                         const Measurement& m);
+                                         const Measurement& m, std::uint32_t sequence = 0);
 
   // Frees the session and returns its final estimate (SearchSession::FinalEstimate).
   // NOT_FOUND as Observe's.
@@ -123,6 +135,8 @@ class SessionManager {
   std::int64_t memory_trims() const { return memory_trims_.load(); }
 
   int live_sessions() const { return live_.load(); }
+  // Sessions rebuilt from the store's records since the start.
+  std::int64_t rebuilt_sessions() const { return rebuilt_.load(); }
   // The live sessions' SearchSession::MostMemoryBytes, together.
   std::int64_t reserved_bytes() const { return reserved_bytes_.load(); }
 
@@ -145,7 +159,18 @@ class SessionManager {
       std::shared_ptr<const LoadedModel>* model) const;
   // Counts `session` in the caps and files it under a new id (128 bits from a cryptographic
   // source); RESOURCE_EXHAUSTED past a cap.
-  absl::Status Admit(const std::shared_ptr<Session>& session, const std::string& policy);
+  // With a non-empty `id`, files it under that one (a rebuilt session) unless a session is
+  // filed there already, which is then returned instead.
+  absl::StatusOr<std::shared_ptr<Session>> Admit(std::shared_ptr<Session> session,
+                                                 const std::string& policy,
+                                                 const std::string& id = "");
+  // A new session for validated params, not yet admitted.
+  absl::StatusOr<std::shared_ptr<Session>> Build(const StartParams& params, const Resolved& r);
+  // The session `id` of `owner` rebuilt from the store's record and admitted; null when the
+  // store holds no such session (or another identity's).
+  absl::StatusOr<std::shared_ptr<Session>> Rebuild(const std::string& id, const std::string& owner);
+  // Takes `session` out of the map (if it is still filed there) and out of the caps.
+  void Drop(const std::shared_ptr<Session>& session);
   struct Shard {
     std::mutex mu;
     std::unordered_map<std::string, std::shared_ptr<Session>> sessions;
@@ -166,6 +191,7 @@ class SessionManager {
   std::atomic<std::int64_t> reserved_bytes_{0};
   std::atomic<bool> trim_wanted_{false};  // A large session ended since the last sweep.
   std::atomic<std::int64_t> memory_trims_{0};
+  std::atomic<std::int64_t> rebuilt_{0};
   CandidateGridCache grids_;
   std::unique_ptr<server::PeriodicTask> sweeper_;  // Last: stops first.
 };

@@ -1,6 +1,6 @@
 foreach(t log_budget log_text status_util proto_convert grpc_server periodic_task tls identity
     raw_message work_pool
-    secure_random)
+    secure_random redis_client)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)
   target_compile_definitions(server_common_${t}_test PRIVATE
@@ -13,7 +13,7 @@ radsearch_test(server_common_auth_test SOURCES common/auth_test.cc
 target_compile_definitions(server_common_auth_test PRIVATE
   RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
 
-foreach(t model_registry session_manager planner_service planner_server)
+foreach(t model_registry session_manager session_store planner_service planner_server)
   radsearch_test(server_planner_${t}_test SOURCES planner/${t}_test.cc
                  LIBS radsearch_planner radsearch_client)
 endforeach()

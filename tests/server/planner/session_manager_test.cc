@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "absl/strings/str_format.h"
@@ -11,6 +12,8 @@
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
 #include "models/store/model_store.h"
+#include "server/planner/session_store.h"
+#include "tests/support/redis_server.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -585,5 +588,122 @@ TEST_F(SessionManagerTest, ASessionKeepsItsVersionWhenANewOneIsPublished) {
   EXPECT_TRUE(m->Observe(old_id, kRover, {{0, 0}, 30, 1}).ok());
 }
 
+// Planner replicas sharing their searches through one real Redis (SessionStore).
+class SharedSessionsTest : public SessionManagerTest {
+ protected:
+  void SetUp() override {
+    SessionManagerTest::SetUp();
+    ASSERT_TRUE(redis_.ready());
+    client_ = redis_.Client();
+    ASSERT_NE(client_, nullptr);
+    store_ = std::make_unique<SessionStore>(client_.get(), SessionStore::Options());
+  }
+  // A replica: its own sessions, the shared store.
+  std::unique_ptr<SessionManager> Replica() {
+    SessionManager::Options o;
+    o.store = store_.get();
+    return Make(o);
+  }
+  // Plays `spec` to its end, each Observe on the replica `pick(i)` chooses for measurement i;
+  // returns the moves.
+  static std::vector<Move> Play(const std::function<SessionManager*(int)>& pick,
+                                const std::string& policy, std::uint64_t seed) {
+    const EpisodeSpec spec{{0, 0}, {7.4, 6.1}, 1000.0, seed};
+    SearchEnvOptions eo;
+    eo.end_at_source = false;
+    SearchEnv env(eo);
+    EXPECT_TRUE(env.Reset(OneWallArea(), spec).ok());
+    StartParams p = Params(policy);
+    p.seed = seed;
+    absl::StatusOr<StartResult> started = pick(0)->StartSearch(p);
+    EXPECT_TRUE(started.ok()) << started.status();
+    std::vector<Move> moves;
+    Measurement m = env.first_measurement();
+    for (int i = 1;; ++i) {
+      absl::StatusOr<GuidanceResult> g = pick(i)->Observe(started->session_id, kRover, m, i);
+      EXPECT_TRUE(g.ok()) << g.status();
+      if (!g.ok() || g->ended()) break;
+      moves.push_back(*g->next_move);
+      m = env.Step(*g->next_move).measurement;
+    }
+    EXPECT_TRUE(pick(0)->EndSearch(started->session_id, kRover).ok());
+    return moves;
+  }
+  testing::RedisServer redis_;
+  std::unique_ptr<server::RedisClient> client_;
+  std::unique_ptr<SessionStore> store_;
+};
+
+TEST_F(SharedSessionsTest, AnyReplicaAnswersAnyCallWithTheMovesOfOneProcess) {
+  for (const std::string policy : {"dqn", "bayes"}) {
+    auto alone = Make();
+    const std::vector<Move> expected = Play([&](int) { return alone.get(); }, policy, 5);
+    auto a = Replica();
+    auto b = Replica();
+    auto c = Replica();
+    SessionManager* replicas[] = {a.get(), b.get(), c.get()};
+    // Round robin, and runs of calls on one replica while the others fall behind.
+    EXPECT_EQ(Play([&](int i) { return replicas[i % 3]; }, policy, 5), expected) << policy;
+    EXPECT_EQ(Play([&](int i) { return replicas[(i / 4) % 2]; }, policy, 5), expected) << policy;
+    EXPECT_GT(a->rebuilt_sessions() + b->rebuilt_sessions() + c->rebuilt_sessions(), 0);
+    // Copies left behind on the replicas that did not end the search go with the idle sweep.
+    now_ += std::chrono::seconds(601);
+    for (SessionManager* m : replicas) m->SweepIdle();
+    EXPECT_EQ(a->live_sessions() + b->live_sessions() + c->live_sessions(), 0) << policy;
+  }
+}
+
+TEST_F(SharedSessionsTest, ARetriedMeasurementIsAnsweredAgainAndNotTakenTwice) {
+  auto a = Replica();
+  auto b = Replica();
+  const std::string id = a->StartSearch(Params("gradient"))->session_id;
+  const Measurement first{{0, 0}, 30.0, 1.0};
+  absl::StatusOr<GuidanceResult> g = a->Observe(id, kRover, first, 1);
+  ASSERT_TRUE(g.ok()) << g.status();
+  // The answer was lost: the client sends measurement 1 again, here and on another replica.
+  for (SessionManager* m : {a.get(), b.get()}) {
+    absl::StatusOr<GuidanceResult> again = m->Observe(id, kRover, first, 1);
+    ASSERT_TRUE(again.ok()) << again.status();
+    EXPECT_EQ(again->steps, g->steps);
+    EXPECT_EQ(again->next_move, g->next_move);
+  }
+  absl::StatusOr<std::optional<SessionRecord>> record = store_->Load(id);
+  ASSERT_TRUE(record.ok() && record->has_value());
+  EXPECT_EQ((*record)->measurements.size(), 1u);
+  const Measurement other{{0, 0}, 31.0, 1.0};
+  absl::Status changed = b->Observe(id, kRover, other, 1).status();
+  EXPECT_TRUE(absl::IsFailedPrecondition(changed)) << changed;
+  absl::Status skipped = b->Observe(id, kRover, first, 3).status();
+  EXPECT_TRUE(absl::IsFailedPrecondition(skipped)) << skipped;
+  EXPECT_NE(skipped.message().find("send number 2"), std::string::npos) << skipped;
+}
+
+TEST_F(SharedSessionsTest, ARecordAnswersOnlyItsOwnerAndGoesWithTheSearch) {
+  auto a = Replica();
+  auto b = Replica();
+  const std::string id = a->StartSearch(Params("gradient"))->session_id;
+  const Measurement first{{0, 0}, 30.0, 1.0};
+  EXPECT_TRUE(absl::IsNotFound(b->Observe(id, "mallory", first).status()));
+  EXPECT_TRUE(absl::IsNotFound(b->EndSearch(id, "mallory").status()));
+  ASSERT_TRUE(b->Observe(id, kRover, first).ok());
+  absl::StatusOr<EndResult> ended = a->EndSearch(id, kRover);
+  ASSERT_TRUE(ended.ok()) << ended.status();
+  EXPECT_EQ(ended->steps, 0);
+  EXPECT_TRUE(absl::IsNotFound(b->Observe(id, kRover, first).status()));
+  EXPECT_FALSE(store_->Load(id)->has_value());
+  EXPECT_EQ(a->live_sessions() + b->live_sessions(), 0);
+}
+
+TEST_F(SharedSessionsTest, WithoutRedisACallIsUnavailableAndChangesNothing) {
+  auto a = Replica();
+  const std::string id = a->StartSearch(Params("gradient"))->session_id;
+  redis_.Kill();
+  const Measurement first{{0, 0}, 30.0, 1.0};
+  absl::Status s = a->Observe(id, kRover, first, 1).status();
+  EXPECT_TRUE(absl::IsUnavailable(s)) << s;
+  EXPECT_NE(s.message().find("shared session records"), std::string::npos) << s;
+  EXPECT_TRUE(absl::IsUnavailable(a->StartSearch(Params("gradient")).status()));
+  EXPECT_EQ(a->live_sessions(), 0);
+}
 }  // namespace
 }  // namespace radsearch::planner

@@ -252,7 +252,8 @@ TEST_F(JobManagerTest, AFailureThatCouldNotBeJournaledStaysAFailureAfterARestart
     id = m->Submit(r, kOps)->job_id();
     // The base goes from the store before the job runs, so the job fails.
     std::filesystem::rename(store_dir_ + "/" + kDefaultModelName + "/1", dir_.str() + "/gone");
-    ASSERT_TRUE(m->Cancel(blocker, kOps).ok());
+    // The blocker may have failed already, if it had not read its base before it went.
+    m->Cancel(blocker, kOps).IgnoreError();
     const v1::Job failed = WaitForEnd(*m, id);
     ASSERT_EQ(failed.state(), v1::JOB_STATE_FAILED) << failed.message();
   }
