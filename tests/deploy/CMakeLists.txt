@@ -6,3 +6,11 @@ add_test(NAME deploy_install
                  ${PROJECT_SOURCE_DIR})
 radsearch_timeout(timeout 120)
 set_tests_properties(deploy_seed_store deploy_install PROPERTIES TIMEOUT ${timeout})
+
+# The fleet through the shipped haproxy configuration: Redis, three planner processes, haproxy.
+radsearch_test(deploy_proxy_haproxy_test SOURCES proxy/haproxy_test.cc
+               LIBS radsearch_planner radsearch_client)
+add_dependencies(deploy_proxy_haproxy_test radsearch-planner)
+target_compile_definitions(deploy_proxy_haproxy_test PRIVATE
+  RADSEARCH_PLANNER_BIN="$<TARGET_FILE:radsearch-planner>"
+  RADSEARCH_HAPROXY_CFG="${PROJECT_SOURCE_DIR}/deploy/proxy/haproxy.cfg")
