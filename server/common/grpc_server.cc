@@ -32,6 +32,11 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const GrpcServerOp
   // A port another server holds is an error, not a silent share of its traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   for (grpc::Service* s : options.services) builder.RegisterService(s);
+  if (options.metrics != nullptr) {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> counting;
+    counting.push_back(options.metrics->Interceptor());
+    builder.experimental().SetInterceptorCreators(std::move(counting));
+  }
   std::unique_ptr<GrpcServer> server(new GrpcServer());
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || port == 0) {
@@ -138,6 +143,13 @@ void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::str
       ->capture_default_str();
   app.add_option("--cpus", flags->cpus,
                  "run on these CPUs only, e.g. 1 or 0-3 (fewer migrations: lower latency)");
+}
+
+void AddMetricsFlag(CLI::App& app, std::string* listen) {
+  app.add_option("--metrics-listen", *listen,
+                 "host:port to serve Prometheus metrics on, at /metrics (calls by method and "
+                 "status code, latency, and the server's own figures; docs/operations.md); "
+                 "default: none served");
 }
 
 static LogBudget& GrpcLogBudget() {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/common/metrics.h"
 #include "server/common/periodic_task.h"
 #include "server/common/tls.h"
 
@@ -30,6 +31,9 @@ struct GrpcServerOptions {
   // How often the server logs how many failed calls went unlogged past the log budget with
   // no call since to report them (LogUnloggedAnswers); also once as it stops. <= 0: only then.
   double unlogged_report_seconds = 10;
+  // Counts every call by method and status code, with its latency; null = none. Must outlive
+  // the server.
+  Metrics* metrics = nullptr;
 };
 
 // A started gRPC server with the standard health service (every service starts
@@ -92,6 +96,9 @@ struct ServerFlags {
 // --auth-file (into `auth_file`), --log-level and --cpus to `app`.
 void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::string* auth_file,
                     ServerFlags* flags);
+
+// Adds --metrics-listen (into `listen`): where the server serves its Prometheus metrics.
+void AddMetricsFlag(CLI::App& app, std::string* listen);
 
 // The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
 // pinning before any thread starts, the log level), creates the server, waits for SIGINT

@@ -11,6 +11,12 @@ namespace radsearch::planner {
 absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
     const PlannerOptions& options) {
   std::unique_ptr<PlannerServer> p(new PlannerServer());
+  if (!options.metrics_listen.empty()) {
+    absl::StatusOr<std::unique_ptr<server::Metrics>> metrics =
+        server::Metrics::Create(options.metrics_listen, "planner");
+    if (!metrics.ok()) return metrics.status();
+    p->metrics_ = *std::move(metrics);
+  }
   absl::StatusOr<server::Authenticator> auth =
       server::LoadAuthenticator(options.auth_file, options.tls);
   if (!auth.ok()) return auth.status();
@@ -50,10 +56,12 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   so.listen = options.listen;
   so.tls = options.tls;
   so.services = {p->planner_service_.get(), p->registry_service_.get()};
+  so.metrics = p->metrics_.get();
   absl::StatusOr<std::unique_ptr<server::GrpcServer>> server = server::GrpcServer::Start(so);
   if (!server.ok()) return server.status();
   p->server_ = *std::move(server);
   p->UpdateHealth();
+  if (p->metrics_) p->AddMetrics();
   spdlog::info(
       "planner listening on port {}, {}, auth {} (radsearch {}, model store {}, {} model "
       "versions, {} thread(s) for heavy decisions, sessions {})",
@@ -61,6 +69,9 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
       p->registry_->List().size(), p->heavy_ ? p->heavy_->threads() : 0,
       p->redis_ ? absl::StrCat("shared through Redis at ", p->redis_->endpoint())
                 : "in this process");
+  if (p->metrics_) {
+    spdlog::info("planner serves its metrics on port {} (/metrics)", p->metrics_port());
+  }
   server::WarnAboutExposure("planner", options.listen, p->auth_, options.tls.enabled());
   if (p->registry_->List().empty()) {
     const PolicyRegistry& policies = PolicyRegistry::Global();
@@ -77,8 +88,41 @@ void PlannerServer::Shutdown() {
   if (server_) server_->Shutdown();
 }
 
+void PlannerServer::AddMetrics() {
+  using server::Samples;
+  metrics_->AddGauge("planner_live_sessions", "Live searches this planner holds, by policy",
+                     [this] {
+                       Samples out;
+                       for (const auto& [policy, n] : sessions_->LiveSessionsByPolicy()) {
+                         out.push_back({{{"policy", policy}}, static_cast<double>(n)});
+                       }
+                       return out;
+                     });
+  metrics_->AddGauge("planner_session_memory_bytes",
+                     "Memory the live searches may hold together, by the most each states", [this] {
+                       return Samples{{{}, double(sessions_->reserved_bytes())}};
+                     });
+  metrics_->AddCounter("planner_sessions_rebuilt_total",
+                       "Searches rebuilt from their shared record in Redis by replaying it",
+                       [this] {
+                         return Samples{{{}, double(sessions_->rebuilt_sessions())}};
+                       });
+  metrics_->AddGauge("planner_model_versions", "Model versions loaded and served, by model",
+                     [this] {
+                       std::map<std::string, int> by_model;
+                       for (const auto& m : registry_->List()) ++by_model[m->version.name];
+                       Samples out;
+                       for (const auto& [model, n] : by_model) {
+                         out.push_back({{{"model", model}}, static_cast<double>(n)});
+                       }
+                       return out;
+                     });
+  if (redis_) server::AddRedisMetrics(*metrics_, redis_.get());
+}
+
 PlannerServer::~PlannerServer() {
   Shutdown();
+  if (metrics_) metrics_->Clear();  // What the scrapes read goes next.
   heavy_.reset();  // Empty by now: the server's shutdown waited for the calls it held.
   // The registry's poller may call UpdateHealth: stop it before the server goes.
   registry_.reset();

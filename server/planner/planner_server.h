@@ -35,6 +35,9 @@ struct PlannerOptions {
   // empty = every search lives in this process only.
   std::string redis;
   std::string redis_key_prefix = "radsearch:";  // Prefix of every key the planner writes.
+  // host:port to serve Prometheus metrics on (server/common/metrics.h); port 0 picks a free
+  // one (metrics_port()); empty = none.
+  std::string metrics_listen;
 };
 
 // Health: NOT_SERVING until the registry holds a model, SERVING from then on (checked at
@@ -45,6 +48,7 @@ class PlannerServer {
   ~PlannerServer();
 
   int port() const { return server_->port(); }
+  int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
   // Ends the open Survey streams, then stops the server (waiting up to 5 s for running
   // calls).
   void Shutdown();
@@ -54,7 +58,10 @@ class PlannerServer {
  private:
   PlannerServer() = default;
   void UpdateHealth();
+  // The planner's own figures, read at each scrape.
+  void AddMetrics();
 
+  std::unique_ptr<server::Metrics> metrics_;  // First made, last gone.
   server::Authenticator auth_;
   std::unique_ptr<server::RedisClient> redis_;
   std::unique_ptr<SessionStore> store_;  // Before sessions_, which uses it.

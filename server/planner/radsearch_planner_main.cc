@@ -23,6 +23,7 @@ int Main(int argc, char** argv) {
   radsearch::AddVersionFlag(app, "radsearch-planner");
   radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &options.auth_file,
                                     &server_flags);
+  radsearch::server::AddMetricsFlag(app, &options.metrics_listen);
   app.add_option("--store", options.store_dir,
                  "model store folder (<store>/<model>/<version>/); default: the shipped one");
   app.add_option("--default-model", options.default_model,

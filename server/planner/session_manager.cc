@@ -43,6 +43,7 @@ struct SessionManager::Session {
   std::mutex mu;
   std::string id;
   std::string owner;
+  std::string policy;
   std::unique_ptr<SearchSession> search;
   std::shared_ptr<const LoadedModel> model;  // Pinned for the session's life.
   bool large = false;                        // Counted in large_live_.
@@ -212,6 +213,7 @@ absl::StatusOr<std::shared_ptr<SessionManager::Session>> SessionManager::Build(
                              SearchSession::Create(params.area, std::move(policy), std::move(so)));
   session->last_active = options_.clock();
   session->owner = params.owner;
+  session->policy = r.policy;
   session->heavy = r.info->heavy_decisions;
   session->bytes = session->search->MostMemoryBytes();
   return session;
@@ -434,6 +436,18 @@ absl::StatusOr<EndResult> SessionManager::EndSearch(const std::string& session_i
                                      r.final_estimate->intensity_cps)
                    : "");
   return r;
+}
+
+std::map<std::string, int> SessionManager::LiveSessionsByPolicy() {
+  std::map<std::string, int> by_policy;
+  for (const PolicyInfo& info : PolicyRegistry::Global().List()) {
+    if (!info.evaluation_only) by_policy[info.name] = 0;
+  }
+  for (Shard& shard : shards_) {
+    std::lock_guard<std::mutex> lock(shard.mu);
+    for (const auto& [id, session] : shard.sessions) ++by_policy[session->policy];
+  }
+  return by_policy;
 }
 
 bool SessionManager::HeavyDecisions(const std::string& session_id) {

@@ -135,6 +135,8 @@ class SessionManager {
   std::int64_t memory_trims() const { return memory_trims_.load(); }
 
   int live_sessions() const { return live_.load(); }
+  // The live sessions by policy name, every served policy named.
+  std::map<std::string, int> LiveSessionsByPolicy();
   // Sessions rebuilt from the store's records since the start.
   std::int64_t rebuilt_sessions() const { return rebuilt_.load(); }
   // The live sessions' SearchSession::MostMemoryBytes, together.

@@ -1,6 +1,6 @@
 foreach(t log_budget log_text status_util proto_convert grpc_server periodic_task tls identity
     raw_message work_pool
-    secure_random redis_client)
+    secure_random redis_client metrics)
   radsearch_test(server_common_${t}_test SOURCES common/${t}_test.cc
                  LIBS radsearch_server_common radsearch_client)
   target_compile_definitions(server_common_${t}_test PRIVATE

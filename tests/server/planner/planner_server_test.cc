@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
+#include <fstream>
 #include <thread>
 
 #include "client/planner_client.h"
 #include "tests/support/captured_log.h"
+#include "tests/support/http_get.h"
+#include "tests/support/loopback.h"
+#include "tests/support/redis_server.h"
+#include "tests/support/run_command.h"
 #include "tests/support/test_store.h"
 
 namespace radsearch::planner {
@@ -70,6 +75,46 @@ TEST(PlannerServerTest, AMissingStoreIsAStartError) {
   o.listen = "127.0.0.1:0";
   o.store_dir = "/nonexistent/radsearch-store";
   EXPECT_TRUE(absl::IsNotFound(PlannerServer::Create(o).status()));
+}
+
+TEST(PlannerServerTest, ServesMetricsOfItsCallsSessionsModelsAndRedis) {
+  testing::RedisServer redis;
+  ASSERT_TRUE(redis.ready());
+  PlannerOptions o;
+  o.metrics_listen = "127.0.0.1:0";
+  o.redis = redis.address();
+  std::unique_ptr<PlannerServer> s = testing::StartPlanner(o);
+  ASSERT_NE(s, nullptr);
+  ASSERT_GT(s->metrics_port(), 0);
+  client::PlannerClient c(client::MakeChannel(testing::Loopback(s->port())));
+  v1::StartSearchRequest r;
+  r.mutable_area()->set_width(10);
+  r.mutable_area()->set_height(10);
+  ASSERT_TRUE(c.StartSearch(r).ok());
+  r.set_policy("bayes");
+  ASSERT_TRUE(c.StartSearch(r).ok());
+  EXPECT_TRUE(absl::IsNotFound(c.Observe("nope", {{0, 0}, 25.0, 1.0}).status()));
+  const std::string text = testing::HttpGet(s->metrics_port(), "/metrics");
+  for (const std::string expected :
+       {"radsearch_planner_live_sessions{policy=\"dqn\"} 1",
+        "radsearch_planner_live_sessions{policy=\"bayes\"} 1",
+        "radsearch_planner_live_sessions{policy=\"gradient\"} 0",
+        "radsearch_grpc_calls_total{code=\"OK\",method=\"radsearch.v1.SearchPlanner/"
+        "StartSearch\"} 2",
+        "radsearch_grpc_calls_total{code=\"NOT_FOUND\",method=\"radsearch.v1.SearchPlanner/"
+        "Observe\"} 1",
+        "radsearch_grpc_call_seconds_count{method=\"radsearch.v1.SearchPlanner/Observe\"} 1",
+        "radsearch_planner_sessions_rebuilt_total 0",
+        "radsearch_planner_model_versions{model=\"dqn-10x10\"} 2",
+        "radsearch_redis_errors_total 0"}) {
+    EXPECT_NE(text.find(expected), std::string::npos) << expected << " in:\n" << text;
+  }
+  EXPECT_NE(text.find("radsearch_redis_commands_total"), std::string::npos);
+  testing::ScratchDir dir;
+  std::ofstream(dir.str() + "/m.txt") << text;
+  const testing::CommandResult lint =
+      testing::RunCommand("promtool check metrics < " + dir.str() + "/m.txt");
+  EXPECT_EQ(lint.code, 0) << lint.out << lint.err;
 }
 
 }  // namespace
