@@ -27,7 +27,8 @@ RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DRADSEARCH_NATIVE=OFF \
 FROM debian:12
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 ca-certificates \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libhiredis0.14 \
+      libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/radsearch /usr/local
 COPY deploy/container/entrypoint.sh /usr/local/bin/radsearch-entrypoint
@@ -37,6 +38,6 @@ RUN groupadd --system --gid 10001 radsearch \
 USER radsearch
 WORKDIR /var/lib/radsearch
 VOLUME /var/lib/radsearch
-EXPOSE 50051 50052
+EXPOSE 50051 50052 9464
 ENTRYPOINT ["radsearch-entrypoint"]
 CMD ["radsearch-planner", "--listen", "0.0.0.0:50051", "--store", "/var/lib/radsearch/store"]

@@ -4,8 +4,12 @@ add_test(NAME deploy_seed_store
 add_test(NAME deploy_install
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
+add_test(NAME deploy_kubernetes_manifests
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/kubernetes/manifests_test.sh
+                 ${PROJECT_SOURCE_DIR})
 radsearch_timeout(timeout 120)
-set_tests_properties(deploy_seed_store deploy_install PROPERTIES TIMEOUT ${timeout})
+set_tests_properties(deploy_seed_store deploy_install deploy_kubernetes_manifests
+                     PROPERTIES TIMEOUT ${timeout})
 
 # The fleet through the shipped haproxy configuration: Redis, three planner processes, haproxy.
 radsearch_test(deploy_proxy_haproxy_test SOURCES proxy/haproxy_test.cc
