@@ -187,7 +187,14 @@ absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
   if (!o.published_by.empty()) {
     metadata["published_by"] = {{"name", o.published_by}, {"role", o.publisher_role}};
   }
+  if (o.claim_publish) {
+    if (absl::Status s = o.claim_publish(); !s.ok()) return s;
+  }
   const ModelStore store(o.store_dir);
+  if (std::optional<ModelVersion> done = FindPublishedByJob(store, o.job_id)) {
+    result.published = *std::move(done);
+    return result;
+  }
   absl::StatusOr<ModelVersion> v = store.Publish(
       o.output_model.empty() ? o.base_model : o.output_model, *best, std::move(metadata));
   if (!v.ok()) return v.status();

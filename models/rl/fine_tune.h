@@ -54,6 +54,10 @@ struct FineTuneOptions {
   double eval_intensity_cps = 1000.0;
   std::function<void(const TrainProgress&)> progress;
   std::function<bool()> should_stop;  // CANCELLED (with a checkpoint) when it says so.
+  // Called once training and evaluation are done, before the publish: an error stops the job
+  // there (trainers that share a queue take the right to publish a job here, so that two
+  // workers of one job cannot both publish). Null: publish.
+  std::function<absl::Status()> claim_publish;
 };
 
 struct FineTuneResult {
@@ -64,7 +68,8 @@ struct FineTuneResult {
 
 // Validates the options (INVALID_ARGUMENT / NOT_FOUND), trains, evaluates and publishes
 // the best model (by the trainer's validation) as the next version of output_model,
-// tagged with the layouts' hashes ("layout_hashes") and carrying the evaluation.
+// tagged with the layouts' hashes ("layout_hashes") and carrying the evaluation. A job
+// publishes once: where the store holds a version of job_id already, that one is the result.
 absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& options);
 
 // Checks what FineTune would refuse, without training.

@@ -1,4 +1,4 @@
-add_library(radsearch_trainer job_manager.cc trainer_server.cc trainer_service.cc)
+add_library(radsearch_trainer fine_tune_job.cc job_manager.cc jobs.cc shared_job_queue.cc trainer_server.cc trainer_service.cc)
 target_link_libraries(radsearch_trainer PUBLIC radsearch_server_common radsearch_rl
   radsearch_store spdlog::spdlog absl::str_format)
 

@@ -1,9 +1,10 @@
-// Fine-tune jobs: a queue run one at a time, journaled in the model store so that a
-// trainer killed at any moment restarts with no job lost. Knows nothing of gRPC beyond
-// the proto messages it journals.
+// Fine-tune jobs of one trainer: a queue run one at a time, journaled in the model store so
+// that a trainer killed at any moment restarts with no job lost. Knows nothing of gRPC beyond
+// the proto messages it journals. (Trainer workers that share one queue: SharedJobQueue.)
 #ifndef RADSEARCH_SERVER_TRAINER_JOB_MANAGER_H_
 #define RADSEARCH_SERVER_TRAINER_JOB_MANAGER_H_
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -18,35 +19,14 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/nn/binary_io.h"
-#include "models/policy/policy_registry.h"
-#include "models/rl/fine_tune.h"
-#include "radsearch/v1/radsearch.pb.h"
-#include "server/common/identity.h"
+#include "server/trainer/fine_tune_job.h"
+#include "server/trainer/jobs.h"
 
 namespace radsearch::trainer {
 
-class JobManager {
+class JobManager final : public Jobs {
  public:
-  struct Options {
-    std::string store_dir;  // Base models come from here; results are published here.
-    std::string jobs_dir;   // Journal and training files; empty = <store_dir>/.jobs.
-    std::string default_model = kDefaultModelName;  // Base when a request names none.
-    // Quotas; past them, RESOURCE_EXHAUSTED (or INVALID_ARGUMENT for a job too large).
-    int max_queued = 64;                 // Queued jobs at most, of everyone.
-    int max_jobs_per_identity = 4;       // Queued and running jobs of one identity.
-    std::int64_t max_episodes = 200000;  // Episodes of one job (about 50 min here).
-    int max_layouts = 64;                // Layouts of one job.
-    int keep_ended_jobs = 1000;          // Records of ended jobs kept; older ones go.
-    int keep_tagged_versions = 16;       // Per model: fine-tuned versions kept.
-    int threads = 2;                     // Learner threads of a running job.
-    rl::TrainConfig recipe = rl::FineTuneRecipe();
-    int eval_searches = 100;        // Per layout, base vs tuned.
-    double progress_seconds = 1.0;  // How often a running job's progress is updated.
-    // Writes a journal file atomically (tests give one that fails, as a full disk would).
-    std::function<absl::Status(const std::string& path, std::string_view bytes)> write_file =
-        nn::WriteFileAtomic;
-  };
+  using Options = JobOptions;
 
   // Removes what interrupted publishes left in the store, and reads the journal: queued jobs
   // are queued again; a job that was running resumes from its last checkpoint (or starts
@@ -59,33 +39,24 @@ class JobManager {
   static absl::StatusOr<std::unique_ptr<JobManager>> Create(Options options);
   // Stops the running job at its next episode with a checkpoint; it stays "running" in
   // the journal and resumes when a trainer starts on the same store again.
-  ~JobManager();
+  ~JobManager() override;
 
-  // Validates and queues a job owned by `who`; the version it publishes records `who` as
-  // its publisher. INVALID_ARGUMENT (layouts, episodes, names), NOT_FOUND (base model or
-  // version), RESOURCE_EXHAUSTED (queue full).
-  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request, const server::Identity& who);
-  // A job is seen only by its owner and by admins: to anyone else it is NOT_FOUND, as an
-  // unknown id is.
-  absl::StatusOr<v1::Job> Get(const std::string& job_id, const server::Identity& who) const;
-  // The jobs `who` may see, oldest first: `page_size` of them at most (and about 1 MiB),
-  // from `page_token` (empty: the first); `*next_page_token` empty on the last page.
-  // INVALID_ARGUMENT for a bad token or size.
+  // Jobs. Cancel stops a running job at its next episode.
+  absl::StatusOr<v1::Job> Submit(const v1::FineTuneRequest& request,
+                                 const server::Identity& who) override;
+  absl::StatusOr<v1::Job> Get(const std::string& job_id,
+                              const server::Identity& who) const override;
+  using Jobs::List;
   absl::StatusOr<std::vector<v1::Job>> List(const server::Identity& who, int page_size,
                                             const std::string& page_token,
-                                            std::string* next_page_token) const;
-  // Every job `who` may see (tests, tools).
-  std::vector<v1::Job> List(const server::Identity& who) const;
-  // A queued job is cancelled at once, a running one at its next episode (it then reads
-  // JOB_STATE_CANCELLED). FAILED_PRECONDITION for a job that has already ended.
-  absl::StatusOr<v1::Job> Cancel(const std::string& job_id, const server::Identity& who);
-
-  // The job once its revision differs from `seen_revision` (at once when it does), or
-  // when `timeout` passes; `*revision` gets the revision returned.
+                                            std::string* next_page_token) const override;
+  absl::StatusOr<v1::Job> Cancel(const std::string& job_id, const server::Identity& who) override;
   absl::StatusOr<v1::Job> WaitForChange(const std::string& job_id, const server::Identity& who,
                                         std::int64_t seen_revision,
                                         std::chrono::milliseconds timeout,
-                                        std::int64_t* revision) const;
+                                        std::int64_t* revision) const override;
+  std::map<v1::JobState, int> CountByState() const override;
+  std::int64_t episodes_trained() const override { return episodes_trained_.load(); }
 
   // Thread-safe.
 
@@ -99,8 +70,6 @@ class JobManager {
   };
 
   explicit JobManager(Options options) : options_(std::move(options)) {}
-  // `message` with the journal's and the store's folders written <jobs> and <store>.
-  std::string WithoutServerPaths(std::string_view message) const;
   // The entry of `job_id` when `who` may see it, else null; requires mu_.
   const Entry* Visible(const std::string& job_id, const server::Identity& who) const;
   absl::Status Recover();
@@ -120,6 +89,7 @@ class JobManager {
   std::deque<std::string> queue_;
   int next_id_ = 1;
   bool stopping_ = false;
+  std::atomic<std::int64_t> episodes_trained_{0};
   std::thread worker_;
 };
 

@@ -24,6 +24,23 @@ int Main(int argc, char** argv) {
   radsearch::AddVersionFlag(app, "radsearch-trainer");
   radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &options.auth_file,
                                     &server_flags);
+  radsearch::server::AddMetricsFlag(app, &options.metrics_listen);
+  app.add_option("--redis", options.redis,
+                 "Redis (host:port or redis://host:port/db) through which trainer workers on one "
+                 "model store share one job queue: each runs one job at a time, any answers any "
+                 "call, and a job whose worker dies is taken over from its checkpoint "
+                 "(docs/fleet.md). Default: this trainer's own queue, journaled in the store");
+  app.add_option("--redis-key-prefix", options.redis_key_prefix,
+                 "prefix of every Redis key the trainer writes")
+      ->capture_default_str();
+  app.add_option("--job-lease", options.lease_seconds,
+                 "with --redis: seconds after which a running job whose worker stopped renewing "
+                 "its claim is taken over by another worker")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
+  app.add_option("--worker-name", options.worker_name,
+                 "with --redis: this worker's name in the queue and the jobs' messages; default: "
+                 "<host>-<pid>");
   app.add_option("--store", options.jobs.store_dir,
                  "model store folder shared with the planner (required)")
       ->required();

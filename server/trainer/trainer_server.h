@@ -7,7 +7,10 @@
 
 #include "absl/status/statusor.h"
 #include "server/common/grpc_server.h"
+#include "server/common/metrics.h"
+#include "server/common/redis_client.h"
 #include "server/trainer/job_manager.h"
+#include "server/trainer/shared_job_queue.h"
 #include "server/trainer/trainer_service.h"
 
 namespace radsearch::trainer {
@@ -17,6 +20,14 @@ struct TrainerOptions {
   server::ServerTls tls;                   // Empty: plaintext.
   std::string auth_file;                   // server/common/auth.h; empty: open.
   JobManager::Options jobs;                // jobs.store_dir is required.
+  // Redis that trainer workers share one job queue through (shared_job_queue.h), each on the
+  // same model store; empty = this trainer's own queue, journaled in the store (job_manager.h).
+  std::string redis;
+  std::string redis_key_prefix = "radsearch:";
+  double lease_seconds = 10.0;  // SharedJobQueue::Options::lease_seconds.
+  std::string worker_name;      // SharedJobQueue::Options::worker_name.
+  // host:port to serve Prometheus metrics on; port 0 picks a free one; empty = none.
+  std::string metrics_listen;
 };
 
 // Health: SERVING once the journal is read. Thread-safe.
@@ -26,14 +37,18 @@ class TrainerServer {
   ~TrainerServer();
 
   int port() const { return server_->port(); }
+  int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
   // Stops serving, then stops the running job with a checkpoint (it resumes on restart).
   void Shutdown();
-  JobManager& jobs() { return *jobs_; }
+  Jobs& jobs() { return *jobs_; }
 
  private:
   TrainerServer() = default;
+  void AddMetrics();                          // The trainer's own figures, read at each scrape.
+  std::unique_ptr<server::Metrics> metrics_;  // First made, last gone.
   server::Authenticator auth_;
-  std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<server::RedisClient> redis_;
+  std::unique_ptr<Jobs> jobs_;
   std::unique_ptr<TrainerService> service_;
   std::unique_ptr<server::GrpcServer> server_;
 };

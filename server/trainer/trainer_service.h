@@ -1,5 +1,6 @@
-// The gRPC face of the trainer: a thin layer over JobManager, on the callback API. Trainer
-// calls are few: each WatchJob has a thread of its own that waits for its job to change.
+// The gRPC face of the trainer: a thin layer over Jobs (one trainer's JobManager or the shared
+// SharedJobQueue), on the callback API. Trainer calls are few: each WatchJob has a thread of its
+// own that waits for its job to change.
 #ifndef RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 #define RADSEARCH_SERVER_TRAINER_TRAINER_SERVICE_H_
 
@@ -7,7 +8,7 @@
 
 #include "radsearch/v1/radsearch.grpc.pb.h"
 #include "server/common/auth.h"
-#include "server/trainer/job_manager.h"
+#include "server/trainer/jobs.h"
 
 namespace radsearch::trainer {
 
@@ -22,7 +23,7 @@ using TrainerServiceBase =
 class TrainerService final : public TrainerServiceBase {
  public:
   // Both must outlive the service.
-  TrainerService(JobManager* jobs, const server::Authenticator* auth) : jobs_(jobs), auth_(auth) {}
+  TrainerService(Jobs* jobs, const server::Authenticator* auth) : jobs_(jobs), auth_(auth) {}
 
   grpc::ServerUnaryReactor* SubmitLayout(grpc::CallbackServerContext* ctx,
                                          const grpc::ByteBuffer* request,
@@ -47,7 +48,7 @@ class TrainerService final : public TrainerServiceBase {
  private:
   class Watch;
 
-  JobManager* jobs_;
+  Jobs* jobs_;
   const server::Authenticator* auth_;
   std::atomic<bool> stopping_{false};
 };

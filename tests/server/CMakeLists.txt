@@ -18,7 +18,7 @@ foreach(t model_registry session_manager session_store planner_service planner_s
                  LIBS radsearch_planner radsearch_client)
 endforeach()
 
-foreach(t job_manager trainer_service trainer_server)
+foreach(t job_manager shared_job_queue trainer_service trainer_server)
   radsearch_test(server_trainer_${t}_test SOURCES trainer/${t}_test.cc
                  LIBS radsearch_trainer radsearch_client)
 endforeach()
