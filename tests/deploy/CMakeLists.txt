@@ -11,10 +11,12 @@ radsearch_timeout(timeout 120)
 set_tests_properties(deploy_seed_store deploy_install deploy_kubernetes_manifests
                      PROPERTIES TIMEOUT ${timeout})
 
-# The fleet through the shipped haproxy configuration: Redis, three planner processes, haproxy.
+# The fleet through the shipped haproxy configuration: Redis, three planner processes, haproxy,
+# two trainer workers.
 radsearch_test(deploy_proxy_haproxy_test SOURCES proxy/haproxy_test.cc
-               LIBS radsearch_planner radsearch_client)
-add_dependencies(deploy_proxy_haproxy_test radsearch-planner)
+               LIBS radsearch_planner radsearch_client radsearch_rl)
+add_dependencies(deploy_proxy_haproxy_test radsearch-planner radsearch-trainer)
 target_compile_definitions(deploy_proxy_haproxy_test PRIVATE
   RADSEARCH_PLANNER_BIN="$<TARGET_FILE:radsearch-planner>"
+  RADSEARCH_TRAINER_BIN="$<TARGET_FILE:radsearch-trainer>"
   RADSEARCH_HAPROXY_CFG="${PROJECT_SOURCE_DIR}/deploy/proxy/haproxy.cfg")

@@ -1,10 +1,13 @@
 // The fleet on one machine, for real: one Redis, three planner processes sharing their
-// searches through it (--redis), and haproxy with deploy/proxy/haproxy.cfg in front of them.
-// Concurrent simulated searches run through the proxy while one planner is SIGKILLed.
+// searches through it (--redis) with haproxy and deploy/proxy/haproxy.cfg in front of them,
+// and two trainer workers sharing one job queue through it on one model store. Concurrent
+// simulated searches run through the proxy and fine-tune jobs through the trainers while one
+// planner and one trainer are SIGKILLed.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -12,12 +15,17 @@
 
 #include "client/call.h"
 #include "client/planner_client.h"
+#include "client/trainer_client.h"
+#include "models/rl/fine_tune.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
+#include "models/store/model_store.h"
+#include "server/common/proto_convert.h"
 #include "tests/support/child_process.h"
 #include "tests/support/loopback.h"
 #include "tests/support/redis_server.h"
 #include "tests/support/scratch_dir.h"
+#include "tests/support/test_store.h"
 
 namespace radsearch {
 namespace {
@@ -30,6 +38,9 @@ using testing::WaitFor;
 
 constexpr int kPlanners = 3;
 constexpr int kSearches = 256;
+constexpr int kTrainers = 2;
+constexpr int kJobs = 4;
+constexpr double kJobLeaseSeconds = 2.0;
 
 // The searches: the paper's one-wall area, sources and starts drawn from the search's number.
 EpisodeSpec Spec(int i) {
@@ -80,6 +91,25 @@ class FleetTest : public ::testing::Test {
          RADSEARCH_HAPROXY_CFG},
         dir_.str() + "/haproxy.log");
     ASSERT_TRUE(WaitFor([&] { return Listening(proxy_port_); })) << "haproxy did not start";
+    store_ = testing::ShippedStoreCopy(dir_.str() + "/store");
+    // The trainers' recipe checkpoints often, so that a job taken over resumes well in.
+    nlohmann::json recipe = rl::FineTuneRecipe().ToJson();
+    recipe.erase("layouts");
+    recipe["checkpoint_every_episodes"] = 25;
+    std::ofstream(dir_.str() + "/recipe.json") << recipe.dump();
+    for (int t = 0; t < kTrainers; ++t) {
+      trainer_ports_.push_back(FreeLoopbackPort());
+      trainers_.emplace_back(
+          std::vector<std::string>{
+              RADSEARCH_TRAINER_BIN, "--listen", Loopback(trainer_ports_[t]), "--store", store_,
+              "--redis", redis_.address(), "--job-lease", std::to_string(kJobLeaseSeconds),
+              "--worker-name", "t" + std::to_string(t), "--threads", "1", "--eval-searches", "5",
+              "--recipe", dir_.str() + "/recipe.json", "--log-level", "warn"},
+          dir_.str() + "/trainer" + std::to_string(t) + ".log");
+    }
+    for (int t = 0; t < kTrainers; ++t) {
+      ASSERT_TRUE(WaitFor([&] { return Listening(trainer_ports_[t]); })) << "trainer " << t;
+    }
   }
 
   testing::ScratchDir dir_;
@@ -88,9 +118,28 @@ class FleetTest : public ::testing::Test {
   std::vector<ChildProcess> planners_;
   ChildProcess proxy_;
   int proxy_port_ = 0;
+  std::string store_;
+  std::vector<int> trainer_ports_;
+  std::vector<ChildProcess> trainers_;
 };
 
-TEST_F(FleetTest, SearchesThroughTheProxyLoseNothingWhenAPlannerIsKilled) {
+TEST_F(FleetTest, NoSearchOrJobIsLostWhenAPlannerAndATrainerAreKilled) {
+  // A fine-tune job; the other jobs come once the worker that runs it has been killed.
+  std::vector<std::unique_ptr<client::TrainerClient>> trainer;
+  for (int t = 0; t < kTrainers; ++t) {
+    trainer.push_back(
+        std::make_unique<client::TrainerClient>(client::MakeChannel(Loopback(trainer_ports_[t]))));
+  }
+  auto submit = [&](client::TrainerClient& to, int seed) {
+    v1::FineTuneRequest r;
+    *r.add_layouts() = server::AreaToProto(OneWallArea());
+    r.set_episodes(300);
+    r.set_seed(seed);
+    absl::StatusOr<v1::Job> job = to.Submit(r);
+    EXPECT_TRUE(job.ok()) << job.status();
+    return job.ok() ? job->job_id() : "";
+  };
+  std::vector<std::string> jobs = {submit(*trainer[0], 1)};
   // What one planner process, alone, makes of every search.
   std::vector<std::vector<Cell>> expected(kSearches);
   {
@@ -135,6 +184,33 @@ TEST_F(FleetTest, SearchesThroughTheProxyLoseNothingWhenAPlannerIsKilled) {
   ASSERT_TRUE(WaitFor([&] { return observed.load() >= 1500; }, 120.0));
   killed_at = observed.load();
   planners_[1].Kill(SIGKILL);
+  // And the trainer worker in the middle of its job, while the other waits for work.
+  int victim = -1;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        absl::StatusOr<v1::Job> j = trainer[0]->Get(jobs[0]);
+        if (!j.ok() || j->state() != v1::JOB_STATE_RUNNING || j->episodes_done() == 0) return false;
+        victim = j->message() == "running on t1" ? 1 : 0;
+        return true;
+      },
+      120.0))
+      << "no trainer ran the job";
+  trainers_[victim].Kill(SIGKILL);
+  const auto trainer_killed = std::chrono::steady_clock::now();
+  client::TrainerClient& survivor = *trainer[1 - victim];
+  const std::string taker = "taken over by t" + std::to_string(1 - victim);
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        absl::StatusOr<v1::Job> j = survivor.Get(jobs[0]);
+        return j.ok() && j->message().find(taker) != std::string::npos;
+      },
+      60.0))
+      << survivor.Get(jobs[0]).value_or(v1::Job()).DebugString();
+  const double takeover_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - trainer_killed).count();
+  const v1::Job taken = survivor.Get(jobs[0]).value_or(v1::Job());
+  EXPECT_NE(taken.message().find("resuming at episode"), std::string::npos) << taken.message();
+  for (int j = 1; j < kJobs; ++j) jobs.push_back(submit(survivor, j + 1));
   for (std::thread& t : searches) t.join();
   const int total = observed.load();
   EXPECT_GT(total, killed_at.load() + 500) << "the kill came at the end of the run";
@@ -147,6 +223,27 @@ TEST_F(FleetTest, SearchesThroughTheProxyLoseNothingWhenAPlannerIsKilled) {
   EXPECT_EQ(replayed, 0) << "searches the client had to replay";
   std::cout << kSearches << " searches, " << total << " measurements, planner 2 killed after "
             << killed_at.load() << "\n";
+  // Every job ends, each with one published version; the orphan is taken over within a lease
+  // (and the 1 s a free worker waits for work).
+  EXPECT_LE(takeover_s, kJobLeaseSeconds + 1.5);
+  std::cout << "job " << jobs[0] << " of the killed trainer taken over after " << takeover_s
+            << " s (lease " << kJobLeaseSeconds << " s): " << taken.message() << "\n";
+  for (const std::string& id : jobs) {
+    v1::Job job;
+    ASSERT_TRUE(WaitFor(
+        [&] {
+          job = survivor.Get(id).value_or(v1::Job());
+          return server::JobEnded(job.state());
+        },
+        180.0))
+        << id << ": " << job.message();
+    EXPECT_EQ(job.state(), v1::JOB_STATE_SUCCEEDED) << id << ": " << job.message();
+    int published = 0;
+    for (const ModelVersion& v : ModelStore(store_).List()) {
+      published += v.metadata.value("job_id", "") == id ? 1 : 0;
+    }
+    EXPECT_EQ(published, 1) << id;
+  }
 }
 
 }  // namespace
