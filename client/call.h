@@ -32,6 +32,10 @@ inline void PollIdleConnectionsEvery(int interval_ms) {
          /*overwrite=*/0);
 }
 
+// The header that carries a call's session id beside the request, so that a proxy in front of
+// planner replicas sends a search's calls to one of them while it is up (deploy/proxy).
+inline constexpr char kSessionHeader[] = "radsearch-session";
+
 // `call(ClientContext*, Response*)` makes the RPC and returns its grpc::Status.
 template <typename Response, typename Call>
 absl::StatusOr<Response> UnaryCall(double deadline_seconds, Call call) {

@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_format.h"
+#include "client/call.h"
 #include "models/sim/random.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
@@ -94,7 +96,10 @@ class Detector {
     *start_request_.mutable_start() = server::CellToProto(sc.spec.start);
     start_request_.set_policy(shared_->options->policy);
     start_request_.set_seed(i);
+    // The search's calls share one key, which a proxy in front of replicas hashes.
+    affinity_ = absl::StrFormat("%016x", DeriveSeed(shared_->options->seed ^ 0x5eed, i));
     ctx_ = std::make_unique<grpc::ClientContext>();
+    ctx_->AddMetadata(kSessionHeader, affinity_);
     shared_->stub->async()->StartSearch(
         ctx_.get(), &start_request_, &start_response_, [this](const grpc::Status& s) {
           if (!s.ok()) return Fail(s);
@@ -105,7 +110,9 @@ class Detector {
 
   void Observe(const Measurement& m) {
     *observe_request_.mutable_measurement() = server::MeasurementToProto(m);
+    observe_request_.set_sequence(env_.steps() + 1);
     ctx_ = std::make_unique<grpc::ClientContext>();
+    ctx_->AddMetadata(kSessionHeader, affinity_);
     const Clock::time_point sent = Clock::now();
     shared_->stub->async()->Observe(
         ctx_.get(), &observe_request_, &guidance_, [this, sent](const grpc::Status& s) {
@@ -133,6 +140,7 @@ class Detector {
   void EndSearch() {
     end_request_.set_session_id(start_response_.session_id());
     ctx_ = std::make_unique<grpc::ClientContext>();
+    ctx_->AddMetadata(kSessionHeader, affinity_);
     shared_->stub->async()->EndSearch(ctx_.get(), &end_request_, &end_response_,
                                       [this](const grpc::Status& s) {
                                         if (!s.ok()) return Fail(s);
@@ -144,6 +152,7 @@ class Detector {
   Shared* shared_;
   SearchEnv env_;
   std::unique_ptr<grpc::ClientContext> ctx_;
+  std::string affinity_;                // kSessionHeader of the current search.
   std::unique_ptr<grpc::Alarm> retry_;  // Paces the next search after a failed call.
   std::unique_ptr<grpc::Alarm> pace_;   // The dwell before the next measurement.
   v1::StartSearchRequest start_request_;

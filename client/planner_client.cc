@@ -1,8 +1,10 @@
 #include "client/planner_client.h"
 
 #include <cmath>
+#include <random>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "client/call.h"
 #include "client/retry_pacer.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -18,35 +20,38 @@ PlannerClient::PlannerClient(std::shared_ptr<grpc::Channel> channel, double dead
       registry_(v1::ModelRegistry::NewStub(channel_)) {}
 
 absl::StatusOr<v1::StartSearchResponse> PlannerClient::StartSearch(
-    const v1::StartSearchRequest& request) {
+    const v1::StartSearchRequest& request, const std::string& affinity) {
   return UnaryCall<v1::StartSearchResponse>(
       deadline_seconds_, [&](grpc::ClientContext* c, v1::StartSearchResponse* r) {
+        if (!affinity.empty()) c->AddMetadata(kSessionHeader, affinity);
         return planner_->StartSearch(c, request, r);
       });
 }
 
 absl::StatusOr<v1::Guidance> PlannerClient::Observe(const std::string& session_id,
-                                                    const Measurement& m, std::uint32_t sequence) {
+                                                    const Measurement& m, std::uint32_t sequence,
+                                                    const std::string& affinity) {
   v1::ObserveRequest request;
   request.set_session_id(session_id);
   request.set_sequence(sequence);
   *request.mutable_measurement() = server::MeasurementToProto(m);
   return UnaryCall<v1::Guidance>(deadline_seconds_, [&](grpc::ClientContext* c, v1::Guidance* r) {
-    c->AddMetadata(kSessionHeader, session_id);
+    c->AddMetadata(kSessionHeader, affinity.empty() ? session_id : affinity);
     return planner_->Observe(c, request, r);
   });
 }
 
 absl::StatusOr<v1::EndSearchResponse> PlannerClient::EndSearch(const std::string& session_id,
-                                                               bool refine_estimate) {
+                                                               bool refine_estimate,
+                                                               const std::string& affinity) {
   v1::EndSearchRequest request;
   request.set_session_id(session_id);
   request.set_refine_estimate(refine_estimate);
-  return UnaryCall<v1::EndSearchResponse>(deadline_seconds_,
-                                          [&](grpc::ClientContext* c, v1::EndSearchResponse* r) {
-                                            c->AddMetadata(kSessionHeader, session_id);
-                                            return planner_->EndSearch(c, request, r);
-                                          });
+  return UnaryCall<v1::EndSearchResponse>(
+      deadline_seconds_, [&](grpc::ClientContext* c, v1::EndSearchResponse* r) {
+        c->AddMetadata(kSessionHeader, affinity.empty() ? session_id : affinity);
+        return planner_->EndSearch(c, request, r);
+      });
 }
 
 absl::StatusOr<v1::ListPoliciesResponse> PlannerClient::ListPolicies() {
@@ -88,6 +93,12 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
 
 namespace {
 
+// A search's kSessionHeader value: random, so that a proxy's hash spreads searches evenly.
+std::string AffinityKey() {
+  std::random_device random;
+  return absl::StrFormat("%08x%08x", random(), random());
+}
+
 // ObserveRequest.sequence of the measurement at `index` of a search's path.
 std::uint32_t Number(size_t index) { return static_cast<std::uint32_t>(index + 1); }
 
@@ -110,7 +121,9 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   start.set_max_intensity_cps(options.max_intensity_cps);
   start.set_background_uncertainty(options.background_uncertainty);
   DetectorSearch out;
-  absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start);
+  // One key for every call of the search, its resumed sessions' included.
+  const std::string affinity = AffinityKey();
+  absl::StatusOr<v1::StartSearchResponse> started = client.StartSearch(start, affinity);
   if (!started.ok()) return started.status();
   out.started = *started;
   // A resumed session runs on the model version this one pinned.
@@ -131,11 +144,13 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     pacer.Reset();
     while (true) {
       absl::Status s = [&]() -> absl::Status {
-        absl::StatusOr<v1::StartSearchResponse> again = client.StartSearch(start);
+        absl::StatusOr<v1::StartSearchResponse> again = client.StartSearch(start, affinity);
         if (!again.ok()) return again.status();
         session = again->session_id();
         for (size_t i = 0; i + 1 < path.size(); ++i) {
-          if (absl::StatusOr<v1::Guidance> g = client.Observe(session, path[i], Number(i)); !g.ok())
+          if (absl::StatusOr<v1::Guidance> g =
+                  client.Observe(session, path[i], Number(i), affinity);
+              !g.ok())
             return g.status();
         }
         return absl::OkStatus();
@@ -156,7 +171,7 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   };
   // Ends the session on the way out of an error.
   auto fail = [&](const absl::Status& s) {
-    client.EndSearch(session).IgnoreError();
+    client.EndSearch(session, false, affinity).IgnoreError();
     return s;
   };
   if (absl::Status s = detector.Started(*started); !s.ok()) return fail(s);
@@ -165,18 +180,20 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
   path.push_back(*first);
   size_t lost_at = 0;  // The measurements sent when a session was last lost.
   while (true) {
-    absl::StatusOr<v1::Guidance> g = client.Observe(session, path.back(), Number(path.size() - 1));
+    absl::StatusOr<v1::Guidance> g =
+        client.Observe(session, path.back(), Number(path.size() - 1), affinity);
     if (ServerCutOff(g.status()) && options.resume_seconds > 0) {
       // The planner may hold the session still, or share it with the replica that answers
       // next: the same measurement again, by its number, is taken at most once.
       pacer.Reset();
       while (ServerCutOff(g.status()) && pacer.WaitForNextTry()) {
-        g = client.Observe(session, path.back(), Number(path.size() - 1));
+        g = client.Observe(session, path.back(), Number(path.size() - 1), affinity);
       }
     }
     if (resumable(g.status()) && lost_at != path.size()) {
       lost_at = path.size();
-      client.EndSearch(session).IgnoreError();  // Should the planner still hold it.
+      client.EndSearch(session, false, affinity)
+          .IgnoreError();  // Should the planner still hold it.
       if (absl::Status s = resume(g.status()); !s.ok()) return s;
       continue;
     }
@@ -191,15 +208,16 @@ absl::StatusOr<DetectorSearch> RunDetectorSearch(
     if (!next->has_value()) break;
     path.push_back(**next);
   }
-  absl::StatusOr<v1::EndSearchResponse> ended = client.EndSearch(session, options.refine_estimate);
+  absl::StatusOr<v1::EndSearchResponse> ended =
+      client.EndSearch(session, options.refine_estimate, affinity);
   if (resumable(ended.status())) {
     // Lost since the last answer: the final estimate comes from a session that replays all.
     if (absl::Status s = resume(ended.status()); !s.ok()) return s;
     if (absl::StatusOr<v1::Guidance> g =
-            client.Observe(session, path.back(), Number(path.size() - 1));
+            client.Observe(session, path.back(), Number(path.size() - 1), affinity);
         !g.ok())
       return fail(g.status());
-    ended = client.EndSearch(session, options.refine_estimate);
+    ended = client.EndSearch(session, options.refine_estimate, affinity);
   }
   if (!ended.ok()) return ended.status();
   out.started.set_session_id(session);

@@ -20,23 +20,25 @@
 
 namespace radsearch::client {
 
-// The header that carries a call's session id beside the request, so that a proxy in front of
-// planner replicas sends a search's calls to one of them while it is up (deploy/proxy).
-inline constexpr char kSessionHeader[] = "radsearch-session";
-
 // Blocking calls with a per-call deadline; every failure is the server's status (or
 // UNAVAILABLE / DEADLINE_EXCEEDED from the channel). Thread-safe.
 class PlannerClient {
  public:
   explicit PlannerClient(std::shared_ptr<grpc::Channel> channel, double deadline_seconds = 10.0);
 
-  absl::StatusOr<v1::StartSearchResponse> StartSearch(const v1::StartSearchRequest& request);
+  // `affinity`: the kSessionHeader value (client/call.h) that keeps a search's calls on one
+  // planner replica behind a proxy; one value for all the calls of a search. Empty: none on
+  // StartSearch, the session id on the others.
+  absl::StatusOr<v1::StartSearchResponse> StartSearch(const v1::StartSearchRequest& request,
+                                                      const std::string& affinity = "");
   // `sequence`: ObserveRequest.sequence, the measurement's number in the search from 1 (0 =
   // not given), which makes the call safe to retry.
   absl::StatusOr<v1::Guidance> Observe(const std::string& session_id, const Measurement& m,
-                                       std::uint32_t sequence = 0);
+                                       std::uint32_t sequence = 0,
+                                       const std::string& affinity = "");
   absl::StatusOr<v1::EndSearchResponse> EndSearch(const std::string& session_id,
-                                                  bool refine_estimate = false);
+                                                  bool refine_estimate = false,
+                                                  const std::string& affinity = "");
   absl::StatusOr<v1::ListPoliciesResponse> ListPolicies();
   absl::StatusOr<v1::ListModelsResponse> ListModels();
   absl::StatusOr<v1::ModelInfo> GetModel(const std::string& name, int version);

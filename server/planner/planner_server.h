@@ -54,6 +54,8 @@ class PlannerServer {
   void Shutdown();
   ModelRegistry& registry() { return *registry_; }
   SessionManager& sessions() { return *sessions_; }
+  // The client of the shared session records; null without --redis.
+  const server::RedisClient* redis() const { return redis_.get(); }
 
  private:
   PlannerServer() = default;

@@ -19,3 +19,12 @@ target_compile_definitions(radsearch-bench-planner PRIVATE
   RADSEARCH_TLS_DIR="${PROJECT_SOURCE_DIR}/tests/data/tls")
 add_test(NAME bench_planner_smoke COMMAND radsearch-bench-planner --sessions 100 --seconds 0.5 --searches 5
          --heavy-sessions 1)
+
+add_executable(radsearch-bench-fleet fleet_benchmark.cc)
+target_link_libraries(radsearch-bench-fleet PRIVATE radsearch_planner radsearch_client CLI11::CLI11)
+target_include_directories(radsearch-bench-fleet PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(radsearch-bench-fleet radsearch-planner)
+target_compile_definitions(radsearch-bench-fleet PRIVATE
+  RADSEARCH_PLANNER_BIN="$<TARGET_FILE:radsearch-planner>"
+  RADSEARCH_HAPROXY_CFG="${PROJECT_SOURCE_DIR}/deploy/proxy/haproxy.cfg")
+add_test(NAME bench_fleet_smoke COMMAND radsearch-bench-fleet --seconds 0.3 --sessions 8 --rebuilds 2)
