@@ -31,8 +31,7 @@ namespace {
 
 using testing::ChildProcess;
 using testing::FreeLoopbackPort;
-using testing::Listening;
-using testing::WaitFor;
+using testing::StartOnFreePort;
 using Clock = std::chrono::steady_clock;
 
 std::string Loopback(int port) { return "127.0.0.1:" + std::to_string(port); }
@@ -120,7 +119,12 @@ void RebuildCost(server::RedisClient& redis, const std::string& policy, int meas
   p.area = Area::Empty(10, 10);
   p.policy = policy;
   p.max_steps = measurements + 10;
-  const std::string id = first.StartSearch(p)->session_id;
+  absl::StatusOr<planner::StartResult> started = first.StartSearch(p);
+  if (!started.ok()) {
+    std::fprintf(stderr, "%s: %s\n", policy.c_str(), started.status().ToString().c_str());
+    return;
+  }
+  const std::string id = started->session_id;
   // A source too weak to be found: the search goes on for every measurement.
   SearchEnvOptions eo;
   eo.end_at_source = false;
@@ -157,27 +161,40 @@ void Scaling(const std::string& redis_address, int sessions, double seconds) {
   std::printf("%-10s %-14s %9s %9s %12s\n", "planners", "pinned to", "p50 us", "p99 us", "obs/s");
   for (int n = 1; n <= 3; ++n) {
     std::vector<int> ports;
-    std::vector<ChildProcess> planners;
+    std::vector<ChildProcess> planners(n);
     std::string pinned;
     for (int i = 0; i < n; ++i) {
-      ports.push_back(FreeLoopbackPort());
       const std::string cpu = std::to_string(i % cpus);
       pinned += (i > 0 ? "," : "") + cpu;
-      planners.emplace_back(
-          std::vector<std::string>{RADSEARCH_PLANNER_BIN, "--listen", Loopback(ports.back()),
-                                   "--redis", redis_address, "--cpus", cpu, "--log-level", "warn"});
+      ports.push_back(StartOnFreePort(&planners[i], [&](int port) {
+        return std::vector<std::string>{RADSEARCH_PLANNER_BIN,
+                                        "--listen",
+                                        Loopback(port),
+                                        "--redis",
+                                        redis_address,
+                                        "--cpus",
+                                        cpu,
+                                        "--log-level",
+                                        "warn"};
+      }));
     }
-    for (int port : ports) WaitFor([port] { return Listening(port); });
     // Entries past n point at a free port: haproxy's checks take them out of turn.
-    const int proxy = FreeLoopbackPort();
-    std::vector<std::string> env = {"env", "RADSEARCH_PROXY_LISTEN=" + Loopback(proxy)};
-    for (int i = 0; i < 3; ++i) {
-      env.push_back("RADSEARCH_PLANNER" + std::to_string(i + 1) + "=" +
-                    Loopback(i < n ? ports[i] : FreeLoopbackPort()));
+    std::vector<std::string> unused;
+    for (int i = n; i < 3; ++i) unused.push_back(Loopback(FreeLoopbackPort()));
+    ChildProcess haproxy;
+    const int proxy = StartOnFreePort(&haproxy, [&](int port) {
+      std::vector<std::string> env = {"env", "RADSEARCH_PROXY_LISTEN=" + Loopback(port)};
+      for (int i = 0; i < 3; ++i) {
+        env.push_back("RADSEARCH_PLANNER" + std::to_string(i + 1) + "=" +
+                      (i < n ? Loopback(ports[i]) : unused[i - n]));
+      }
+      for (const std::string a : {"haproxy", "-db", "-f", RADSEARCH_HAPROXY_CFG}) env.push_back(a);
+      return env;
+    });
+    if (proxy == 0 || std::count(ports.begin(), ports.end(), 0) > 0) {
+      std::fprintf(stderr, "a planner or haproxy did not start\n");
+      return;
     }
-    for (const std::string a : {"haproxy", "-db", "-f", RADSEARCH_HAPROXY_CFG}) env.push_back(a);
-    ChildProcess haproxy(env);
-    WaitFor([proxy] { return Listening(proxy); });
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // Checks settle.
     const client::LoadReport r = Load(Loopback(proxy), sessions, seconds);
     std::printf("%-10d %-14s %9.0f %9.0f %12.0f\n", n, pinned.c_str(), r.p50_us, r.p99_us,
@@ -203,16 +220,22 @@ int Main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
   std::printf("machine: %s\n", MachineDescription().c_str());
 
-  const int redis_port = FreeLoopbackPort();
-  ChildProcess redis_server({"redis-server", "--port", std::to_string(redis_port), "--bind",
-                             "127.0.0.1", "--save", "", "--appendonly", "no"});
-  if (!WaitFor([redis_port] { return Listening(redis_port); })) {
-    std::fprintf(stderr, "redis-server did not start\n");
-    return 1;
-  }
+  ChildProcess redis_server;
+  const int redis_port = StartOnFreePort(&redis_server, [](int port) {
+    return std::vector<std::string>{
+        "redis-server", "--port", std::to_string(port), "--bind", "127.0.0.1",
+        "--save",       "",       "--appendonly",       "no"};
+  });
   server::RedisClient::Options ro;
   ro.address = Loopback(redis_port);
-  std::unique_ptr<server::RedisClient> redis = *server::RedisClient::Connect(ro);
+  absl::StatusOr<std::unique_ptr<server::RedisClient>> connected =
+      redis_port == 0 ? absl::UnavailableError("redis-server did not start")
+                      : server::RedisClient::Connect(ro);
+  if (!connected.ok()) {
+    std::fprintf(stderr, "%s\n", connected.status().ToString().c_str());
+    return 1;
+  }
+  std::unique_ptr<server::RedisClient> redis = *std::move(connected);
 
   const auto wanted = [&parts](const std::string& part) {
     return ("," + parts + ",").find("," + part + ",") != std::string::npos;

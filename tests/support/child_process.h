@@ -115,6 +115,25 @@ class ChildProcess {
   int exit_status_ = -1;
 };
 
+// Starts `argv(port)` on a free port of 127.0.0.1 and waits until it listens there, trying
+// another port when the process exits first (another took the port between the pick and the
+// start); returns the port, or 0 when five tries failed. `log_path` as for ChildProcess.
+inline int StartOnFreePort(ChildProcess* process,
+                           const std::function<std::vector<std::string>(int port)>& argv,
+                           const std::string& log_path = "", double seconds = 10.0) {
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const int port = FreeLoopbackPort();
+    process->Start(argv(port), log_path);
+    // Listening alone could be another process on the port: this one must still run.
+    if (WaitFor([&] { return !process->Running() || Listening(port); }, seconds) &&
+        process->Running()) {
+      return port;
+    }
+    process->Kill(SIGKILL);
+  }
+  return 0;
+}
+
 }  // namespace radsearch::testing
 
 #endif  // RADSEARCH_TESTS_SUPPORT_CHILD_PROCESS_H_

@@ -31,8 +31,6 @@ namespace radsearch {
 namespace {
 
 using testing::ChildProcess;
-using testing::FreeLoopbackPort;
-using testing::Listening;
 using testing::Loopback;
 using testing::WaitFor;
 
@@ -74,23 +72,31 @@ class FleetTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(redis_.ready());
     for (int p = 0; p < kPlanners; ++p) {
-      ports_.push_back(FreeLoopbackPort());
-      planners_.emplace_back(
-          std::vector<std::string>{RADSEARCH_PLANNER_BIN, "--listen", Loopback(ports_[p]),
-                                   "--redis", redis_.address(), "--log-level", "warn"},
-          dir_.str() + "/planner" + std::to_string(p) + ".log");
+      ports_.push_back(testing::StartOnFreePort(
+          &planners_[p],
+          [&](int port) {
+            return std::vector<std::string>{
+                RADSEARCH_PLANNER_BIN, "--listen",    Loopback(port), "--redis",
+                redis_.address(),      "--log-level", "warn"};
+          },
+          dir_.str() + "/planner" + std::to_string(p) + ".log"));
+      ASSERT_NE(ports_[p], 0) << "planner " << p << " did not start";
     }
-    for (int p = 0; p < kPlanners; ++p) {
-      ASSERT_TRUE(WaitFor([&] { return Listening(ports_[p]); })) << "planner " << p;
-    }
-    proxy_port_ = FreeLoopbackPort();
-    proxy_.Start(
-        {"env", "RADSEARCH_PROXY_LISTEN=" + Loopback(proxy_port_),
-         "RADSEARCH_PLANNER1=" + Loopback(ports_[0]), "RADSEARCH_PLANNER2=" + Loopback(ports_[1]),
-         "RADSEARCH_PLANNER3=" + Loopback(ports_[2]), "haproxy", "-db", "-f",
-         RADSEARCH_HAPROXY_CFG},
+    proxy_port_ = testing::StartOnFreePort(
+        &proxy_,
+        [&](int port) {
+          return std::vector<std::string>{"env",
+                                          "RADSEARCH_PROXY_LISTEN=" + Loopback(port),
+                                          "RADSEARCH_PLANNER1=" + Loopback(ports_[0]),
+                                          "RADSEARCH_PLANNER2=" + Loopback(ports_[1]),
+                                          "RADSEARCH_PLANNER3=" + Loopback(ports_[2]),
+                                          "haproxy",
+                                          "-db",
+                                          "-f",
+                                          RADSEARCH_HAPROXY_CFG};
+        },
         dir_.str() + "/haproxy.log");
-    ASSERT_TRUE(WaitFor([&] { return Listening(proxy_port_); })) << "haproxy did not start";
+    ASSERT_NE(proxy_port_, 0) << "haproxy did not start";
     store_ = testing::ShippedStoreCopy(dir_.str() + "/store");
     // The trainers' recipe checkpoints often, so that a job taken over resumes well in.
     nlohmann::json recipe = rl::FineTuneRecipe().ToJson();
@@ -98,29 +104,43 @@ class FleetTest : public ::testing::Test {
     recipe["checkpoint_every_episodes"] = 25;
     std::ofstream(dir_.str() + "/recipe.json") << recipe.dump();
     for (int t = 0; t < kTrainers; ++t) {
-      trainer_ports_.push_back(FreeLoopbackPort());
-      trainers_.emplace_back(
-          std::vector<std::string>{
-              RADSEARCH_TRAINER_BIN, "--listen", Loopback(trainer_ports_[t]), "--store", store_,
-              "--redis", redis_.address(), "--job-lease", std::to_string(kJobLeaseSeconds),
-              "--worker-name", "t" + std::to_string(t), "--threads", "1", "--eval-searches", "5",
-              "--recipe", dir_.str() + "/recipe.json", "--log-level", "warn"},
-          dir_.str() + "/trainer" + std::to_string(t) + ".log");
-    }
-    for (int t = 0; t < kTrainers; ++t) {
-      ASSERT_TRUE(WaitFor([&] { return Listening(trainer_ports_[t]); })) << "trainer " << t;
+      trainer_ports_.push_back(testing::StartOnFreePort(
+          &trainers_[t],
+          [&](int port) {
+            return std::vector<std::string>{RADSEARCH_TRAINER_BIN,
+                                            "--listen",
+                                            Loopback(port),
+                                            "--store",
+                                            store_,
+                                            "--redis",
+                                            redis_.address(),
+                                            "--job-lease",
+                                            std::to_string(kJobLeaseSeconds),
+                                            "--worker-name",
+                                            "t" + std::to_string(t),
+                                            "--threads",
+                                            "1",
+                                            "--eval-searches",
+                                            "5",
+                                            "--recipe",
+                                            dir_.str() + "/recipe.json",
+                                            "--log-level",
+                                            "warn"};
+          },
+          dir_.str() + "/trainer" + std::to_string(t) + ".log"));
+      ASSERT_NE(trainer_ports_[t], 0) << "trainer " << t << " did not start";
     }
   }
 
   testing::ScratchDir dir_;
   testing::RedisServer redis_;
   std::vector<int> ports_;
-  std::vector<ChildProcess> planners_;
+  std::vector<ChildProcess> planners_ = std::vector<ChildProcess>(kPlanners);
   ChildProcess proxy_;
   int proxy_port_ = 0;
   std::string store_;
   std::vector<int> trainer_ports_;
-  std::vector<ChildProcess> trainers_;
+  std::vector<ChildProcess> trainers_ = std::vector<ChildProcess>(kTrainers);
 };
 
 TEST_F(FleetTest, NoSearchOrJobIsLostWhenAPlannerAndATrainerAreKilled) {
