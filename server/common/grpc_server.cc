@@ -152,6 +152,14 @@ void AddMetricsFlag(CLI::App& app, std::string* listen) {
                  "default: none served");
 }
 
+void AddRedisFlags(CLI::App& app, std::string* address, std::string* prefix,
+                   const std::string& what) {
+  app.add_option("--redis", *address, "Redis (host:port or redis://host:port/db) " + what);
+  app.add_option("--redis-key-prefix", *prefix,
+                 "prefix of every Redis key the server writes (several fleets on one Redis)")
+      ->capture_default_str();
+}
+
 static LogBudget& GrpcLogBudget() {
   static LogBudget budget({kAnswerLogBurst, kAnswerLogLinesPerSecond});
   return budget;

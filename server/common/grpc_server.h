@@ -100,6 +100,11 @@ void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::str
 // Adds --metrics-listen (into `listen`): where the server serves its Prometheus metrics.
 void AddMetricsFlag(CLI::App& app, std::string* listen);
 
+// Adds --redis (into `address`; its help: "Redis (host:port or redis://host:port/db) " and
+// `what`) and --redis-key-prefix (into `prefix`).
+void AddRedisFlags(CLI::App& app, std::string* address, std::string* prefix,
+                   const std::string& what);
+
 // The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
 // pinning before any thread starts, the log level), creates the server, waits for SIGINT
 // or SIGTERM (blocked first thing in main() by BlockTerminationSignals), logs

@@ -61,14 +61,11 @@ int Main(int argc, char** argv) {
                  "that they cannot hold up the cheap ones; 0 = half the CPUs")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
-  app.add_option("--redis", options.redis,
-                 "Redis (host:port or redis://host:port/db) through which planner replicas share "
-                 "their searches, so that any replica answers any call and a restarted one loses "
-                 "none; records expire with --session-idle-timeout. Default: searches live in this "
-                 "process only");
-  app.add_option("--redis-key-prefix", options.redis_key_prefix,
-                 "prefix of every Redis key the planner writes (several fleets on one Redis)")
-      ->capture_default_str();
+  radsearch::server::AddRedisFlags(
+      app, &options.redis, &options.redis_key_prefix,
+      "through which planner replicas share their searches, so that any replica answers any "
+      "call and a restarted one loses none; records expire with --session-idle-timeout. "
+      "Default: searches live in this process only");
   app.add_option("--poll-seconds", options.poll_seconds,
                  "how often the store is rescanned for new versions")
       ->capture_default_str()

@@ -20,19 +20,17 @@ int Main(int argc, char** argv) {
       "from a base model on the submitted layouts mixed with the base training distribution, "
       "then a base-vs-tuned evaluation, then an atomic publish of the next version into the "
       "store, tagged with the layouts. Jobs are journaled in <store>/.jobs: a trainer stopped "
-      "or killed at any moment resumes its jobs when started again on the same store."};
+      "or killed at any moment resumes its jobs when started again on the same store. With "
+      "--redis, trainer workers on one store share one job queue instead."};
   radsearch::AddVersionFlag(app, "radsearch-trainer");
   radsearch::server::AddServerFlags(app, &options.listen, &options.tls, &options.auth_file,
                                     &server_flags);
   radsearch::server::AddMetricsFlag(app, &options.metrics_listen);
-  app.add_option("--redis", options.redis,
-                 "Redis (host:port or redis://host:port/db) through which trainer workers on one "
-                 "model store share one job queue: each runs one job at a time, any answers any "
-                 "call, and a job whose worker dies is taken over from its checkpoint "
-                 "(docs/fleet.md). Default: this trainer's own queue, journaled in the store");
-  app.add_option("--redis-key-prefix", options.redis_key_prefix,
-                 "prefix of every Redis key the trainer writes")
-      ->capture_default_str();
+  radsearch::server::AddRedisFlags(
+      app, &options.redis, &options.redis_key_prefix,
+      "through which trainer workers on one model store share one job queue: each runs one job "
+      "at a time, any answers any call, and a job whose worker dies is taken over from its "
+      "checkpoint (docs/fleet.md). Default: this trainer's own queue, journaled in the store");
   app.add_option("--job-lease", options.lease_seconds,
                  "with --redis: seconds after which a running job whose worker stopped renewing "
                  "its claim is taken over by another worker")
