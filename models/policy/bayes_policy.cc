@@ -380,6 +380,17 @@ std::optional<Move> BayesPolicy::TourMove(Cell here, const std::vector<double>& 
   return PathsFrom(*target_).StepToward(here);
 }
 
+void BayesPolicy::Replay(const SearchState& state) {
+  // NextMove's state changes: the posterior, and the tour target; scoring the moves changes
+  // nothing.
+  CatchUp(state);
+  if (visibility_) {
+    const std::vector<double>& mass = posterior_->NodeMass();
+    if (!Gathered(mass) && TourMove(state.position(), mass)) return;
+  }
+  target_.reset();
+}
+
 std::optional<Move> BayesPolicy::NextMove(const SearchState& state) {
   CatchUp(state);
   const std::vector<double>& mass = posterior_->NodeMass();

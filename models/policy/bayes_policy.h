@@ -146,6 +146,8 @@ class BayesPolicy final : public Policy {
   std::string name() const override { return "bayes"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
+  // The posterior and the tour, without scoring the moves.
+  void Replay(const SearchState& state) override;
   bool KeepsPosterior() const override { return true; }
   // The posterior, its cached gain rows (2 MiB at most), and at most 2 MiB each of BFS
   // distances and node gain rows; the scratch of a decision is per thread.

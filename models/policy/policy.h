@@ -62,6 +62,10 @@ class Policy {
   // A returned move may run into a wall only if the policy says so in its comment.
   virtual std::optional<Move> NextMove(const SearchState& state) = 0;
 
+  // Brings the policy to where NextMove(state) would leave it, without choosing the move: a
+  // search rebuilt from its measurements replays them, and the move made after each is the
+  // next measurement's. A later NextMove must answer as it would have. By default NextMove.
+  virtual void Replay(const SearchState& state) { NextMove(state); }
   // True when a search ends on reaching the source's node; false for fixed patterns that
   // always run to their end.
   virtual bool StopsAtSource() const { return true; }

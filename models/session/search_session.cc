@@ -79,7 +79,11 @@ absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Start(
   return s;
 }
 
-absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
+absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) { return Take(m, true); }
+
+absl::StatusOr<Guidance> SearchSession::Replay(const Measurement& m) { return Take(m, false); }
+
+absl::StatusOr<Guidance> SearchSession::Take(const Measurement& m, bool decide) {
   if (ended()) {
     return absl::FailedPreconditionError(absl::StrCat("the search has ended after ", state_.steps(),
                                                       " moves (", SearchEndName(end_), ")"));
@@ -110,9 +114,11 @@ absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) {
     end_ = SearchEnd::kSourceReached;
   } else if (g.steps >= options_.max_steps) {
     end_ = SearchEnd::kStepLimit;
-  } else {
+  } else if (decide) {
     g.next_move = policy_->NextMove(state_);
     if (!g.next_move) end_ = SearchEnd::kPolicyFinished;
+  } else {
+    policy_->Replay(state_);
   }
   g.end = end_;
   return g;

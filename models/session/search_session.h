@@ -91,6 +91,11 @@ class SearchSession {
   // changes), FAILED_PRECONDITION once the search has ended.
   absl::StatusOr<Guidance> Observe(const Measurement& m);
 
+  // Observe for a search being rebuilt from its measurements: the same, but the policy only
+  // replays the measurement (Policy::Replay) and the guidance has no next move; the next
+  // measurement says the move made. A search the measurement ends is ended as by Observe.
+  absl::StatusOr<Guidance> Replay(const Measurement& m);
+
   // The estimate the search ends with: the last running estimate or, with `refine`, the full
   // maximum-likelihood fit of every measurement (RefineEstimate, ~10 ms on 10 x 10; the
   // running estimate stands where the fit fails; `refined`, if given, says whether it did not).
@@ -117,6 +122,8 @@ class SearchSession {
 
  private:
   SearchSession(const Area& area, Policy* policy, SearchSessionOptions options);
+  // Observe (`decide`) or Replay.
+  absl::StatusOr<Guidance> Take(const Measurement& m, bool decide);
   // The second part of the stopping rule above, given the running estimate's position.
   bool FitHoldsTheNode(Point running) const;
   static absl::StatusOr<std::unique_ptr<SearchSession>> Start(std::unique_ptr<SearchSession> s);

@@ -301,7 +301,10 @@ absl::StatusOr<std::shared_ptr<SessionManager::Session>> SessionManager::Rebuild
   std::shared_ptr<Session> session = *std::move(built);
   const std::vector<Measurement>& measurements = (*record)->measurements;
   for (size_t i = 0; i < measurements.size(); ++i) {
-    absl::StatusOr<Guidance> g = session->search->Observe(measurements[i]);
+    // The last one's answer, next move included, answers a retried call.
+    absl::StatusOr<Guidance> g = i + 1 < measurements.size()
+                                     ? session->search->Replay(measurements[i])
+                                     : session->search->Observe(measurements[i]);
     if (!g.ok()) {
       return absl::InternalError(absl::StrCat("replaying measurement ", i + 1, " of session '", id,
                                               "' failed: ", g.status().message()));

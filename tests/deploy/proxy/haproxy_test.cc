@@ -144,22 +144,22 @@ class FleetTest : public ::testing::Test {
 };
 
 TEST_F(FleetTest, NoSearchOrJobIsLostWhenAPlannerAndATrainerAreKilled) {
-  // A fine-tune job; the other jobs come once the worker that runs it has been killed.
+  // A fine-tune job, submitted as the searches start; the other jobs come once the worker that
+  // runs it has been killed.
   std::vector<std::unique_ptr<client::TrainerClient>> trainer;
   for (int t = 0; t < kTrainers; ++t) {
     trainer.push_back(
         std::make_unique<client::TrainerClient>(client::MakeChannel(Loopback(trainer_ports_[t]))));
   }
-  auto submit = [&](client::TrainerClient& to, int seed) {
+  auto submit = [&](client::TrainerClient& to, int seed, int episodes) {
     v1::FineTuneRequest r;
     *r.add_layouts() = server::AreaToProto(OneWallArea());
-    r.set_episodes(300);
+    r.set_episodes(episodes);
     r.set_seed(seed);
     absl::StatusOr<v1::Job> job = to.Submit(r);
     EXPECT_TRUE(job.ok()) << job.status();
     return job.ok() ? job->job_id() : "";
   };
-  std::vector<std::string> jobs = {submit(*trainer[0], 1)};
   // What one planner process, alone, makes of every search.
   std::vector<std::vector<Cell>> expected(kSearches);
   {
@@ -173,6 +173,7 @@ TEST_F(FleetTest, NoSearchOrJobIsLostWhenAPlannerAndATrainerAreKilled) {
       expected[i] = Positions(r->record.path);
     }
   }
+  std::vector<std::string> jobs = {submit(*trainer[0], 1, 600)};
   client::PlannerClient c(client::MakeChannel(Loopback(proxy_port_)));
   std::atomic<int> observed{0};
   std::atomic<int> killed_at{-1};
@@ -230,7 +231,7 @@ TEST_F(FleetTest, NoSearchOrJobIsLostWhenAPlannerAndATrainerAreKilled) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - trainer_killed).count();
   const v1::Job taken = survivor.Get(jobs[0]).value_or(v1::Job());
   EXPECT_NE(taken.message().find("resuming at episode"), std::string::npos) << taken.message();
-  for (int j = 1; j < kJobs; ++j) jobs.push_back(submit(survivor, j + 1));
+  for (int j = 1; j < kJobs; ++j) jobs.push_back(submit(survivor, j + 1, 100));
   for (std::thread& t : searches) t.join();
   const int total = observed.load();
   EXPECT_GT(total, killed_at.load() + 500) << "the kill came at the end of the run";

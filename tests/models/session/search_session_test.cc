@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "models/policy/bayes_policy.h"
 #include "models/policy/policy_registry.h"
+#include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
+#include "models/sim/site_layouts.h"
 
 namespace radsearch {
 namespace {
@@ -204,6 +207,65 @@ TEST(SearchSessionTest, ABayesSearchOn64x64StaysWithinItsBoundAndItsPolicyFlat) 
   EXPECT_GT(policy_at_400, 4 << 20);
   EXPECT_EQ((*s)->policy().MemoryBytes(), policy_at_400);
   EXPECT_LE((*s)->MemoryBytes(), most);
+}
+
+// A search rebuilt by replaying its first measurements goes on with the moves of the search
+// that took them all: on an open area, and on a building floor where bayes walks its tour.
+TEST(SearchSessionTest, AReplayedSearchGoesOnAsTheOriginal) {
+  SiteOptions floor;
+  floor.family = SiteFamily::kBuildingFloor;
+  floor.width = 20;
+  floor.height = 20;
+  floor.seed = 3;
+  const Area floor_area = *GenerateSite(floor);
+  struct Case {
+    std::string policy;
+    Area area;
+    Point source;
+  };
+  for (const Case& c :
+       {Case{"bayes", Area::Empty(10, 10), kSource}, Case{"bayes", floor_area, {16.4, 17.2}},
+        Case{"dqn", OneWallArea(), kSource}, Case{"gradient", Area::Empty(10, 10), kSource},
+        Case{"uniform1", Area::Empty(10, 10), kSource}}) {
+    const int max_steps = 160;
+    auto original = *SearchSession::Create(c.area, Make(c.policy), At(kStart, max_steps));
+    SearchEnvOptions eo;
+    eo.end_at_source = false;
+    eo.max_steps = max_steps;
+    SearchEnv env(eo);
+    ASSERT_TRUE(env.Reset(c.area, {kStart, c.source, 400.0, 11}).ok());
+    std::vector<Measurement> taken = {env.first_measurement()};
+    std::vector<Move> moves;
+    absl::StatusOr<Guidance> g = original->Observe(taken.back());
+    int touring = 0;  // Moves of bayes's tour.
+    while (g.ok() && g->next_move) {
+      const auto* bayes = dynamic_cast<const BayesPolicy*>(&original->policy());
+      touring += bayes != nullptr && bayes->tour_target() ? 1 : 0;
+      moves.push_back(*g->next_move);
+      taken.push_back(env.Step(*g->next_move).measurement);
+      g = original->Observe(taken.back());
+    }
+    ASSERT_GE(moves.size(), 8u) << c.policy;
+    if (c.area.Hash() == floor_area.Hash()) EXPECT_GT(touring, 0) << "the tour was not walked";
+    for (const size_t replayed : {size_t{1}, moves.size() / 2, moves.size() - 1}) {
+      auto rebuilt = *SearchSession::Create(c.area, Make(c.policy), At(kStart, max_steps));
+      for (size_t i = 0; i < replayed; ++i) {
+        absl::StatusOr<Guidance> r = rebuilt->Replay(taken[i]);
+        ASSERT_TRUE(r.ok()) << r.status();
+        EXPECT_FALSE(r->next_move.has_value());
+      }
+      for (size_t i = replayed; i < taken.size(); ++i) {
+        absl::StatusOr<Guidance> r = rebuilt->Observe(taken[i]);
+        ASSERT_TRUE(r.ok()) << r.status();
+        if (i < moves.size()) {
+          ASSERT_EQ(r->next_move, moves[i])
+              << c.policy << " on " << c.area.width() << "x" << c.area.height() << ", replayed "
+              << replayed << ", measurement " << i;
+        }
+      }
+      EXPECT_EQ(rebuilt->end(), original->end());
+    }
+  }
 }
 
 }  // namespace
