@@ -7,6 +7,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <thread>
 #include <vector>
 
@@ -152,12 +154,36 @@ void AddMetricsFlag(CLI::App& app, std::string* listen) {
                  "default: none served");
 }
 
-void AddRedisFlags(CLI::App& app, std::string* address, std::string* prefix,
-                   const std::string& what) {
-  app.add_option("--redis", *address, "Redis (host:port or redis://host:port/db) " + what);
-  app.add_option("--redis-key-prefix", *prefix,
+void AddRedisFlags(CLI::App& app, RedisFlags* flags, const std::string& what) {
+  app.add_option("--redis", flags->address, "Redis (host:port or redis://host:port/db) " + what);
+  app.add_option("--redis-key-prefix", flags->key_prefix,
                  "prefix of every Redis key the server writes (several fleets on one Redis)")
       ->capture_default_str();
+  app.add_option("--redis-password-file", flags->password_file,
+                 "file holding the password Redis wants (its requirepass; a file keeps it out "
+                 "of the process list)")
+      ->check(CLI::ExistingFile);
+}
+
+absl::StatusOr<RedisClient::Options> RedisClientOptions(const RedisFlags& flags) {
+  RedisClient::Options o;
+  o.address = flags.address;
+  if (flags.password_file.empty()) return o;
+  std::ifstream in(flags.password_file);
+  std::string password((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!password.empty() && (password.back() == '\n' || password.back() == '\r')) {
+    password.pop_back();
+  }
+  if (!in.good() && !in.eof()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot read the Redis password file ", flags.password_file));
+  }
+  if (password.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the Redis password file ", flags.password_file, " is empty"));
+  }
+  o.password = std::move(password);
+  return o;
 }
 
 static LogBudget& GrpcLogBudget() {

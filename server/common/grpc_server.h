@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "server/common/metrics.h"
 #include "server/common/periodic_task.h"
+#include "server/common/redis_client.h"
 #include "server/common/tls.h"
 
 namespace radsearch::server {
@@ -100,10 +101,18 @@ void AddServerFlags(CLI::App& app, std::string* listen, ServerTls* tls, std::str
 // Adds --metrics-listen (into `listen`): where the server serves its Prometheus metrics.
 void AddMetricsFlag(CLI::App& app, std::string* listen);
 
-// Adds --redis (into `address`; its help: "Redis (host:port or redis://host:port/db) " and
-// `what`) and --redis-key-prefix (into `prefix`).
-void AddRedisFlags(CLI::App& app, std::string* address, std::string* prefix,
-                   const std::string& what);
+// Where a server finds the Redis it shares state through.
+struct RedisFlags {
+  std::string address;                    // Empty: none.
+  std::string key_prefix = "radsearch:";  // Of every key the server writes.
+  std::string password_file;              // Empty: no password.
+};
+// Adds --redis (its help: "Redis (host:port or redis://host:port/db) " and `what`),
+// --redis-key-prefix and --redis-password-file into `flags`.
+void AddRedisFlags(CLI::App& app, RedisFlags* flags, const std::string& what);
+// The client options of `flags` (the password read from its file); INVALID_ARGUMENT when the
+// file cannot be read or is empty.
+absl::StatusOr<RedisClient::Options> RedisClientOptions(const RedisFlags& flags);
 
 // The end of a server binary's main(), after its flags are parsed: applies `flags` (CPU
 // pinning before any thread starts, the log level), creates the server, waits for SIGINT

@@ -85,6 +85,10 @@ absl::StatusOr<std::unique_ptr<RedisClient>> RedisClient::Connect(const Options&
   }
   client->endpoint_ = rest;
   absl::StatusOr<RedisReply> pong = client->Command({"PING"});
+  if (!pong.ok() && pong.status().message().find("NOAUTH") != absl::string_view::npos) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("Redis at ", client->endpoint_, " wants a password (--redis-password-file)"));
+  }
   if (!pong.ok()) return pong.status();
   return client;
 }
@@ -101,6 +105,24 @@ absl::StatusOr<RedisClient::Connection> RedisClient::Open() {
   }
   if (redisSetTimeout(c.get(), tv) != REDIS_OK) {
     return absl::UnavailableError(absl::StrCat("cannot set the Redis timeout: ", c->errstr));
+  }
+  if (!options_.password.empty()) {
+    std::vector<const char*> argv = {"AUTH"};
+    std::vector<size_t> lens = {4};
+    if (!options_.username.empty()) {
+      argv.push_back(options_.username.data());
+      lens.push_back(options_.username.size());
+    }
+    argv.push_back(options_.password.data());
+    lens.push_back(options_.password.size());
+    auto* r = static_cast<redisReply*>(
+        redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lens.data()));
+    const bool ok = r != nullptr && r->type != REDIS_REPLY_ERROR;
+    if (r != nullptr) freeReplyObject(r);
+    if (!ok) {
+      return absl::PermissionDeniedError(
+          absl::StrCat("Redis at ", endpoint_, " refused the password (AUTH)"));
+    }
   }
   if (db_ != 0) {
     auto* r = static_cast<redisReply*>(redisCommand(c.get(), "SELECT %d", db_));

@@ -50,10 +50,15 @@ class RedisClient {
     double timeout_seconds = 2.0;
     // Connections kept open between commands; more are opened under load and closed after.
     int max_idle_connections = 16;
+    // Sent with AUTH on every connection when not empty (Redis' requirepass, or an ACL user's
+    // password with `username`).
+    std::string username;
+    std::string password;
   };
 
   // Connects once and sends PING, so that a wrong address fails here. UNAVAILABLE when Redis
-  // cannot be reached, INVALID_ARGUMENT for an address that is not one.
+  // cannot be reached, INVALID_ARGUMENT for an address that is not one, PERMISSION_DENIED
+  // when Redis wants a password that was not given or refuses the one given.
   static absl::StatusOr<std::unique_ptr<RedisClient>> Connect(const Options& options);
   ~RedisClient();
 

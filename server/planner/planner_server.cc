@@ -30,15 +30,15 @@ absl::StatusOr<std::unique_ptr<PlannerServer>> PlannerServer::Create(
   if (!registry.ok()) return registry.status();
   p->registry_ = *std::move(registry);
   SessionManager::Options so_sessions = options.sessions;
-  if (!options.redis.empty()) {
-    server::RedisClient::Options redis;
-    redis.address = options.redis;
+  if (!options.redis.address.empty()) {
+    absl::StatusOr<server::RedisClient::Options> redis = server::RedisClientOptions(options.redis);
+    if (!redis.ok()) return redis.status();
     absl::StatusOr<std::unique_ptr<server::RedisClient>> client =
-        server::RedisClient::Connect(redis);
+        server::RedisClient::Connect(*redis);
     if (!client.ok()) return client.status();
     p->redis_ = *std::move(client);
     SessionStore::Options store;
-    store.key_prefix = options.redis_key_prefix;
+    store.key_prefix = options.redis.key_prefix;
     store.ttl_seconds = options.sessions.idle_timeout_seconds;
     p->store_ = std::make_unique<SessionStore>(p->redis_.get(), store);
     so_sessions.store = p->store_.get();

@@ -32,9 +32,8 @@ struct PlannerOptions {
   SessionManager::Options sessions;
   // Redis that planner replicas share the records of their searches through, so that any of
   // them answers any call (server/common/redis_client.h: host:port or redis://host:port/db);
-  // empty = every search lives in this process only.
-  std::string redis;
-  std::string redis_key_prefix = "radsearch:";  // Prefix of every key the planner writes.
+  // an empty address = every search lives in this process only.
+  server::RedisFlags redis;
   // host:port to serve Prometheus metrics on (server/common/metrics.h); port 0 picks a free
   // one (metrics_port()); empty = none.
   std::string metrics_listen;

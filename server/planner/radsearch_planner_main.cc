@@ -62,7 +62,7 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   radsearch::server::AddRedisFlags(
-      app, &options.redis, &options.redis_key_prefix,
+      app, &options.redis,
       "through which planner replicas share their searches, so that any replica answers any "
       "call and a restarted one loses none; records expire with --session-idle-timeout. "
       "Default: searches live in this process only");

@@ -27,7 +27,7 @@ int Main(int argc, char** argv) {
                                     &server_flags);
   radsearch::server::AddMetricsFlag(app, &options.metrics_listen);
   radsearch::server::AddRedisFlags(
-      app, &options.redis, &options.redis_key_prefix,
+      app, &options.redis,
       "through which trainer workers on one model store share one job queue: each runs one job "
       "at a time, any answers any call, and a job whose worker dies is taken over from its "
       "checkpoint (docs/fleet.md). Default: this trainer's own queue, journaled in the store");

@@ -20,19 +20,19 @@ absl::StatusOr<std::unique_ptr<TrainerServer>> TrainerServer::Create(TrainerOpti
     if (!metrics.ok()) return metrics.status();
     t->metrics_ = *std::move(metrics);
   }
-  if (options.redis.empty()) {
+  if (options.redis.address.empty()) {
     absl::StatusOr<std::unique_ptr<JobManager>> jobs = JobManager::Create(options.jobs);
     if (!jobs.ok()) return jobs.status();
     t->jobs_ = *std::move(jobs);
   } else {
-    server::RedisClient::Options ro;
-    ro.address = options.redis;
-    absl::StatusOr<std::unique_ptr<server::RedisClient>> redis = server::RedisClient::Connect(ro);
+    absl::StatusOr<server::RedisClient::Options> ro = server::RedisClientOptions(options.redis);
+    if (!ro.ok()) return ro.status();
+    absl::StatusOr<std::unique_ptr<server::RedisClient>> redis = server::RedisClient::Connect(*ro);
     if (!redis.ok()) return redis.status();
     t->redis_ = *std::move(redis);
     SharedJobQueue::Options qo;
     qo.jobs = options.jobs;
-    qo.key_prefix = options.redis_key_prefix;
+    qo.key_prefix = options.redis.key_prefix;
     qo.lease_seconds = options.lease_seconds;
     qo.worker_name = options.worker_name;
     absl::StatusOr<std::unique_ptr<SharedJobQueue>> jobs =

@@ -22,8 +22,7 @@ struct TrainerOptions {
   JobManager::Options jobs;                // jobs.store_dir is required.
   // Redis that trainer workers share one job queue through (shared_job_queue.h), each on the
   // same model store; empty = this trainer's own queue, journaled in the store (job_manager.h).
-  std::string redis;
-  std::string redis_key_prefix = "radsearch:";
+  server::RedisFlags redis;
   double lease_seconds = 10.0;  // SharedJobQueue::Options::lease_seconds.
   std::string worker_name;      // SharedJobQueue::Options::worker_name.
   // host:port to serve Prometheus metrics on; port 0 picks a free one; empty = none.

@@ -73,7 +73,7 @@ void ObserveCost(const std::string& redis_address, server::RedisClient& redis, i
   for (const bool shared : {false, true}) {
     planner::PlannerOptions po;
     po.listen = "127.0.0.1:0";
-    if (shared) po.redis = redis_address;
+    if (shared) po.redis.address = redis_address;
     absl::StatusOr<std::unique_ptr<planner::PlannerServer>> p = planner::PlannerServer::Create(po);
     if (!p.ok()) {
       std::fprintf(stderr, "planner: %s\n", p.status().ToString().c_str());

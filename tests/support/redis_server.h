@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "server/common/redis_client.h"
 #include "tests/support/child_process.h"
@@ -15,16 +16,17 @@ namespace radsearch::testing {
 
 class RedisServer {
  public:
-  // Starts redis-server and waits until it answers PING; fails the test if it cannot.
-  RedisServer() {
-    for (int attempt = 0; attempt < 5 && !ready_; ++attempt) {
-      port_ = FreeLoopbackPort();
-      process_.Start({"redis-server", "--port", std::to_string(port_), "--bind", "127.0.0.1",
-                      "--save", "", "--appendonly", "no", "--protected-mode", "yes"});
-      ready_ =
-          WaitFor([this] { return !process_.Running() || Listening(port_); }) && process_.Running();
-      if (!ready_) process_.Kill(SIGKILL);
-    }
+  // Starts redis-server (with `extra` arguments: {"--requirepass", "secret"}) on a free port
+  // and waits until it listens; fails the test if it cannot.
+  explicit RedisServer(const std::vector<std::string>& extra = {}) {
+    port_ = StartOnFreePort(&process_, [&extra](int port) {
+      std::vector<std::string> argv = {
+          "redis-server", "--port", std::to_string(port), "--bind", "127.0.0.1",
+          "--save",       "",       "--appendonly",       "no"};
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      return argv;
+    });
+    ready_ = port_ != 0;
     EXPECT_TRUE(ready_) << "redis-server did not start (is the Debian package installed?)";
   }
 

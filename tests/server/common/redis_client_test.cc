@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <thread>
 #include <vector>
 
+#include "server/common/grpc_server.h"
 #include "tests/support/redis_server.h"
+#include "tests/support/scratch_dir.h"
 
 namespace radsearch::server {
 namespace {
@@ -77,6 +80,34 @@ TEST(RedisClientTest, ADeadServerFailsEveryCommandWithUnavailable) {
   EXPECT_TRUE(absl::IsUnavailable(c->Command({"PING"}).status()));
   EXPECT_TRUE(absl::IsUnavailable(c->Command({"PING"}).status()));
   EXPECT_EQ(c->errors(), 2);
+}
+
+TEST(RedisClientTest, AuthenticatesWhereRedisWantsAPassword) {
+  RedisServer redis(std::vector<std::string>{"--requirepass", "s3cret"});
+  ASSERT_TRUE(redis.ready());
+  RedisClient::Options o;
+  o.address = redis.address();
+  absl::Status none = RedisClient::Connect(o).status();
+  EXPECT_TRUE(absl::IsPermissionDenied(none)) << none;
+  EXPECT_NE(none.message().find("wants a password"), std::string::npos) << none;
+  o.password = "wrong";
+  EXPECT_TRUE(absl::IsPermissionDenied(RedisClient::Connect(o).status()));
+  o.password = "s3cret";
+  absl::StatusOr<std::unique_ptr<RedisClient>> c = RedisClient::Connect(o);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_TRUE((*c)->Command({"SET", "k", "v"}).ok());
+}
+
+TEST(RedisClientTest, ThePasswordComesFromItsFile) {
+  radsearch::testing::ScratchDir dir;
+  RedisFlags flags;
+  flags.address = "127.0.0.1:6379";
+  EXPECT_TRUE(RedisClientOptions(flags)->password.empty());
+  flags.password_file = dir.str() + "/password";
+  std::ofstream(flags.password_file) << "s3cret\n";
+  EXPECT_EQ(RedisClientOptions(flags)->password, "s3cret");
+  std::ofstream(flags.password_file) << "";
+  EXPECT_TRUE(absl::IsInvalidArgument(RedisClientOptions(flags).status()));
 }
 
 TEST(RedisClientTest, ManyThreadsShareOneClient) {

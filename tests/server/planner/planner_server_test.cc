@@ -82,7 +82,7 @@ TEST(PlannerServerTest, ServesMetricsOfItsCallsSessionsModelsAndRedis) {
   ASSERT_TRUE(redis.ready());
   PlannerOptions o;
   o.metrics_listen = "127.0.0.1:0";
-  o.redis = redis.address();
+  o.redis.address = redis.address();
   std::unique_ptr<PlannerServer> s = testing::StartPlanner(o);
   ASSERT_NE(s, nullptr);
   ASSERT_GT(s->metrics_port(), 0);
