@@ -424,16 +424,22 @@ void SharedJobQueue::Run(const std::string& entry, const std::string& id, bool t
   std::atomic<bool> done{false};
   std::mutex renew_mu;
   std::condition_variable renew_cv;
+  // A claim that could not be renewed for a lease may be another worker's by now: this one
+  // stops, so that two workers never train one job for long.
   std::thread renew([&] {
     const auto every = std::chrono::duration<double>(options_.lease_seconds / 4);
+    const auto lease = std::chrono::duration<double>(options_.lease_seconds);
+    auto renewed = std::chrono::steady_clock::now();
     std::unique_lock<std::mutex> lock(renew_mu);
     while (!renew_cv.wait_for(lock, every, [&] { return done.load(); })) {
       absl::StatusOr<server::RedisReply> r =
           redis_->Eval(RenewScript(), {Key("jobs:queue")}, {kGroup, me, entry});
-      if (r.ok() && r->integer == 0) {
+      if ((r.ok() && r->integer == 0) ||
+          (!r.ok() && std::chrono::steady_clock::now() - renewed > lease)) {
         lost = true;
         return;
       }
+      if (r.ok()) renewed = std::chrono::steady_clock::now();
     }
   });
   std::atomic<bool> cancel{false};

@@ -5,9 +5,9 @@
 // its claim every lease / 4. A job whose claim has not been renewed for a lease (its worker
 // was killed, or lost Redis) is taken over by the next worker that looks for work and resumes
 // from its checkpoint in the shared store (<jobs>/<id>/train); a worker that finds its claim
-// taken stops the job without recording anything. Publishing is claimed in Redis, once per
-// job, and a job whose version is in the store already publishes no other
-// (rl::FineTuneOptions::claim_publish). A worker stopped cleanly checkpoints its job and
+// taken, or cannot renew it for a lease, stops the job without recording anything. Publishing is
+// claimed in Redis, once per job, and a job whose version is in the store already publishes no
+// other (rl::FineTuneOptions::claim_publish). A worker stopped cleanly checkpoints its job and
 // hands it back to the queue.
 //
 // Keys, under the prefix P ("radsearch:"): P jobs:seq (the last job number), P jobs (every
