@@ -130,7 +130,10 @@ void RebuildCost(server::RedisClient& redis, const std::string& policy, int meas
   eo.end_at_source = false;
   eo.max_steps = measurements + 10;
   SearchEnv env(eo);
-  env.Reset(p.area, {{0, 0}, {9.5, 9.5}, 0.0, 3}).IgnoreError();
+  if (absl::Status s = env.Reset(p.area, {{0, 0}, {8.6, 8.7}, 0.0, 3}); !s.ok()) {
+    std::fprintf(stderr, "%s\n", s.ToString().c_str());
+    return;
+  }
   Measurement m = env.first_measurement();
   for (int i = 1; i <= measurements; ++i) {
     absl::StatusOr<planner::GuidanceResult> g = first.Observe(id, "bench", m, i);

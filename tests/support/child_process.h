@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -78,6 +79,8 @@ class ChildProcess {
     args.push_back(nullptr);
     pid_ = fork();
     if (pid_ == 0) {
+      // Goes with the test, should the test itself be killed or crash.
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
       const int out = open(log_path.empty() ? "/dev/null" : log_path.c_str(),
                            O_WRONLY | O_CREAT | O_APPEND, 0644);
       dup2(out, 1);
