@@ -7,6 +7,7 @@
 #include <chrono>
 #include <exception>
 #include <set>
+#include <unordered_map>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -106,11 +107,29 @@ class CallInterceptorFactory final : public grpc::experimental::ServerIntercepto
   explicit CallInterceptorFactory(Metrics* metrics) : metrics_(metrics) {}
   grpc::experimental::Interceptor* CreateServerInterceptor(
       grpc::experimental::ServerRpcInfo* info) override {
-    return new CallInterceptor(metrics_, MethodLabel(info->method()));
+    return new CallInterceptor(metrics_, Label(info->method()));
   }
 
  private:
+  // MethodLabel, remembered for the paths that are methods (a bounded set): every call
+  // creates an interceptor.
+  std::string Label(const char* path) {
+    const std::string key = path == nullptr ? "" : path;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (auto it = labels_.find(key); it != labels_.end()) return it->second;
+    }
+    std::string label = MethodLabel(path);
+    if (label != "unknown") {
+      std::lock_guard<std::mutex> lock(mu_);
+      labels_.emplace(key, label);
+    }
+    return label;
+  }
+
   Metrics* metrics_;
+  std::mutex mu_;
+  std::unordered_map<std::string, std::string> labels_;  // Guarded by mu_.
 };
 
 }  // namespace
