@@ -289,12 +289,22 @@ absl::StatusOr<v1::Job> SharedJobQueue::WaitForChange(const std::string& job_id,
   while (true) {
     RADSEARCH_ASSIGN_OR_RETURN(std::optional<Record> record, Load(job_id));
     if (!record || !VisibleTo(record->job, who)) return NoJob(job_id);
-    const auto now = std::chrono::steady_clock::now();
-    if (record->rev != seen_revision || now >= end || stopping_) {
+    // Between changes only the revision is read, not the job with its layouts.
+    std::int64_t rev = record->rev;
+    while (rev == seen_revision && !stopping_) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= end) break;
+      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(poll, end - now));
+      absl::StatusOr<server::RedisReply> r = redis_->Command({"HGET", JobKey(job_id), "rev"});
+      if (!r.ok()) return r.status();
+      if (r->nil()) return NoJob(job_id);
+      rev = std::atoll(r->str.c_str());
+    }
+    if (rev == record->rev) {
       *revision = record->rev;
       return record->job;
     }
-    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(poll, end - now));
+    seen_revision = -1;  // Changed: read it whole, whatever its revision now.
   }
 }
 
