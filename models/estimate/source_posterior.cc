@@ -17,8 +17,6 @@ constexpr float kBackgroundReach = 3.0f;
 constexpr int kBackgroundNewtonSteps = 3;
 // Newton steps of the joint fit of intensity and b at a position the closed form holds.
 constexpr int kJointNewtonSteps = 6;
-// The gain rows of the detector nodes kept at most (the most recently used).
-constexpr size_t kMaxGainBytes = size_t{2} << 20;
 
 }  // namespace
 
@@ -68,7 +66,7 @@ SourcePosterior::SourcePosterior(const Area& area, const SourcePosteriorOptions&
   background_mean_ = options_.background_cps;
   node_background_.assign(static_cast<size_t>(area.num_nodes()), options_.background_cps);
   const size_t row_bytes = std::max<size_t>(1, positions_.size() * sizeof(float));
-  gains_.Reset(std::max<size_t>(2, kMaxGainBytes / row_bytes));
+  gains_.Reset(std::max<size_t>(2, static_cast<size_t>(options.max_gain_bytes) / row_bytes));
 }
 
 double SourcePosterior::EffectiveSpacing(const Area& area, const SourcePosteriorOptions& options) {
@@ -110,8 +108,8 @@ std::int64_t SourcePosterior::MostBytes(const Area& area, const SourcePosteriorO
   const double h = EffectiveSpacing(area, options);
   const std::int64_t np = static_cast<std::int64_t>(std::ceil(area.width() / h - 1e-9) *
                                                     std::ceil(area.height() / h - 1e-9));
-  const std::int64_t row_cap = std::max<std::int64_t>(
-      2, static_cast<std::int64_t>(kMaxGainBytes) / std::max<std::int64_t>(1, np * 4));
+  const std::int64_t row_cap =
+      std::max<std::int64_t>(2, options.max_gain_bytes / std::max<std::int64_t>(1, np * 4));
   // One row per detector node measured at, the latest row_cap of them.
   const std::int64_t rows = std::min<std::int64_t>(
       {row_cap, std::int64_t{std::max(1, measurements)}, std::int64_t{area.num_nodes()}});

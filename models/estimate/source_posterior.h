@@ -46,6 +46,9 @@ struct SourcePosteriorOptions {
   // Integrate each position's intensity in closed form where its likelihood is narrower
   // than the grid's step (see SourcePosterior); false = always the sum over the levels.
   bool narrow_peaks = true;
+  // The gain rows of detector nodes cached at most, bytes (the most recently used; at
+  // least two rows).
+  std::int64_t max_gain_bytes = std::int64_t{2} << 20;
 };
 
 // Hypotheses h = (position p, intensity I) with a uniform prior over the free area (no

@@ -14,7 +14,8 @@ constexpr std::uint32_t kMaxLayers = 64;
 void WriteModelHeader(const NetworkSpec& spec, ByteWriter* out) {
   ByteWriter& w = *out;
   w.Raw(kMagic, 4);
-  w.U32(kModelFormatVersion);
+  const bool window = spec.view != InputView::kWholeArea;
+  w.U32(window ? kModelFormatVersion : 1);
   w.U32(spec.input_channels);
   w.U32(spec.input_height);
   w.U32(spec.input_width);
@@ -30,6 +31,10 @@ void WriteModelHeader(const NetworkSpec& spec, ByteWriter* out) {
     w.U32(static_cast<std::uint32_t>(d.activation));
   }
   w.U32(spec.num_actions);
+  if (window) {
+    w.U32(static_cast<std::uint32_t>(spec.view));
+    w.U32(spec.window_cell);
+  }
 }
 
 std::string SerializeModel(const QNetwork& net) {
@@ -50,7 +55,7 @@ absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& n
   ByteReader r(bytes.substr(4));
   std::uint32_t version = 0;
   r.U32(&version);
-  if (version != kModelFormatVersion) {
+  if (version < 1 || version > kModelFormatVersion) {
     return bad(absl::StrCat("format version ", version, " is not supported (this build reads ",
                             kModelFormatVersion, ")"));
   }
@@ -78,6 +83,15 @@ absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& n
   std::uint32_t actions = 0;
   if (!r.U32(&actions)) return bad("truncated architecture");
   spec.num_actions = static_cast<int>(actions);
+  if (version >= 2) {
+    std::uint32_t view = 0, cell = 0;
+    if (!r.U32(&view) || !r.U32(&cell)) return bad("truncated architecture");
+    if (view > static_cast<std::uint32_t>(InputView::kDetectorWindow) || cell > 16) {
+      return bad("bad architecture: unknown input view");
+    }
+    spec.view = static_cast<InputView>(view);
+    spec.window_cell = static_cast<int>(cell);
+  }
   // Everything is checked against the spec and the file's length before the network is
   // built, so that a header cannot make this allocate what the file does not hold.
   if (absl::Status s = spec.Validate(); !s.ok()) {

@@ -6,6 +6,7 @@
 //   u32 #convs, then per conv: u32 filters, u32 activation, u32 pool
 //   u32 #dense, then per dense: u32 units, u32 activation
 //   u32 num_actions
+//   version 2 only: u32 input view (NetworkSpec::InputView), u32 window cell
 //   u64 #params, then that many little-endian float32 parameters
 //   u64 Checksum64 (binary_io.h) of every byte before it
 #ifndef RADSEARCH_MODELS_NN_MODEL_FILE_H_
@@ -20,7 +21,9 @@
 
 namespace radsearch::nn {
 
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+// The newest version this build writes and reads; it reads every older one. A network of
+// the whole-area view is written as version 1, which every release reads.
+inline constexpr std::uint32_t kModelFormatVersion = 2;
 
 std::string SerializeModel(const QNetwork& net);
 

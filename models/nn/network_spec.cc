@@ -87,6 +87,17 @@ absl::Status NetworkSpec::Validate() const {
   if (num_actions < 1 || num_actions > 64) {
     return absl::InvalidArgumentError("num_actions must be 1..64");
   }
+  if (view == InputView::kDetectorWindow) {
+    if (input_width != input_height || input_channels != kDetectorWindowPlanes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("a detector window must be square with ", kDetectorWindowPlanes, " planes"));
+    }
+    if (window_cell < 1 || window_cell > 16) {
+      return absl::InvalidArgumentError("a detector window's cell must be 1..16 nodes");
+    }
+  } else if (view != InputView::kWholeArea) {
+    return absl::InvalidArgumentError("unknown input view");
+  }
   if (const std::int64_t n = ParamCount(); n > kMaxParams) {
     return absl::InvalidArgumentError(
         absl::StrCat("the network has ", n, " parameters, more than the ", kMaxParams, " allowed"));
@@ -101,6 +112,7 @@ absl::Status NetworkSpec::Validate() const {
 
 std::string NetworkSpec::ToString() const {
   std::string s = absl::StrCat(input_height, "x", input_width, "x", input_channels);
+  if (view == InputView::kDetectorWindow) s = absl::StrCat("window ", s, "/", window_cell);
   for (const ConvSpec& c : convs) {
     absl::StrAppend(&s, " c", c.filters, ActivationCode(c.activation), c.pool ? " p" : "");
   }

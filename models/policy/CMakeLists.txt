@@ -1,6 +1,7 @@
 add_library(radsearch_policy
   bayes_policy.cc
   bayes_settings.cc
+  detector_window.cc
   dqn_policy.cc
   gradient_policy.cc
   oracle_policy.cc

@@ -1,6 +1,9 @@
 #include "models/policy/dqn_policy.h"
 
 #include "absl/strings/str_cat.h"
+#include "models/policy/bayes_policy.h"
+#include "models/policy/detector_window.h"
+#include "models/sim/search_env.h"
 
 namespace radsearch {
 
@@ -32,8 +35,62 @@ int MaskedArgmax(const float* q, const Area& area, Cell position) {
 DqnPolicy::DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty)
     : network_(std::move(network)), revisit_penalty_(revisit_penalty) {}
 
+SourcePosteriorOptions DqnPolicy::WindowPosterior(double background_cps,
+                                                  double background_uncertainty) {
+  SourcePosteriorOptions o = BayesPolicy::DefaultPosterior();
+  o.spacing = 1.0;
+  o.max_positions = 0;
+  o.max_intensity_cps = kMaxSourceIntensityCps;
+  o.intensity_levels = 12;
+  o.max_gain_bytes = 64 << 10;
+  o.background_cps = background_cps;
+  o.background_uncertainty = background_uncertainty;
+  return o;
+}
+
+std::int64_t DqnPolicy::MemoryBytes() const {
+  if (window_posterior_) return window_posterior_->MemoryBytes();
+  return source_plane_ ? source_plane_->MemoryBytes() : 0;
+}
+
+std::int64_t DqnPolicy::MostMemoryBytes(int max_steps) const {
+  if (window_posterior_) {
+    return SourcePosterior::MostBytes(window_posterior_->area(), window_posterior_->options(),
+                                      max_steps + 1);
+  }
+  return source_plane_ ? source_plane_->MostBytes(max_steps + 1) : 0;
+}
+
+void DqnPolicy::CatchUp(const SearchState& state) {
+  if (source_plane_) source_plane_->CatchUp(state);
+  if (window_posterior_) {
+    const std::vector<Measurement>& h = state.history();
+    for (; window_observed_ < h.size(); ++window_observed_) {
+      window_posterior_->Observe(h[window_observed_]);
+    }
+  }
+}
+
+void DqnPolicy::Replay(const SearchState& state) { CatchUp(state); }
+
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
-  const int planes = network_->spec().input_channels;
+  const nn::NetworkSpec& spec = network_->spec();
+  const int planes = spec.input_channels;
+  source_plane_.reset();
+  window_posterior_.reset();
+  window_observed_ = 0;
+  background_cps_ = setup.background_cps;
+  if (spec.view == nn::InputView::kDetectorWindow) {
+    if (absl::Status s = CheckBackground(setup, "a dqn model"); !s.ok()) return s;
+    if (area.width() > max_width() || area.height() > max_height()) {
+      return absl::InvalidArgumentError(absl::StrCat("area is ", area.width(), " x ", area.height(),
+                                                     " nodes but this dqn model takes at most ",
+                                                     max_width(), " x ", max_height()));
+    }
+    window_posterior_.emplace(area,
+                              WindowPosterior(setup.background_cps, setup.background_uncertainty));
+    return absl::OkStatus();
+  }
   if (!NetworkPlanesSupported(planes)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "this dqn model takes ", planes, " input planes; radsearch writes ",
@@ -45,7 +102,6 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
         max_width(), " x ", max_height(),
         "; policies that take any area: bayes, gradient, uniform1, uniform2, uniform3"));
   }
-  source_plane_.reset();
   if (planes == SourcePlane::kPlanes) {
     if (absl::Status s = CheckBackground(setup, "a dqn model with the source plane"); !s.ok()) {
       return s;
@@ -59,32 +115,57 @@ absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
   return absl::OkStatus();
 }
 
-std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
-  // Per-thread buffers, rebuilt when this thread last ran another network.
-  struct Scratch {
-    std::weak_ptr<const nn::QNetwork> network;
-    nn::QNetwork::Workspace ws;
-    nn::FloatVector input;
-  };
+namespace {
+
+// Per-thread buffers, rebuilt when this thread last ran another network.
+struct Scratch {
+  std::weak_ptr<const nn::QNetwork> network;
+  nn::QNetwork::Workspace ws;
+  nn::FloatVector input;
+};
+
+Scratch& ScratchFor(const std::shared_ptr<const nn::QNetwork>& network) {
   thread_local Scratch scratch;
-  if (scratch.network.lock() != network_) {
-    scratch.network = network_;
+  if (scratch.network.lock() != network) {
+    scratch.network = network;
     scratch.ws = nn::QNetwork::Workspace();
-    scratch.input.assign(static_cast<size_t>(network_->input_size()), 0.0f);
+    scratch.input.assign(static_cast<size_t>(network->input_size()), 0.0f);
   }
+  return scratch;
+}
+
+}  // namespace
+
+const float* DqnPolicy::NetworkInput(const SearchState& state) {
+  Scratch& scratch = ScratchFor(network_);
   const nn::NetworkSpec& spec = network_->spec();
-  const std::uint8_t* source = nullptr;
-  if (source_plane_) {
-    source_plane_->CatchUp(state);
-    source = source_plane_->Values().data();
+  CatchUp(state);
+  if (window_posterior_) {
+    const double b = window_posterior_->options().background_uncertainty > 0.0
+                         ? window_posterior_->BackgroundMean()
+                         : background_cps_;
+    DetectorWindow::Write(state, window_posterior_->NodeMass(), b, spec.input_width,
+                          spec.window_cell, scratch.input.data());
+    return scratch.input.data();
   }
+  const std::uint8_t* source = source_plane_ ? source_plane_->Values().data() : nullptr;
   WriteNetworkInput(state, source, {spec.input_width, spec.input_height, spec.input_channels},
                     scratch.input.data());
-  const float* q = network_->Forward(scratch.input.data(), 1, &scratch.ws);
+  return scratch.input.data();
+}
+
+std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
+  const float* input = NetworkInput(state);
+  const float* q = network_->Forward(input, 1, &ScratchFor(network_).ws);
   return {q[0], q[1], q[2], q[3]};
 }
 
 std::optional<double> DqnPolicy::LearnedBackground(const SearchState& state) {
+  if (window_posterior_) {
+    if (window_posterior_->options().background_uncertainty <= 0.0) return std::nullopt;
+    CatchUp(state);
+    return window_posterior_->BackgroundMean();
+  }
   if (!source_plane_ || !source_plane_->LearnsBackground()) return std::nullopt;
   source_plane_->CatchUp(state);
   return source_plane_->BackgroundMean();

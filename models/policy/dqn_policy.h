@@ -15,15 +15,20 @@
 namespace radsearch {
 
 // Picks argmax_a Q(s, a) over the moves that do not run into a wall or the border (a
-// trained network rarely wants those; masking saves the wasted step). An area smaller
-// than the network's input is padded with walls (SearchState::WriteNetworkInput); a
-// larger one is refused by Reset. The network is shared and never changed; the buffers of
-// a forward pass belong to the calling thread, so an idle policy holds no memory beyond
-// its pointer (a planner keeps thousands of them), except with a model that takes the
-// source plane: the policy then keeps that plane's posterior for its search (about 0.3 MB
-// on 10 x 10, updated once per measurement), which learns a background told only roughly
-// (SearchSetup::background_uncertainty) as bayes's does. A model without the plane takes the
-// background as known.
+// trained network rarely wants those; masking saves the wasted step). The network is shared
+// and never changed; the buffers of a forward pass belong to the calling thread. What a
+// search keeps depends on the model's input view (nn::InputView):
+//  - the whole area (the authors' networks, such as dqn-10x10): an area smaller than the
+//    input is padded with walls (SearchState::WriteNetworkInput), a larger one is refused by
+//    Reset. An idle policy holds nothing but its pointer, except with a model that takes
+//    the source plane: it then keeps that plane's posterior (about 0.3 MB on 10 x 10), which
+//    learns a background told only roughly (SearchSetup::background_uncertainty) as bayes's
+//    does. A model without the plane takes the background as known.
+//  - the detector window (models/policy/detector_window.h): any area up to 64 x 64. The
+//    policy keeps one SourcePosterior on a grid of one position per node (WindowPosterior),
+//    updated once per measurement, whose node masses the window shows; it learns an
+//    uncertain background too. A decision costs that update, one pass over the area's
+//    nodes to write the window, and a forward pass whose size does not depend on the area.
 class DqnPolicy final : public Policy {
  public:
   // `revisit_penalty` is subtracted from a move's Q-value per measurement already taken
@@ -38,32 +43,51 @@ class DqnPolicy final : public Policy {
   static float RevisitPenaltyFrom(const PolicySettings& given);
   explicit DqnPolicy(std::shared_ptr<const nn::QNetwork> network, float revisit_penalty = 0.0f);
 
+  // The posterior of a detector-window model, for a search over `background_cps` known to
+  // within `background_uncertainty`: one position per node (on every area size, no
+  // max_positions), bayes's intensity prior on 12 levels from 10 cps to the strongest source
+  // the simulator models (a step of x 3.5; the closed form takes over where counts pin the
+  // intensity finer), 64 KiB of gain rows: at most 64 KiB on 10 x 10 and 1 MiB on 64 x 64.
+  static SourcePosteriorOptions WindowPosterior(double background_cps,
+                                                double background_uncertainty);
+
   std::string name() const override { return "dqn"; }
   absl::Status Reset(const Area& area, const SearchSetup& setup) override;
   std::optional<Move> NextMove(const SearchState& state) override;
-  bool KeepsPosterior() const override { return source_plane_.has_value(); }
-  // The source plane's posterior (models with the plane only); the network is shared.
-  std::int64_t MemoryBytes() const override {
-    return source_plane_ ? source_plane_->MemoryBytes() : 0;
-  }
-  std::int64_t MostMemoryBytes(int max_steps) const override {
-    return source_plane_ ? source_plane_->MostBytes(max_steps + 1) : 0;
-  }
-  // With the source plane and an uncertain background: the plane's posterior mean of b.
+  // Takes in the measurements (the posterior, where the model keeps one); the network is
+  // not run, as its move is a function of the state.
+  void Replay(const SearchState& state) override;
+  bool KeepsPosterior() const override { return source_plane_ || window_posterior_; }
+  // The posterior kept (see the class comment); the network is shared.
+  std::int64_t MemoryBytes() const override;
+  std::int64_t MostMemoryBytes(int max_steps) const override;
+  // With a posterior and an uncertain background: its posterior mean of b.
   std::optional<double> LearnedBackground(const SearchState& state) override;
 
   // Q-values of the four moves (indexed by Move) for `state` (of the search Reset began,
-  // when the model takes the source plane).
+  // when the model keeps a posterior).
   std::array<float, kNumMoves> QValues(const SearchState& state);
+
+  // The network input for `state`, as QValues gives it to the network (input_size()
+  // floats; valid until the thread's next call).
+  const float* NetworkInput(const SearchState& state);
 
   // The largest area (in nodes) the network takes.
   int max_width() const { return network_->spec().max_area_width(); }
   int max_height() const { return network_->spec().max_area_height(); }
 
  private:
+  // Brings the posterior (if any) up to `state`.
+  void CatchUp(const SearchState& state);
+
   std::shared_ptr<const nn::QNetwork> network_;
   float revisit_penalty_;
-  std::optional<SourcePlane> source_plane_;  // Models with the source plane only.
+  std::optional<SourcePlane> source_plane_;  // Whole-area models with the source plane only.
+  // Detector-window models: the posterior, the measurements it has taken, and the told
+  // background.
+  std::optional<SourcePosterior> window_posterior_;
+  size_t window_observed_ = 0;
+  double background_cps_ = 25.0;
 };
 
 // The index of the largest of `q` among the moves from `position` that stay on free

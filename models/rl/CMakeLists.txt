@@ -1,6 +1,8 @@
 add_library(radsearch_rl
+  config_json.cc
   double_dqn_trainer.cc
   fine_tune.cc
+  imitation_trainer.cc
   replay_buffer.cc
   train_config.cc
   worker_pool.cc

@@ -5,80 +5,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "models/estimate/source_plane.h"
+#include "models/rl/config_json.h"
 #include "models/sim/search_state.h"
 
 namespace radsearch::rl {
-namespace {
 
 using nlohmann::json;
-
-// Reads j[key] into *out when present; records the key as known.
-class Reader {
- public:
-  explicit Reader(const json& j) : j_(j) {}
-  template <typename T>
-  void Get(const char* key, T* out) {
-    known_.insert(key);
-    if (j_.contains(key)) *out = j_.at(key).get<T>();
-  }
-  void Known(const char* key) { known_.insert(key); }
-  absl::Status Unknown(const std::string& where) const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (!known_.count(it.key())) {
-        return absl::InvalidArgumentError(absl::StrCat("unknown key '", where, it.key(), "'"));
-      }
-    }
-    return absl::OkStatus();
-  }
-
- private:
-  const json& j_;
-  std::set<std::string> known_;
-};
-
-json SpecToJson(const nn::NetworkSpec& s) {
-  json convs = json::array();
-  for (const nn::ConvSpec& c : s.convs) {
-    convs.push_back(
-        {{"filters", c.filters}, {"activation", static_cast<int>(c.activation)}, {"pool", c.pool}});
-  }
-  json dense = json::array();
-  for (const nn::DenseSpec& d : s.dense) {
-    dense.push_back({{"units", d.units}, {"activation", static_cast<int>(d.activation)}});
-  }
-  return {{"input_channels", s.input_channels},
-          {"input_height", s.input_height},
-          {"input_width", s.input_width},
-          {"convs", convs},
-          {"dense", dense},
-          {"num_actions", s.num_actions}};
-}
-
-nn::NetworkSpec SpecFromJson(const json& j) {
-  nn::NetworkSpec s;
-  s.input_channels = j.value("input_channels", s.input_channels);
-  s.input_height = j.value("input_height", s.input_height);
-  s.input_width = j.value("input_width", s.input_width);
-  s.num_actions = j.value("num_actions", s.num_actions);
-  if (j.contains("convs")) {
-    s.convs.clear();
-    for (const json& c : j.at("convs")) {
-      s.convs.push_back({c.value("filters", 8),
-                         static_cast<nn::Activation>(c.value("activation", 1)),
-                         c.value("pool", false)});
-    }
-  }
-  if (j.contains("dense")) {
-    s.dense.clear();
-    for (const json& d : j.at("dense")) {
-      s.dense.push_back(
-          {d.value("units", 16), static_cast<nn::Activation>(d.value("activation", 2))});
-    }
-  }
-  return s;
-}
-
-}  // namespace
 
 absl::StatusOr<TrainConfig> TrainConfig::FromJson(const json& j) {
   if (!j.is_object()) return absl::InvalidArgumentError("training config must be a JSON object");
@@ -147,6 +79,8 @@ absl::StatusOr<TrainConfig> TrainConfig::FromJson(const json& j) {
     }
     if (absl::Status st = r.Unknown(""); !st.ok()) return st;
   } catch (const json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("training config: ", e.what()));
+  } catch (const std::invalid_argument& e) {
     return absl::InvalidArgumentError(absl::StrCat("training config: ", e.what()));
   }
   if (absl::Status st = c.Validate(); !st.ok()) return st;
@@ -252,6 +186,11 @@ absl::Status TrainConfig::Validate() const {
     return bad("evaluation and checkpoint periods must be >= 1");
   }
   if (threads < 1 || threads > 64) return bad("threads must be 1..64");
+  if (network.view != nn::InputView::kWholeArea) {
+    return bad(
+        "double DQN trains whole-area networks; a detector-window network trains by "
+        "imitation (ImitationConfig, radsearch-train --imitation)");
+  }
   if (!NetworkPlanesSupported(network.input_channels)) {
     return bad(
         "network input_channels must be 3 (the paper's planes), 4 (+ log rate) or 5 (+ source "

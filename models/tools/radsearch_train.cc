@@ -21,6 +21,7 @@
 #include "models/nn/model_file.h"
 #include "models/policy/policy_registry.h"
 #include "models/rl/double_dqn_trainer.h"
+#include "models/rl/imitation_trainer.h"
 #include "models/store/model_store.h"
 
 namespace radsearch {
@@ -276,6 +277,78 @@ int Publish(const std::string& run, const std::string& store_dir, const std::str
   return 0;
 }
 
+// Writes the command line that started a run into it, for a model published from it.
+absl::Status WriteCommand(const std::string& out, int argc, char** argv) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  std::string line = "radsearch-train";
+  for (int i = 1; i < argc; ++i) absl::StrAppend(&line, " ", argv[i]);
+  return nn::WriteFileAtomic(out + "/command.txt", line + "\n");
+}
+
+// --imitation: a detector-window navigator learns from bayes (rl::ImitationTrainer).
+int TrainImitation(const std::string& config_path, const std::string& out, bool resume,
+                   const std::string& base, std::optional<std::uint64_t> seed, int threads,
+                   int argc, char** argv) {
+  auto fail = [](const absl::Status& s) {
+    std::fprintf(stderr, "radsearch-train: %s\n", std::string(s.message()).c_str());
+    return 1;
+  };
+  rl::ImitationConfig config;
+  if (!config_path.empty()) {
+    absl::StatusOr<rl::ImitationConfig> c = rl::ImitationConfig::FromFile(config_path);
+    if (!c.ok()) return fail(c.status());
+    config = *c;
+  }
+  if (seed) config.seed = *seed;
+  if (threads > 0) config.threads = threads;
+  rl::ImitationTrainer::Options options;
+  options.config = config;
+  options.out_dir = out;
+  options.resume = resume;
+  if (!base.empty()) {
+    absl::StatusOr<nn::QNetwork> net = nn::LoadModel(base);
+    if (!net.ok()) return fail(net.status());
+    if (!ConfigNamesNetwork(config_path)) options.config.network = net->spec();
+    options.base = *net;
+  }
+  options.progress = [](const rl::ImitationProgress& p) {
+    std::fprintf(stderr,
+                 "round %d/%d  %lld states  loss %.4f  agrees %.1f%%  val steps %.2f (%.1f%% "
+                 "fail; bayes %.2f)  elapsed %s  ETA %s\n",
+                 p.round, p.rounds, static_cast<long long>(p.samples), p.loss, 100 * p.accuracy,
+                 p.validation_steps, 100 * p.validation_failures, p.teacher_steps,
+                 FormatDuration(p.wall_seconds).c_str(), FormatDuration(p.eta_seconds).c_str());
+  };
+  absl::StatusOr<std::unique_ptr<rl::ImitationTrainer>> trainer =
+      rl::ImitationTrainer::Create(options);
+  if (!trainer.ok()) return fail(trainer.status());
+  std::fprintf(stderr,
+               "radsearch-train: imitation of bayes, %s -> %s (seed %llu, %d rounds, network %s) "
+               "on %s\n",
+               config_path.empty() ? "defaults" : config_path.c_str(), out.c_str(),
+               static_cast<unsigned long long>(options.config.seed), options.config.rounds,
+               options.config.network.ToString().c_str(), MachineDescription().c_str());
+  if (!resume) {
+    if (absl::Status w = WriteCommand(out, argc, argv); !w.ok()) return fail(w);
+  }
+  if (absl::Status s = (*trainer)->Run(); !s.ok()) return fail(s);
+  const rl::ImitationProgress& p = (*trainer)->progress();
+  const nlohmann::json summary = {{"method", "imitation of bayes (DAgger)"},
+                                  {"rounds", p.round},
+                                  {"episodes", p.episodes},
+                                  {"updates", p.updates},
+                                  {"states", p.samples},
+                                  {"best_validation_steps", p.best_validation_steps},
+                                  {"bayes_validation_steps", p.teacher_steps},
+                                  {"wall_seconds", p.wall_seconds}};
+  if (absl::Status w = nn::WriteFileAtomic(out + "/summary.json", summary.dump(2) + "\n");
+      !w.ok()) {
+    return fail(w);
+  }
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "radsearch-train: train the search Q-network with double DQN (paper appendix B).\n"
@@ -301,6 +374,10 @@ int Main(int argc, char** argv) {
                  "Start from this model file (fine-tuning) instead of random weights; a config "
                  "without a \"network\" key takes the base's architecture");
   app.add_flag("--resume", resume, "Continue from --out/checkpoint.bin (the replay is refilled)");
+  bool imitation = false;
+  app.add_flag("--imitation", imitation,
+               "Train a detector-window navigator (any area up to 64 x 64) by imitation of "
+               "bayes: --config is then an imitation config (models/rl/configs/navigator.json)");
   app.add_flag("--benchmark", benchmark, "Print learner and inference speed and exit");
   app.add_option("--benchmark-seconds", bench_seconds, "Seconds per benchmark figure")
       ->check(Positive());
@@ -323,6 +400,11 @@ int Main(int argc, char** argv) {
   if (out.empty()) {
     std::fprintf(stderr, "radsearch-train: --out is required (see --help)\n");
     return 2;
+  }
+  if (imitation) {
+    return TrainImitation(config_path, out, resume, base,
+                          app.count("--seed") ? std::optional<std::uint64_t>(seed) : std::nullopt,
+                          threads, argc, argv);
   }
   rl::TrainConfig config;
   if (!config_path.empty()) {
@@ -364,10 +446,7 @@ int Main(int argc, char** argv) {
                static_cast<long long>(config.episodes), options.config.network.ToString().c_str(),
                MachineDescription().c_str());
   if (!resume) {
-    // The command line, for the metadata of a model published from this run.
-    std::string line = "radsearch-train";
-    for (int i = 1; i < argc; ++i) absl::StrAppend(&line, " ", argv[i]);
-    if (absl::Status w = nn::WriteFileAtomic(out + "/command.txt", line + "\n"); !w.ok()) {
+    if (absl::Status w = WriteCommand(out, argc, argv); !w.ok()) {
       std::fprintf(stderr, "radsearch-train: %s\n", std::string(w.message()).c_str());
       return 1;
     }

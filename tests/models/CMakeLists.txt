@@ -11,7 +11,8 @@ foreach(t ml_estimator poisson_profile running_estimator source_plane source_pos
   target_compile_definitions(estimate_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
 
-foreach(t gradient_policy uniform_policy oracle_policy policy_registry policy_setting bayes_settings)
+foreach(t gradient_policy uniform_policy oracle_policy policy_registry policy_setting bayes_settings
+        detector_window)
   radsearch_test(policy_${t}_test SOURCES policy/${t}_test.cc LIBS radsearch_policy radsearch_eval)
   target_compile_definitions(policy_${t}_test PRIVATE ${RADSEARCH_TEST_DEFS})
 endforeach()
@@ -43,7 +44,8 @@ foreach(t activation adam binary_io conv2d dense denormals max_pool model_file n
   radsearch_test(nn_${t}_test SOURCES nn/${t}_test.cc LIBS radsearch_nn)
 endforeach()
 
-foreach(t double_dqn_trainer epsilon_schedule fine_tune replay_buffer train_config worker_pool)
+foreach(t config_json double_dqn_trainer epsilon_schedule fine_tune imitation_trainer replay_buffer
+        train_config worker_pool)
   radsearch_test(rl_${t}_test SOURCES rl/${t}_test.cc LIBS radsearch_rl)
 endforeach()
 target_compile_definitions(rl_fine_tune_test PRIVATE RADSEARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -28,6 +28,55 @@ TEST_F(ModelFileTest, RoundTripIsBitIdentical) {
   EXPECT_EQ(SerializeModel(*back), SerializeModel(net_));
 }
 
+NetworkSpec WindowSpec() {
+  NetworkSpec s;
+  s.view = InputView::kDetectorWindow;
+  s.input_channels = NetworkSpec::kDetectorWindowPlanes;
+  s.input_width = s.input_height = 16;
+  s.window_cell = 4;
+  s.convs = {{8, Activation::kRelu, true}, {8, Activation::kRelu, true}};
+  s.dense = {{16, Activation::kRelu}};
+  return s;
+}
+
+std::uint32_t VersionOf(const std::string& bytes) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, bytes.data() + 4, 4);
+  return v;
+}
+
+TEST_F(ModelFileTest, ADetectorWindowModelRoundTripsAsVersion2) {
+  QNetwork net = *QNetwork::Create(WindowSpec());
+  net.Init(7);
+  const std::string bytes = SerializeModel(net);
+  EXPECT_EQ(VersionOf(bytes), 2u);
+  absl::StatusOr<QNetwork> back = ParseModel(bytes, "w.rsqn");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->spec(), net.spec());
+  EXPECT_EQ(back->spec().view, InputView::kDetectorWindow);
+  EXPECT_EQ(back->spec().window_cell, 4);
+  EXPECT_EQ(back->spec().max_area_width(), 64);
+  EXPECT_EQ(SerializeModel(*back), bytes);
+  // A whole-area model is still written as version 1, which older releases read.
+  EXPECT_EQ(VersionOf(SerializeModel(net_)), 1u);
+}
+
+TEST_F(ModelFileTest, AVersion2FileWithAnUnknownViewIsRefused) {
+  QNetwork net = *QNetwork::Create(WindowSpec());
+  ByteWriter w;
+  WriteModelHeader(net.spec(), &w);
+  std::string header = w.data();
+  std::uint32_t view = 7;
+  std::memcpy(header.data() + header.size() - 8, &view, 4);
+  ByteWriter file;
+  file.Raw(header.data(), header.size());
+  file.Floats(net.params());
+  file.U64(Checksum64(file.data()));
+  const absl::StatusOr<QNetwork> m = ParseModel(file.data(), "v.rsqn");
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("unknown input view"), std::string::npos) << m.status();
+}
+
 TEST_F(ModelFileTest, RefusesCorruptOrTruncatedFiles) {
   const std::string good = SerializeModel(net_);
   struct Case {

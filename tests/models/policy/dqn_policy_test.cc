@@ -161,6 +161,98 @@ TEST(DqnPolicyTest, RevisitPenaltySteersAwayFromVisitedNodes) {
   }
 }
 
+std::shared_ptr<const nn::QNetwork> WindowNetwork(std::uint64_t seed) {
+  nn::NetworkSpec spec;
+  spec.view = nn::InputView::kDetectorWindow;
+  spec.input_channels = nn::NetworkSpec::kDetectorWindowPlanes;
+  spec.input_width = spec.input_height = 16;
+  spec.convs = {{8, nn::Activation::kRelu, true}, {8, nn::Activation::kRelu, true}};
+  spec.dense = {{16, nn::Activation::kRelu}};
+  nn::QNetwork net = *nn::QNetwork::Create(spec);
+  net.Init(seed);
+  return std::make_shared<const nn::QNetwork>(std::move(net));
+}
+
+SearchSetup StartAt(Cell start) {
+  SearchSetup s;
+  s.start = start;
+  return s;
+}
+
+// The same search on `area` and on `area` walled off inside a 64 x 64 one.
+TEST(DqnPolicyTest, AWindowModelGivesTheSameQValuesForTheSameSituationOnTwoSizes) {
+  const Area small = *Area::FromLayoutText(
+      "..........\n"
+      "..####....\n"
+      "..#.......\n"
+      "..#..#....\n"
+      "..........\n"
+      "..........\n");
+  std::vector<Cell> walls;
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      const Cell c{x, y};
+      if (x >= small.width() || y >= small.height() || !small.IsFree(c)) walls.push_back(c);
+    }
+  }
+  const Area big = *Area::FromWalls(64, 64, walls);
+  const auto net = WindowNetwork(3);
+  DqnPolicy a(net), b(net);
+  ASSERT_TRUE(a.Reset(small, StartAt({0, 0})).ok());
+  ASSERT_TRUE(b.Reset(big, StartAt({0, 0})).ok());
+  SearchState sa(small), sb(big);
+  const Measurement path[] = {{{0, 0}, 27, 1}, {{1, 0}, 31, 1}, {{1, 1}, 45, 1}, {{1, 2}, 60, 1}};
+  for (const Measurement& m : path) {
+    ASSERT_TRUE(sa.Observe(m).ok());
+    ASSERT_TRUE(sb.Observe(m).ok());
+    EXPECT_EQ(a.QValues(sa), b.QValues(sb));
+  }
+  // An open area of another size changes what the window shows, and the Q-values.
+  const Area open = Area::Empty(40, 40);
+  DqnPolicy c(net);
+  ASSERT_TRUE(c.Reset(open, StartAt({0, 0})).ok());
+  SearchState sc(open);
+  for (const Measurement& m : path) ASSERT_TRUE(sc.Observe(m).ok());
+  EXPECT_NE(a.QValues(sa), c.QValues(sc));
+}
+
+TEST(DqnPolicyTest, AWindowModelSearchesEveryAreaUpTo64AndKeepsOneSmallPosterior) {
+  const auto net = WindowNetwork(4);
+  for (int side : {2, 10, 33, 64}) {
+    const Area area = Area::Empty(side, side);
+    DqnPolicy p(net);
+    ASSERT_TRUE(p.Reset(area, StartAt({0, 0})).ok()) << side;
+    EXPECT_TRUE(p.KeepsPosterior());
+    SearchState s(area);
+    ASSERT_TRUE(s.Observe({{0, 0}, 25, 1}).ok());
+    for (int i = 0; i < 20; ++i) {
+      const Move m = *p.NextMove(s);
+      ASSERT_TRUE(area.IsFree(Neighbor(s.position(), m)));
+      ASSERT_TRUE(s.Observe({Neighbor(s.position(), m), 25, 1}).ok());
+    }
+    // One position per node on 16 intensity levels: 64 KiB on 10 x 10, 1 MiB on 64 x 64.
+    const std::int64_t bound = side <= 10 ? 64 << 10 : 1 << 20;
+    EXPECT_LE(p.MemoryBytes(), bound) << side;
+    EXPECT_LE(p.MostMemoryBytes(8 * side), bound) << side;
+    EXPECT_GE(p.MostMemoryBytes(8 * side), p.MemoryBytes());
+  }
+}
+
+TEST(DqnPolicyTest, AWindowModelLearnsABackgroundToldOnlyRoughly) {
+  const Area area = Area::Empty(12, 12);
+  DqnPolicy p(WindowNetwork(5));
+  SearchSetup setup = StartAt({0, 0});
+  setup.background_cps = 25.0;
+  setup.background_uncertainty = 0.5;
+  ASSERT_TRUE(p.Reset(area, setup).ok());
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{0, 0}, 40, 1}).ok());
+  for (int x = 1; x < 12; ++x) ASSERT_TRUE(s.Observe({{x, 0}, 40, 1}).ok());
+  const std::optional<double> b = p.LearnedBackground(s);
+  ASSERT_TRUE(b.has_value());
+  EXPECT_GT(*b, 30.0);
+}
+
 TEST(DqnPolicyTest, MaskedArgmaxSkipsBlockedMoves) {
   const Area area = *Area::FromLayoutText("...\n.#.\n...\n");
   const float q[4] = {9, 8, 1, 2};  // Up is best but blocked at (1, 0); down leaves the area.
