@@ -41,8 +41,8 @@ SourcePosteriorOptions DqnPolicy::WindowPosterior(double background_cps,
   o.spacing = 1.0;
   o.max_positions = 0;
   o.max_intensity_cps = kMaxSourceIntensityCps;
-  o.intensity_levels = 12;
-  o.max_gain_bytes = 64 << 10;
+  o.intensity_levels = 10;
+  o.max_gain_bytes = 32 << 10;
   o.background_cps = background_cps;
   o.background_uncertainty = background_uncertainty;
   return o;
@@ -72,6 +72,12 @@ void DqnPolicy::CatchUp(const SearchState& state) {
 }
 
 void DqnPolicy::Replay(const SearchState& state) { CatchUp(state); }
+
+const SourcePosterior* DqnPolicy::SharedPosterior(const SearchState& state) {
+  if (!window_posterior_) return nullptr;
+  CatchUp(state);
+  return &*window_posterior_;
+}
 
 absl::Status DqnPolicy::Reset(const Area& area, const SearchSetup& setup) {
   const nn::NetworkSpec& spec = network_->spec();

@@ -45,9 +45,10 @@ class DqnPolicy final : public Policy {
 
   // The posterior of a detector-window model, for a search over `background_cps` known to
   // within `background_uncertainty`: one position per node (on every area size, no
-  // max_positions), bayes's intensity prior on 12 levels from 10 cps to the strongest source
-  // the simulator models (a step of x 3.5; the closed form takes over where counts pin the
-  // intensity finer), 64 KiB of gain rows: at most 64 KiB on 10 x 10 and 1 MiB on 64 x 64.
+  // max_positions), bayes's intensity prior on 10 levels from 10 cps to the strongest source
+  // the simulator models (a step of x 4.6; the closed form takes over where counts pin the
+  // intensity finer), 32 KiB of gain rows: a whole search (SearchSession::MemoryBytes) then
+  // holds at most 64 KiB on 10 x 10 and 1 MiB on 64 x 64.
   static SourcePosteriorOptions WindowPosterior(double background_cps,
                                                 double background_uncertainty);
 
@@ -61,6 +62,9 @@ class DqnPolicy final : public Policy {
   // The posterior kept (see the class comment); the network is shared.
   std::int64_t MemoryBytes() const override;
   std::int64_t MostMemoryBytes(int max_steps) const override;
+  // Detector-window models share their posterior with the session.
+  bool SharesPosterior() const override { return window_posterior_.has_value(); }
+  const SourcePosterior* SharedPosterior(const SearchState& state) override;
   // With a posterior and an uncertain background: its posterior mean of b.
   std::optional<double> LearnedBackground(const SearchState& state) override;
 

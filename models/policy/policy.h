@@ -14,6 +14,8 @@
 
 namespace radsearch {
 
+class SourcePosterior;
+
 // What a policy may know about a search before its first measurement.
 struct SearchSetup {
   Cell start;
@@ -79,6 +81,14 @@ class Policy {
   // the object itself. Valid after Reset.
   virtual std::int64_t MemoryBytes() const { return 0; }
   virtual std::int64_t MostMemoryBytes(int /*max_steps*/) const { return 0; }
+
+  // Whether the policy keeps a posterior over the source that a session may read its running
+  // estimate, stopping rule and learned background from (SharedPosterior), instead of keeping
+  // one of its own: a search then holds one posterior, not two. Valid after Reset.
+  virtual bool SharesPosterior() const { return false; }
+  // That posterior after taking in `state` (requires SharesPosterior()); it lives until the
+  // next Reset.
+  virtual const SourcePosterior* SharedPosterior(const SearchState& /*state*/) { return nullptr; }
 
   // The background rate (cps) the policy has learned from the measurements in `state`, for a
   // search whose background it was told only roughly (SearchSetup::background_uncertainty);

@@ -1,5 +1,6 @@
 #include "models/rl/fine_tune.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -31,6 +32,20 @@ TrainConfig FineTuneRecipe() {
   c.layout_share = 0.5;
   c.validate_every_episodes = 1000;
   c.checkpoint_every_episodes = 1000;
+  return c;
+}
+
+ImitationConfig WindowFineTuneRecipe() {
+  ImitationConfig c;
+  c.seed = 11;
+  c.episodes_per_round = 16;
+  c.teacher_share_first = 0.5;
+  c.teacher_share_last = 0.2;
+  c.updates_per_round = 200;
+  c.learning_rate = 3e-4f;
+  c.validation_searches = 16;
+  c.scenarios.sizes = {10, 16, 24, 32};  // Keeps the general share cheap beside the layouts.
+  c.scenarios.layout_share = 0.7;
   return c;
 }
 
@@ -104,9 +119,11 @@ nlohmann::json Compare(const FineTuneOptions& o, const std::shared_ptr<const nn:
                         {"searches", o.eval_searches},
                         {"intensity", o.eval_intensity_cps},
                         {"seed", 1}};
-    for (const auto& [key, net] : {std::make_pair("base", base), std::make_pair("tuned", tuned)}) {
+    for (const auto& [key, net] :
+         {std::make_pair("base", base), std::make_pair("tuned", tuned),
+          std::make_pair("bayes", std::shared_ptr<const nn::QNetwork>())}) {
       EvaluationOptions eo;
-      eo.policy = "dqn";
+      eo.policy = net ? "dqn" : "bayes";
       eo.policy_options.network = net;
       eo.episodes = o.eval_searches;
       eo.threads = o.threads;
@@ -125,10 +142,75 @@ nlohmann::json Compare(const FineTuneOptions& o, const std::shared_ptr<const nn:
     row(absl::StrCat("submitted-", i + 1), o.layouts[i], scenarios);
   }
   const Area empty = Area::Empty(10, 10);
-  if (base->spec().input_width >= 12 && base->spec().input_height >= 12) {
+  if (base->spec().max_area_width() >= 10 && base->spec().max_area_height() >= 10) {
     row("empty", empty, TestScenarios(empty, {0, 0}, o.eval_intensity_cps));
   }
   return rows;
+}
+
+// What a training run left for the publish.
+struct Trained {
+  nlohmann::json config;
+  std::int64_t episodes = 0;
+  double wall_seconds = 0.0;
+};
+
+absl::StatusOr<Trained> TrainDoubleDqn(const FineTuneOptions& o, const nn::QNetwork& base) {
+  DoubleDqnTrainer::Options to;
+  to.config = o.recipe;
+  to.config.episodes = o.episodes;
+  if (o.seed != 0) to.config.seed = o.seed;
+  to.config.layouts = o.layouts;
+  to.config.threads = o.threads;
+  to.config.network = base.spec();
+  to.out_dir = o.work_dir;
+  to.resume = o.resume;
+  to.base = base;
+  to.progress = o.progress;
+  to.should_stop = o.should_stop;
+  absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> trainer = DoubleDqnTrainer::Create(to);
+  if (!trainer.ok()) return trainer.status();
+  if (absl::Status s = (*trainer)->Run(); !s.ok()) return s;
+  const TrainProgress& p = (*trainer)->progress();
+  return Trained{to.config.ToJson(), p.episode, p.wall_seconds};
+}
+
+absl::StatusOr<Trained> TrainByImitation(const FineTuneOptions& o, const nn::QNetwork& base) {
+  ImitationTrainer::Options to;
+  to.config = o.window_recipe;
+  const int per_round = to.config.episodes_per_round;
+  to.config.rounds =
+      static_cast<int>(std::min<std::int64_t>(100000, (o.episodes + per_round - 1) / per_round));
+  if (o.seed != 0) to.config.seed = o.seed;
+  to.config.scenarios.layouts = o.layouts;
+  to.config.threads = o.threads;
+  to.config.network = base.spec();
+  to.out_dir = o.work_dir;
+  to.resume = o.resume;
+  to.base = base;
+  to.should_stop = o.should_stop;
+  if (o.progress) {
+    // Reported as a trainer's progress: episodes are the searches played.
+    to.progress = [&o, per_round](const ImitationProgress& p) {
+      TrainProgress t;
+      t.episode = p.episodes;
+      t.total_episodes = static_cast<std::int64_t>(p.rounds) * per_round;
+      t.updates = p.updates;
+      t.replay_size = p.samples;
+      t.loss = p.loss;
+      t.wall_seconds = p.wall_seconds;
+      t.eta_seconds = p.eta_seconds;
+      t.validation = ValidationStats{0, p.validation_steps, p.validation_failures, 0.0};
+      t.best_validation_steps = p.best_validation_steps;
+      t.done = p.done;
+      o.progress(t);
+    };
+  }
+  absl::StatusOr<std::unique_ptr<ImitationTrainer>> trainer = ImitationTrainer::Create(to);
+  if (!trainer.ok()) return trainer.status();
+  if (absl::Status s = (*trainer)->Run(); !s.ok()) return s;
+  const ImitationProgress& p = (*trainer)->progress();
+  return Trained{to.config.ToJson(), p.episodes, p.wall_seconds};
 }
 
 }  // namespace
@@ -144,22 +226,10 @@ absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
   if (!base.ok()) return base.status();
   if (absl::Status s = CheckOptions(o, base->network); !s.ok()) return s;
 
-  DoubleDqnTrainer::Options to;
-  to.config = o.recipe;
-  to.config.episodes = o.episodes;
-  if (o.seed != 0) to.config.seed = o.seed;
-  to.config.layouts = o.layouts;
-  to.config.threads = o.threads;
-  to.config.network = base->network.spec();
-  to.out_dir = o.work_dir;
-  to.resume = o.resume;
-  to.base = base->network;
-  to.progress = o.progress;
-  to.should_stop = o.should_stop;
-  absl::StatusOr<std::unique_ptr<DoubleDqnTrainer>> trainer = DoubleDqnTrainer::Create(to);
-  if (!trainer.ok()) return trainer.status();
-  if (absl::Status s = (*trainer)->Run(); !s.ok()) return s;
-  const TrainProgress progress = (*trainer)->progress();
+  const bool window = base->network.spec().view == nn::InputView::kDetectorWindow;
+  absl::StatusOr<Trained> trained =
+      window ? TrainByImitation(o, base->network) : TrainDoubleDqn(o, base->network);
+  if (!trained.ok()) return trained.status();
 
   absl::StatusOr<nn::QNetwork> best = nn::LoadModel(o.work_dir + "/best.rsqn");
   if (!best.ok()) return best.status();
@@ -167,7 +237,7 @@ absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
   auto tuned_net = std::make_shared<const nn::QNetwork>(*best);
 
   FineTuneResult result;
-  result.training_seconds = progress.wall_seconds;
+  result.training_seconds = trained->wall_seconds;
   result.evaluation = Compare(o, base_net, tuned_net);
   nlohmann::json hashes = nlohmann::json::array();
   for (const Area& a : o.layouts) hashes.push_back(a.Hash());
@@ -179,9 +249,10 @@ absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& o) {
       {"layouts", layouts},
       {"job_id", o.job_id},
       {"training",
-       {{"config", to.config.ToJson()},
-        {"episodes", progress.episode},
-        {"wall_seconds", progress.wall_seconds},
+       {{"config", trained->config},
+        {"method", window ? "imitation of bayes (DAgger)" : "double DQN"},
+        {"episodes", trained->episodes},
+        {"wall_seconds", trained->wall_seconds},
         {"machine", MachineDescription()}}},
       {"evaluation", result.evaluation}};
   if (!o.published_by.empty()) {

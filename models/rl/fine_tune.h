@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "models/rl/double_dqn_trainer.h"
+#include "models/rl/imitation_trainer.h"
 #include "models/rl/train_config.h"
 #include "models/sim/area.h"
 #include "models/store/model_store.h"
@@ -23,6 +24,13 @@ namespace radsearch::rl {
 // the model does not forget; n-step targets; little exploration.
 TrainConfig FineTuneRecipe();
 
+// The recipe of a detector-window base (nn::InputView::kDetectorWindow), which fine-tunes by
+// imitation of bayes (ImitationTrainer) with the base's architecture: 70 % of the searches on
+// the submitted layouts, the rest from the base's site families on sides of 10 to 32 so that
+// it does not forget; rounds of 16 searches, the network making half of the moves at first and 80 %
+// at the end. FineTuneOptions::episodes is the number of searches played.
+ImitationConfig WindowFineTuneRecipe();
+
 // A recipe from a training-config JSON file (radsearch-train --config format) without
 // "layouts": each job brings its own. INVALID_ARGUMENT for a bad file or one with layouts.
 absl::StatusOr<TrainConfig> FineTuneRecipeFromFile(const std::string& path);
@@ -31,10 +39,12 @@ absl::StatusOr<TrainConfig> FineTuneRecipeFromFile(const std::string& path);
 inline constexpr std::int64_t kMaxFineTuneEpisodes = 10000000;
 
 struct FineTuneOptions {
-  std::string store_dir;      // Where the base model lives and the result is published.
-  std::string base_model;     // A model in the store.
-  int base_version = 0;       // 0 = newest valid.
-  std::vector<Area> layouts;  // At least one; each must fit the base network's input.
+  std::string store_dir;   // Where the base model lives and the result is published.
+  std::string base_model;  // A model in the store.
+  int base_version = 0;    // 0 = newest valid.
+  // At least one; each must fit the base network's input (any area up to 64 x 64 for a
+  // detector-window base, at most its input less the border for a whole-area one).
+  std::vector<Area> layouts;
   std::int64_t episodes = 6000;
   std::uint64_t seed = 0;    // 0 = the recipe's.
   std::string output_model;  // Empty = base_model.
@@ -45,11 +55,12 @@ struct FineTuneOptions {
   // planner chooses a version by its layouts only when the role is operator or admin.
   std::string published_by;
   std::string publisher_role;
-  TrainConfig recipe = FineTuneRecipe();
+  TrainConfig recipe = FineTuneRecipe();                   // Whole-area bases.
+  ImitationConfig window_recipe = WindowFineTuneRecipe();  // Detector-window bases.
   int threads = 2;
-  // Base vs fine-tuned: this many greedy searches per layout (uniform start and source
-  // at eval_intensity_cps, seed 1), plus the empty 10 x 10 area from (0, 0) to show what
-  // the model kept.
+  // Base vs fine-tuned vs bayes: this many greedy searches per layout (uniform start and
+  // source at eval_intensity_cps, seed 1), plus the empty 10 x 10 area from (0, 0) to show
+  // what the model kept.
   int eval_searches = 100;
   double eval_intensity_cps = 1000.0;
   std::function<void(const TrainProgress&)> progress;
@@ -62,7 +73,8 @@ struct FineTuneOptions {
 
 struct FineTuneResult {
   ModelVersion published;
-  nlohmann::json evaluation;  // [{"layout", "hash", "base": {...}, "tuned": {...}}, ...]
+  // [{"layout", "hash", "base": {...}, "tuned": {...}, "bayes": {...}}, ...]
+  nlohmann::json evaluation;
   double training_seconds = 0.0;
 };
 

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -23,6 +24,7 @@
 #include "models/policy/detector_window.h"
 #include "models/policy/dqn_policy.h"
 #include "models/rl/config_json.h"
+#include "models/sim/radiation_field.h"
 #include "models/sim/shortest_paths.h"
 #include "models/sim/site_layouts.h"
 
@@ -141,6 +143,9 @@ absl::StatusOr<ImitationConfig> ImitationConfig::FromJson(const json& j) {
     r.Get("teacher_share_first", &c.teacher_share_first);
     r.Get("teacher_share_last", &c.teacher_share_last);
     r.Get("updates_per_round", &c.updates_per_round);
+    r.Get("improve_rounds", &c.improve_rounds);
+    r.Get("rollout_samples", &c.rollout_samples);
+    r.Get("rollout_horizon", &c.rollout_horizon);
     r.Get("batch_size", &c.batch_size);
     r.Get("learning_rate", &c.learning_rate);
     r.Get("max_samples", &c.max_samples);
@@ -204,6 +209,9 @@ json ImitationConfig::ToJson() const {
           {"teacher_share_first", teacher_share_first},
           {"teacher_share_last", teacher_share_last},
           {"updates_per_round", updates_per_round},
+          {"improve_rounds", improve_rounds},
+          {"rollout_samples", rollout_samples},
+          {"rollout_horizon", rollout_horizon},
           {"batch_size", batch_size},
           {"learning_rate", learning_rate},
           {"max_samples", max_samples},
@@ -230,6 +238,10 @@ absl::Status ImitationConfig::Validate() const {
   if (absl::Status s = network.Validate(); !s.ok()) return bad(std::string(s.message()));
   if (network.num_actions != kNumMoves) return bad("the network must score the 4 moves");
   if (rounds < 1 || rounds > 100000) return bad("rounds must be 1..100000");
+  if (improve_rounds < 0 || improve_rounds > 100000 || rollout_samples < 1 ||
+      rollout_samples > 1000 || rollout_horizon < 0 || rollout_horizon > 10000) {
+    return bad("improve_rounds 0..100000, rollout_samples 1..1000, rollout_horizon 0..10000");
+  }
   if (episodes_per_round < 1 || updates_per_round < 0 || batch_size < 1 || batch_size > 4096) {
     return bad("episodes_per_round >= 1, updates_per_round >= 0, batch_size 1..4096");
   }
@@ -340,7 +352,7 @@ ImitationTrainer::ImitationTrainer(Options options, nn::QNetwork net)
       scenarios_(options_.scenarios),
       net_(std::move(net)),
       adam_(net_.param_count(), {config_.learning_rate, 0.9f, 0.999f, 1e-8f}) {
-  progress_.rounds = config_.rounds;
+  progress_.rounds = config_.rounds + config_.improve_rounds;
   progress_.best_validation_steps = std::numeric_limits<double>::infinity();
 }
 
@@ -375,13 +387,18 @@ void ImitationTrainer::PlayEpisode(const std::shared_ptr<const nn::QNetwork>& sn
   SearchSetup setup{sc.spec.start, std::nullopt, sc.spec.seed, config_.background_cps};
   BayesPolicy teacher{BayesPolicy::Options{}};
   DqnPolicy student(snapshot, DqnPolicy::kDefaultRevisitPenalty);
-  if (!teacher.Reset(sc.area, setup).ok() || !student.Reset(sc.area, setup).ok()) return;
+  if ((!Improving() && !teacher.Reset(sc.area, setup).ok()) ||
+      !student.Reset(sc.area, setup).ok()) {
+    return;
+  }
   SearchState state(sc.area);
   (void)state.Observe(env.first_measurement());
   Rng rng = MakeRng(DeriveSeed(config_.seed, stream), 0xbe7a);
   const int size = net_.input_size();
+  const bool improving = Improving();
   while (!env.done()) {
-    const std::optional<Move> t = teacher.NextMove(state);
+    const std::optional<Move> t = improving ? std::optional<Move>(RolloutLabel(student, state, rng))
+                                            : teacher.NextMove(state);
     if (!t) break;
     const float* input = student.NetworkInput(state);
     Sample s;
@@ -398,6 +415,70 @@ void ImitationTrainer::PlayEpisode(const std::shared_ptr<const nn::QNetwork>& sn
     const Move move = UniformReal(rng, 0.0, 1.0) < beta ? *t : mine;
     (void)state.Observe(env.Step(move).measurement);
   }
+}
+
+Move ImitationTrainer::RolloutLabel(DqnPolicy& student, const SearchState& state, Rng& rng) const {
+  const Area& area = state.area();
+  const Cell here = state.position();
+  const SourcePosterior& posterior = *student.SharedPosterior(state);
+  const std::vector<double>& mass = posterior.NodeMass();
+  const std::vector<double>& intensity = posterior.NodeIntensityMean();
+  std::discrete_distribution<int> node_of(mass.begin(), mass.end());
+  struct Draw {
+    Cell node;
+    std::optional<RadiationField> field;
+    std::optional<ShortestPaths> paths;
+    std::uint64_t seed = 0;
+  };
+  std::vector<Draw> draws(static_cast<size_t>(config_.rollout_samples));
+  for (Draw& d : draws) {
+    const int j = node_of(rng);
+    d.node = area.CellAt(j);
+    const double i = std::max(1.0, intensity[static_cast<size_t>(j)]);
+    d.field.emplace(area, UniformPointInNode(d.node, rng), i, config_.background_cps);
+    d.paths.emplace(area, d.node);
+    d.seed = rng();
+  }
+  const Move own = *student.NextMove(state);
+  double best_cost = std::numeric_limits<double>::infinity();
+  Move best = own;
+  // The network's own move first, so that it keeps ties.
+  std::vector<Move> moves = {own};
+  for (Move m : kAllMoves) {
+    if (m != own && area.IsFree(Neighbor(here, m))) moves.push_back(m);
+  }
+  for (const Move first : moves) {
+    double cost = 0.0;
+    for (const Draw& d : draws) {
+      DqnPolicy policy = student;
+      SearchState s = state;
+      Rng counts = MakeRng(d.seed, 0xc0);
+      Cell at = Neighbor(here, first);
+      if (!area.IsFree(at)) at = here;
+      int moves_made = 1;
+      auto measure = [&](Cell c) {
+        const double mean = d.field->Rate(c);
+        return Measurement{c, static_cast<double>(std::poisson_distribution<long>(mean)(counts)),
+                           1.0};
+      };
+      (void)s.Observe(measure(at));
+      for (int h = 0; h < config_.rollout_horizon && at != d.node; ++h) {
+        const std::optional<Move> next = policy.NextMove(s);
+        if (!next) break;
+        const Cell to = Neighbor(at, *next);
+        if (area.IsFree(to)) at = to;
+        ++moves_made;
+        (void)s.Observe(measure(at));
+      }
+      const int left = d.paths->Distance(at);
+      cost += moves_made + (at == d.node || left == ShortestPaths::kUnreachable ? 0 : left);
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = first;
+    }
+  }
+  return best;
 }
 
 double ImitationTrainer::Update(int updates) {
@@ -604,9 +685,12 @@ absl::Status ImitationTrainer::Run() {
   const auto started = std::chrono::steady_clock::now();
   const double seconds_before = progress_.wall_seconds;
   const int first_round = progress_.round;
-  while (progress_.round < config_.rounds) {
+  const int total = config_.rounds + config_.improve_rounds;
+  while (progress_.round < total) {
     const double f =
-        config_.rounds > 1 ? static_cast<double>(progress_.round) / (config_.rounds - 1) : 1.0;
+        config_.rounds > 1
+            ? std::min(1.0, static_cast<double>(progress_.round) / (config_.rounds - 1))
+            : 1.0;
     const double beta = config_.teacher_share_first +
                         (config_.teacher_share_last - config_.teacher_share_first) * f;
     std::vector<std::vector<Sample>> played(static_cast<size_t>(config_.episodes_per_round));
@@ -647,8 +731,7 @@ absl::Status ImitationTrainer::Run() {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     progress_.wall_seconds = seconds_before + elapsed;
-    progress_.eta_seconds =
-        elapsed / (progress_.round - first_round) * (config_.rounds - progress_.round);
+    progress_.eta_seconds = elapsed / (progress_.round - first_round) * (total - progress_.round);
     if (v.steps < progress_.best_validation_steps || config_.validation_searches == 0) {
       progress_.best_validation_steps = v.steps;
       if (absl::Status s = nn::SaveModel(net_, dir + "/best.rsqn"); !s.ok()) return s;
@@ -658,7 +741,7 @@ absl::Status ImitationTrainer::Run() {
         "%d,%d,%d,%d,%.3f,%.4f,%.4f,%.3f,%.4f,%.3f,%.0f\n", progress_.round, progress_.samples,
         progress_.episodes, progress_.updates, beta, progress_.loss, progress_.accuracy, v.steps,
         v.failures, teacher_validation_->steps, progress_.wall_seconds);
-    progress_.done = progress_.round >= config_.rounds;
+    progress_.done = progress_.round >= total;
     if (options_.progress) options_.progress(progress_);
   }
   return absl::OkStatus();

@@ -14,6 +14,7 @@
 #include "absl/status/statusor.h"
 #include "models/nn/adam.h"
 #include "models/nn/q_network.h"
+#include "models/policy/dqn_policy.h"
 #include "models/sim/scenarios.h"
 
 namespace radsearch::rl {
@@ -61,6 +62,17 @@ struct ImitationConfig {
   double teacher_share_first = 1.0;
   double teacher_share_last = 0.2;
   int updates_per_round = 400;
+  // After those rounds, improve_rounds more whose labels come from the network itself
+  // (approximate policy iteration): at each state met, every allowed move is scored by
+  // rollout_samples simulated continuations, each from a source drawn from the search's own
+  // posterior (its node by the node masses, uniform in the node's square, the node's
+  // posterior mean intensity): the move, then up to rollout_horizon moves of the network,
+  // counting the moves made and, where the source's node was not reached, the shortest path
+  // left to it. The label is the move of the lowest mean (the same draws for every move);
+  // the moves are the network's own, but for a share teacher_share_last of labels.
+  int improve_rounds = 0;
+  int rollout_samples = 8;
+  int rollout_horizon = 12;
   int batch_size = 64;
   float learning_rate = 1e-3f;
   std::int64_t max_samples = 600000;  // The oldest go first past this many.
@@ -114,8 +126,8 @@ class ImitationTrainer {
   };
   static absl::StatusOr<std::unique_ptr<ImitationTrainer>> Create(Options options);
 
-  // Trains to config.rounds. CANCELLED (after the last whole round's checkpoint) when
-  // should_stop said so.
+  // Trains to config.rounds + config.improve_rounds. CANCELLED (after the last whole round's
+  // checkpoint) when should_stop said so.
   absl::Status Run();
 
   const nn::QNetwork& network() const { return net_; }
@@ -135,9 +147,13 @@ class ImitationTrainer {
   };
   ImitationTrainer(Options options, nn::QNetwork net);
   // Plays episode `index` of the current round with teacher share `beta`, the network's
-  // moves from `snapshot` (the weights at the round's start).
+  // moves from `snapshot` (the weights at the round's start); the labels are bayes's, or the
+  // rollouts' in an improvement round.
   void PlayEpisode(const std::shared_ptr<const nn::QNetwork>& snapshot, std::uint64_t index,
                    double beta, std::vector<Sample>* out, int* agreed) const;
+  // The rollouts' move for `student` (of the search in `state`) on `env_area`.
+  Move RolloutLabel(DqnPolicy& student, const SearchState& state, Rng& rng) const;
+  bool Improving() const { return progress_.round >= config_.rounds; }
   double Update(int updates);
   struct Validation {
     double steps = 0.0;

@@ -70,13 +70,37 @@ absl::StatusOr<std::unique_ptr<SearchSession>> SearchSession::Start(
   setup.background_uncertainty = o.background_uncertainty;
   RADSEARCH_RETURN_IF_ERROR(s->policy_->Reset(area, setup));
 
-  s->grid_ = o.grid && o.grid->area().Hash() == area.Hash() ? o.grid
-                                                            : std::make_shared<CandidateGrid>(area);
-  s->warm_ = std::make_unique<float[]>(static_cast<size_t>(s->grid_->num_candidates()));
+  if (!s->policy_->SharesPosterior()) {
+    s->grid_ = o.grid && o.grid->area().Hash() == area.Hash()
+                   ? o.grid
+                   : std::make_shared<CandidateGrid>(area);
+    s->warm_ = std::make_unique<float[]>(static_cast<size_t>(s->grid_->num_candidates()));
+  }
   s->estimator_.background_cps = o.background_cps;
   if (o.min_intensity_cps) s->estimator_.min_intensity_cps = *o.min_intensity_cps;
   if (o.max_intensity_cps) s->estimator_.max_intensity_cps = *o.max_intensity_cps;
   return s;
+}
+
+RunningEstimate EstimateFromPosterior(const SourcePosterior& posterior, Cell detector,
+                                      const RunningEstimatorOptions& options) {
+  RunningEstimate r;
+  SourceEstimate e = posterior.Estimate();
+  r.spread_x = e.sigma_x;
+  r.spread_y = e.sigma_y;
+  const double floor = posterior.spacing() / std::sqrt(12.0);
+  e.sigma_x = std::max(e.sigma_x, floor);
+  e.sigma_y = std::max(e.sigma_y, floor);
+  e.intensity_cps =
+      std::clamp(e.intensity_cps, options.min_intensity_cps, options.max_intensity_cps);
+  r.estimate = e;
+  // Positions a grid step apart stand for the squares around them: the reach takes in every
+  // position whose square it touches (on one position per node, the node and its four
+  // neighbours), and the fit of the stopping rule then picks the node.
+  r.probability_near_detector =
+      posterior.MassWithin({static_cast<double>(detector.x), static_cast<double>(detector.y)},
+                           options.reach_radius + posterior.spacing() / 2);
+  return r;
 }
 
 absl::StatusOr<Guidance> SearchSession::Observe(const Measurement& m) { return Take(m, true); }
@@ -100,7 +124,9 @@ absl::StatusOr<Guidance> SearchSession::Take(const Measurement& m, bool decide) 
     estimator_.background_cps = *learned;
     learned_background_ = true;
   }
-  const RunningEstimate running = EstimateRunning(*grid_, state_, estimator_, warm_.get());
+  const RunningEstimate running = grid_ ? EstimateRunning(*grid_, state_, estimator_, warm_.get())
+                                        : EstimateFromPosterior(*policy_->SharedPosterior(state_),
+                                                                state_.position(), estimator_);
   last_running_ = running;
 
   Guidance g;
@@ -132,10 +158,10 @@ constexpr std::int64_t kSessionBaseBytes = 8 << 10;
 
 // A search's state and running estimate on `area`: the per-node sums, `measurements` of
 // history (a vector's capacity at most doubles past its size), the warm intensities.
-std::int64_t StateBytes(const Area& area, std::int64_t measurements, const CandidateGrid& grid) {
+std::int64_t StateBytes(const Area& area, std::int64_t measurements, const CandidateGrid* grid) {
   return std::int64_t{area.num_nodes()} * (8 + 8 + 4) +
          measurements * static_cast<std::int64_t>(sizeof(Measurement)) +
-         std::int64_t{grid.num_candidates()} * 4;
+         (grid ? std::int64_t{grid->num_candidates()} * 4 : 0);
 }
 
 }  // namespace
@@ -146,17 +172,18 @@ std::int64_t SearchSession::MemoryBytes() const {
     visited += state_.MeasurementCount(state_.area().CellAt(i)) > 0 ? 1 : 0;
   }
   return kSessionBaseBytes +
-         StateBytes(state_.area(), static_cast<std::int64_t>(state_.history().capacity()), *grid_) +
-         visited * grid_->RowBytes() + policy_->MemoryBytes();
+         StateBytes(state_.area(), static_cast<std::int64_t>(state_.history().capacity()),
+                    grid_.get()) +
+         (grid_ ? visited * grid_->RowBytes() : 0) + policy_->MemoryBytes();
 }
 
 std::int64_t SearchSession::MostMemoryBytes() const {
   // Measurements: one per move and the first; a failed move measures again where it is.
   const std::int64_t measurements = std::int64_t{options_.max_steps} + 1;
-  const std::int64_t visited = std::min<std::int64_t>(measurements, grid_->size());
+  const std::int64_t visited = grid_ ? std::min<std::int64_t>(measurements, grid_->size()) : 0;
   const std::int64_t bytes =
-      kSessionBaseBytes + StateBytes(state_.area(), 2 * measurements, *grid_) +
-      visited * grid_->RowBytes() + policy_->MostMemoryBytes(options_.max_steps);
+      kSessionBaseBytes + StateBytes(state_.area(), 2 * measurements, grid_.get()) +
+      (grid_ ? visited * grid_->RowBytes() : 0) + policy_->MostMemoryBytes(options_.max_steps);
   // And an eighth for the allocator's overhead and the decisions' per-thread scratch: a
   // planner's peak RSS grew by 25.1 MiB over one 512-move bayes search on an open 64 x 64
   // area, against 24.8 MiB counted without it.

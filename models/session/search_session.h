@@ -15,11 +15,17 @@
 #include "absl/status/statusor.h"
 #include "models/estimate/ml_estimator.h"
 #include "models/estimate/running_estimator.h"
+#include "models/estimate/source_posterior.h"
 #include "models/policy/policy.h"
 #include "models/sim/search_state.h"
 
 namespace radsearch {
 
+// The running estimate is EstimateRunning's on the area's CandidateGrid, except where the policy
+// shares its posterior (Policy::SharesPosterior): the estimate, the probability near the
+// detector and the learned background are then read from that posterior (EstimateFromPosterior),
+// and the session keeps no estimate state of its own.
+//
 // The stopping rule: a search has reached the source when its running estimate puts at
 // least kDefaultStopProbability (SearchSessionOptions::stop_probability) on the source lying
 // within reach of the detector's node (RunningEstimatorOptions::reach_radius, 0.75 m), and
@@ -48,6 +54,15 @@ struct SearchSessionOptions {
   // the session builds its own.
   std::shared_ptr<const CandidateGrid> grid;
 };
+
+// The running estimate from a posterior over the source: its mean position and intensity, the
+// spreads about them (each sigma at least the position grid's own, spacing / sqrt(12)),
+// has_signal where the position is pinned within 1 m, the intensity within the options'
+// bounds, and the mass of the positions whose grid squares reach within options.reach_radius
+// of `detector`'s node (within reach_radius + spacing / 2 of its centre: on one position per
+// node, the node and its four neighbours; the stopping rule's fit then tells them apart).
+RunningEstimate EstimateFromPosterior(const SourcePosterior& posterior, Cell detector,
+                                      const RunningEstimatorOptions& options);
 
 // Why a search ended.
 enum class SearchEnd {
@@ -132,7 +147,7 @@ class SearchSession {
   std::unique_ptr<Policy> owned_policy_;  // Null when the caller owns the policy.
   Policy* policy_;
   SearchState state_;
-  std::shared_ptr<const CandidateGrid> grid_;
+  std::shared_ptr<const CandidateGrid> grid_;  // Null where the policy shares its posterior.
   RunningEstimatorOptions estimator_;
   std::unique_ptr<float[]> warm_;  // Per candidate: the last profile intensity.
   std::optional<RunningEstimate> last_running_;

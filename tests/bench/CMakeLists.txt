@@ -12,6 +12,11 @@ target_link_libraries(radsearch-bench-bayes PRIVATE radsearch_policy benchmark::
 target_include_directories(radsearch-bench-bayes PRIVATE ${PROJECT_SOURCE_DIR})
 add_test(NAME bench_bayes_smoke COMMAND radsearch-bench-bayes --benchmark_filter=BM_BayesDecision/10 --benchmark_min_time=0.01)
 
+add_executable(radsearch-bench-navigator navigator_benchmark.cc)
+target_link_libraries(radsearch-bench-navigator PRIVATE radsearch_rl benchmark::benchmark)
+target_include_directories(radsearch-bench-navigator PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME bench_navigator_smoke COMMAND radsearch-bench-navigator --benchmark_filter=BM_NavigatorDecision/10 --benchmark_min_time=0.01)
+
 add_executable(radsearch-bench-planner planner_benchmark.cc)
 target_link_libraries(radsearch-bench-planner PRIVATE radsearch_planner radsearch_client CLI11::CLI11)
 target_include_directories(radsearch-bench-planner PRIVATE ${PROJECT_SOURCE_DIR})

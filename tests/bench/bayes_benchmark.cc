@@ -9,41 +9,17 @@
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
 #include "models/sim/site_layouts.h"
+#include "tests/bench/decision_loop.h"
 
 namespace radsearch {
 namespace {
 
-// Plays searches with `options` on `area` with a 1000 cps source, the background known to
-// within `background_uncertainty`; each iteration is one measurement taken in and one move
-// chosen. Returns the posterior's number of hypotheses.
+// PlayDecisions (decision_loop.h) with a bayes policy of `options`; returns its posterior's
+// number of hypotheses.
 int PlayDecisions(benchmark::State& state, const Area& area, const BayesPolicy::Options& options,
                   double background_uncertainty) {
-  const int side = std::max(area.width(), area.height());
-  const TestScenarios gen(area, {0, 0}, 1000.0);
   BayesPolicy policy(options);
-  SearchEnvOptions o;
-  o.max_steps = 4 * side;
-  SearchEnv env(o);
-  SearchState s(area);
-  std::uint64_t episode = 0;
-  auto reset = [&] {
-    const Scenario sc = gen.Generate(episode++);
-    (void)env.Reset(sc.area, sc.spec);
-    SearchSetup setup{sc.spec.start, std::nullopt, 1};
-    setup.background_uncertainty = background_uncertainty;
-    (void)policy.Reset(sc.area, setup);
-    s.Reset(sc.area);
-    (void)s.Observe(env.first_measurement());
-  };
-  reset();
-  for (auto _ : state) {
-    const std::optional<Move> m = policy.NextMove(s);
-    state.PauseTiming();
-    const StepResult r = env.Step(*m);
-    (void)s.Observe(r.measurement);
-    if (env.done()) reset();
-    state.ResumeTiming();
-  }
+  PlayDecisions(state, area, policy, background_uncertainty);
   return policy.posterior().num_hypotheses();
 }
 

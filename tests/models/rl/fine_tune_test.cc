@@ -94,6 +94,67 @@ TEST_F(FineTuneTest, RefusesBadRequests) {
   EXPECT_TRUE(ValidateFineTune(Options()).ok());
 }
 
+// A store with an untrained detector-window model, "nav" version 1, and a fine-tune of it
+// small enough for a test.
+class WindowFineTuneTest : public ::testing::Test {
+ protected:
+  FineTuneOptions Options() {
+    FineTuneOptions o;
+    o.store_dir = dir_.str() + "/store";
+    if (ModelStore(o.store_dir).List().empty()) {
+      ImitationConfig c;
+      nn::QNetwork net = *nn::QNetwork::Create(c.network);
+      net.Init(2);
+      EXPECT_TRUE(ModelStore(o.store_dir).Publish("nav", net, nlohmann::json::object()).ok());
+    }
+    o.base_model = "nav";
+    o.layouts = {
+        *Area::FromLayoutText("........\n"
+                              "..####..\n"
+                              "........\n"
+                              "........\n"
+                              "...#....\n"
+                              "...#....\n")};
+    o.episodes = 96;  // 6 rounds of 16 searches.
+    o.work_dir = dir_.str() + "/work";
+    o.job_id = "job-window";
+    o.window_recipe.scenarios.sizes = {8};
+    o.window_recipe.validation_searches = 8;
+    o.threads = 2;
+    o.eval_searches = 40;
+    return o;
+  }
+  testing::ScratchDir dir_;
+};
+
+TEST_F(WindowFineTuneTest, AcceptsLayoutsUpTo64x64) {
+  FineTuneOptions o = Options();
+  o.layouts = {Area::Empty(64, 64), Area::Empty(2, 2)};
+  EXPECT_TRUE(ValidateFineTune(o).ok()) << ValidateFineTune(o);
+  // No area has 65 nodes a side: the layout itself is refused, naming the bound.
+  const absl::StatusOr<Area> too_big = Area::FromWalls(65, 65, {});
+  ASSERT_FALSE(too_big.ok());
+  EXPECT_NE(too_big.status().message().find("64"), std::string::npos) << too_big.status();
+}
+
+TEST_F(WindowFineTuneTest, AShortFineTuneImprovesTheModelOnItsLayoutAndComparesWithBayes) {
+  const FineTuneOptions o = Options();
+  absl::StatusOr<FineTuneResult> r = FineTune(o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const nlohmann::json& m = r->published.metadata;
+  EXPECT_EQ(m["training"]["method"], "imitation of bayes (DAgger)");
+  EXPECT_EQ(m["training"]["episodes"], 96);
+  const nlohmann::json& row = m["evaluation"][0];
+  EXPECT_EQ(row["hash"], o.layouts[0].Hash());
+  ASSERT_TRUE(row.contains("base") && row.contains("tuned") && row.contains("bayes")) << row;
+  // The untrained base wanders; the tuned model learned to search this layout.
+  EXPECT_LT(row["tuned"]["mean_steps"].get<double>(), 0.8 * row["base"]["mean_steps"].get<double>())
+      << row;
+  const absl::StatusOr<nn::QNetwork> tuned = ModelStore(o.store_dir).Load(r->published);
+  ASSERT_TRUE(tuned.ok()) << tuned.status();
+  EXPECT_EQ(tuned->spec().view, nn::InputView::kDetectorWindow);
+}
+
 TEST(FineTuneRecipeTest, ReadsARecipeFileWithoutLayouts) {
   testing::ScratchDir dir;
   const std::string path = dir.str() + "/recipe.json";

@@ -113,6 +113,26 @@ TEST(ImitationTrainerTest, TrainsToAModelFileAndAResumedRunEndsWhereAWholeOneDoe
   EXPECT_EQ(resumed->network().params(), whole->network().params());
 }
 
+TEST(ImitationTrainerTest, ImprovementRoundsLabelByRolloutsOfTheNetworkItself) {
+  testing::ScratchDir dir;
+  ImitationTrainer::Options o;
+  o.config = Tiny();
+  o.config.rounds = 2;
+  o.config.improve_rounds = 2;
+  o.config.rollout_samples = 4;
+  o.config.rollout_horizon = 6;
+  o.out_dir = dir.path().string();
+  auto t = *ImitationTrainer::Create(o);
+  ASSERT_TRUE(t->Run().ok());
+  EXPECT_EQ(t->progress().round, 4);
+  EXPECT_EQ(t->progress().rounds, 4);
+  EXPECT_GT(t->progress().samples, 0);
+  const absl::StatusOr<ImitationConfig> back = ImitationConfig::FromJson(o.config.ToJson());
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->improve_rounds, 2);
+  EXPECT_EQ(back->rollout_horizon, 6);
+}
+
 TEST(ImitationTrainerTest, ImitationLearnsTheTeachersMovesOnASmallArea) {
   testing::ScratchDir dir;
   ImitationTrainer::Options o;

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "models/policy/bayes_policy.h"
+#include "models/policy/dqn_policy.h"
 #include "models/policy/policy_registry.h"
 #include "models/sim/scenarios.h"
 #include "models/sim/search_env.h"
@@ -246,7 +250,9 @@ TEST(SearchSessionTest, AReplayedSearchGoesOnAsTheOriginal) {
       g = original->Observe(taken.back());
     }
     ASSERT_GE(moves.size(), 8u) << c.policy;
-    if (c.area.Hash() == floor_area.Hash()) EXPECT_GT(touring, 0) << "the tour was not walked";
+    if (c.area.Hash() == floor_area.Hash()) {
+      EXPECT_GT(touring, 0) << "the tour was not walked";
+    }
     for (const size_t replayed : {size_t{1}, moves.size() / 2, moves.size() - 1}) {
       auto rebuilt = *SearchSession::Create(c.area, Make(c.policy), At(kStart, max_steps));
       for (size_t i = 0; i < replayed; ++i) {
@@ -266,6 +272,74 @@ TEST(SearchSessionTest, AReplayedSearchGoesOnAsTheOriginal) {
       EXPECT_EQ(rebuilt->end(), original->end());
     }
   }
+}
+
+// A policy that shares its posterior (the one a detector-window dqn model keeps) and walks
+// toward its most likely node, for the session's side of the sharing.
+class PosteriorWalker final : public Policy {
+ public:
+  std::string name() const override { return "walker"; }
+  absl::Status Reset(const Area& area, const SearchSetup& setup) override {
+    posterior_.emplace(area, DqnPolicy::WindowPosterior(setup.background_cps, 0.0));
+    observed_ = 0;
+    return absl::OkStatus();
+  }
+  std::optional<Move> NextMove(const SearchState& state) override {
+    const std::vector<double>& mass = SharedPosterior(state)->NodeMass();
+    const Cell target = state.area().CellAt(
+        static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin()));
+    const Cell here = state.position();
+    if (target.x != here.x) return target.x > here.x ? Move::kRight : Move::kLeft;
+    return target.y > here.y ? Move::kUp : Move::kDown;
+  }
+  bool SharesPosterior() const override { return true; }
+  const SourcePosterior* SharedPosterior(const SearchState& state) override {
+    for (; observed_ < state.history().size(); ++observed_) {
+      posterior_->Observe(state.history()[observed_]);
+    }
+    return &*posterior_;
+  }
+  std::int64_t MemoryBytes() const override { return posterior_->MemoryBytes(); }
+
+ private:
+  std::optional<SourcePosterior> posterior_;
+  size_t observed_ = 0;
+};
+
+TEST(SearchSessionTest, APolicysSharedPosteriorGivesTheEstimateAndTheStop) {
+  auto walker = std::make_unique<PosteriorWalker>();
+  PosteriorWalker* w = walker.get();
+  auto s = *SearchSession::Create(Area::Empty(10, 10), std::move(walker), At(kStart));
+  const Guidance g = Play(*s, {kStart, kSource, 1000.0, 3});
+  EXPECT_EQ(g.end, SearchEnd::kSourceReached);
+  EXPECT_EQ(s->state().position(), NearestNode(kSource));
+  ASSERT_TRUE(g.estimate.has_signal);
+  EXPECT_NEAR(g.estimate.position.x, kSource.x, 0.75);
+  EXPECT_NEAR(g.estimate.position.y, kSource.y, 0.75);
+  // One position per node: the probability near the detector is the mass of its node and
+  // its four neighbours.
+  const SourcePosterior& post = *w->SharedPosterior(s->state());
+  const Area area = Area::Empty(10, 10);
+  const Cell here = NearestNode(kSource);
+  double near = 0.0;
+  for (const Cell c : {here, Cell{here.x + 1, here.y}, Cell{here.x - 1, here.y},
+                       Cell{here.x, here.y + 1}, Cell{here.x, here.y - 1}}) {
+    near += post.NodeMass()[static_cast<size_t>(area.Index(c))];
+  }
+  EXPECT_NEAR(g.source_probability, near, 1e-9);
+  // The sigmas never claim more than a node-sized grid can tell.
+  EXPECT_GE(g.estimate.sigma_x, 1.0 / std::sqrt(12.0) - 1e-12);
+  // No candidate grid of its own: the session holds the state and the one posterior.
+  EXPECT_LE(s->MemoryBytes(), 64 << 10);
+  EXPECT_LE(s->MemoryBytes() - w->MemoryBytes(), 16 << 10);
+}
+
+TEST(SearchSessionTest, ASharedPosteriorFarFromTheSourceDoesNotStop) {
+  auto s = *SearchSession::Create(Area::Empty(10, 10), std::make_unique<PosteriorWalker>(),
+                                  At(kStart, 3));
+  const Guidance g = Play(*s, {kStart, {9.1, 9.2}, 300.0, 3}, 3);
+  EXPECT_EQ(g.end, SearchEnd::kStepLimit);
+  EXPECT_LT(g.source_probability, 0.5);
 }
 
 }  // namespace
