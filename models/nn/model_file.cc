@@ -34,6 +34,7 @@ void WriteModelHeader(const NetworkSpec& spec, ByteWriter* out) {
   if (window) {
     w.U32(static_cast<std::uint32_t>(spec.view));
     w.U32(spec.window_cell);
+    w.U32(spec.move_features);
   }
 }
 
@@ -84,13 +85,15 @@ absl::StatusOr<QNetwork> ParseModel(std::string_view bytes, const std::string& n
   if (!r.U32(&actions)) return bad("truncated architecture");
   spec.num_actions = static_cast<int>(actions);
   if (version >= 2) {
-    std::uint32_t view = 0, cell = 0;
-    if (!r.U32(&view) || !r.U32(&cell)) return bad("truncated architecture");
-    if (view > static_cast<std::uint32_t>(InputView::kDetectorWindow) || cell > 16) {
+    std::uint32_t view = 0, cell = 0, features = 0;
+    if (!r.U32(&view) || !r.U32(&cell) || !r.U32(&features)) return bad("truncated architecture");
+    if (view > static_cast<std::uint32_t>(InputView::kDetectorWindow) || cell > 16 ||
+        features > 16) {
       return bad("bad architecture: unknown input view");
     }
     spec.view = static_cast<InputView>(view);
     spec.window_cell = static_cast<int>(cell);
+    spec.move_features = static_cast<int>(features);
   }
   // Everything is checked against the spec and the file's length before the network is
   // built, so that a header cannot make this allocate what the file does not hold.

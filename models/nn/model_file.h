@@ -6,7 +6,7 @@
 //   u32 #convs, then per conv: u32 filters, u32 activation, u32 pool
 //   u32 #dense, then per dense: u32 units, u32 activation
 //   u32 num_actions
-//   version 2 only: u32 input view (NetworkSpec::InputView), u32 window cell
+//   version 2 only: u32 input view (NetworkSpec::InputView), u32 window cell, u32 move features
 //   u64 #params, then that many little-endian float32 parameters
 //   u64 Checksum64 (binary_io.h) of every byte before it
 #ifndef RADSEARCH_MODELS_NN_MODEL_FILE_H_

@@ -51,7 +51,7 @@ void ForEachLayer(const NetworkSpec& spec, Visit visit) {
 std::int64_t NetworkSpec::ParamCount() const {
   std::int64_t total = 0;
   ForEachLayer(*this, [&total](std::int64_t, std::int64_t params) { total += params; });
-  return total;
+  return total + move_features;
 }
 
 std::int64_t NetworkSpec::LargestLayerOutput() const {
@@ -95,8 +95,13 @@ absl::Status NetworkSpec::Validate() const {
     if (window_cell < 1 || window_cell > 16) {
       return absl::InvalidArgumentError("a detector window's cell must be 1..16 nodes");
     }
+    if (move_features < 0 || move_features > 1) {
+      return absl::InvalidArgumentError("a detector window takes 0 or 1 move features");
+    }
   } else if (view != InputView::kWholeArea) {
     return absl::InvalidArgumentError("unknown input view");
+  } else if (move_features != 0) {
+    return absl::InvalidArgumentError("only a detector window takes move features");
   }
   if (const std::int64_t n = ParamCount(); n > kMaxParams) {
     return absl::InvalidArgumentError(
@@ -118,6 +123,7 @@ std::string NetworkSpec::ToString() const {
   }
   for (const DenseSpec& d : dense) absl::StrAppend(&s, " d", d.units, ActivationCode(d.activation));
   absl::StrAppend(&s, " d", num_actions);
+  if (move_features > 0) absl::StrAppend(&s, " +f", move_features);
   return s;
 }
 

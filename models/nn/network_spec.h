@@ -49,6 +49,10 @@ struct NetworkSpec {
   int num_actions = 4;  // Final linear layer.
   InputView view = InputView::kWholeArea;
   int window_cell = 4;  // kDetectorWindow: nodes per side of a coarse cell (1..16).
+  // kDetectorWindow: 0, or 1 for a learned weight on each move's change of the posterior-
+  // expected path length to the source (DqnPolicy::MoveFeatures), added to the move's score.
+  // It is the last parameter; QNetwork::Forward leaves it to the caller (MoveFeatureWeight).
+  int move_features = 0;
   // kDetectorWindow: the largest area side it searches (sim's Area::kMaxSide).
   static constexpr int kWindowMaxAreaSide = 64;
 

@@ -43,7 +43,8 @@ absl::StatusOr<QNetwork> QNetwork::Create(const NetworkSpec& spec) {
     arch->offsets.push_back(total);
     total += layer->param_count();
   }
-  return QNetwork(std::make_shared<const NetworkSpec>(spec), std::move(arch), total);
+  return QNetwork(std::make_shared<const NetworkSpec>(spec), std::move(arch),
+                  total + spec.move_features);
 }
 
 void QNetwork::Init(std::uint64_t seed) {
@@ -53,6 +54,7 @@ void QNetwork::Init(std::uint64_t seed) {
   for (size_t i = 0; i < arch_->layers.size(); ++i) {
     arch_->layers[i]->Init(params_.data() + arch_->offsets[i], uniform);
   }
+  if (spec_->move_features > 0) params_.back() = kInitialMoveFeatureWeight;
 }
 
 void QNetwork::Prepare(int batch, Workspace* ws) const {

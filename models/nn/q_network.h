@@ -44,7 +44,13 @@ class QNetwork {
   nn::FloatVector& params() { return params_; }
   const nn::FloatVector& params() const { return params_; }
 
-  // Glorot-uniform weights and zero biases from a seeded generator.
+  // The weight of the move feature (NetworkSpec::move_features): the last parameter.
+  static constexpr float kInitialMoveFeatureWeight = -2.0f;
+  float MoveFeatureWeight() const { return spec_->move_features > 0 ? params_.back() : 0.0f; }
+
+  // Glorot-uniform weights and zero biases from a seeded generator; a move feature's weight
+  // starts at kInitialMoveFeatureWeight (a move that shortens the expected path by one
+  // gains 2 in score: the plain distance rule).
   void Init(std::uint64_t seed);
 
   // Q-values for `batch` inputs, each input_size() floats in plane order (channel, row,

@@ -4,6 +4,7 @@
 #include "models/policy/bayes_policy.h"
 #include "models/policy/detector_window.h"
 #include "models/sim/search_env.h"
+#include "models/sim/shortest_paths.h"
 
 namespace radsearch {
 
@@ -160,10 +161,44 @@ const float* DqnPolicy::NetworkInput(const SearchState& state) {
   return scratch.input.data();
 }
 
+std::array<float, kNumMoves> DqnPolicy::MoveFeatures(const SearchState& state) {
+  std::array<float, kNumMoves> f = {0, 0, 0, 0};
+  if (!window_posterior_ || network_->spec().move_features == 0) return f;
+  CatchUp(state);
+  const Area& area = state.area();
+  const std::vector<double>& mass = window_posterior_->NodeMass();
+  auto expected = [&](Cell from) {
+    const ShortestPaths paths(area, from);
+    const int far = area.width() * area.height();
+    double e = 0.0;
+    for (int j = 0; j < area.num_nodes(); ++j) {
+      const double m = mass[static_cast<size_t>(j)];
+      if (m <= 0.0) continue;
+      const int d = paths.Distance(area.CellAt(j));
+      e += m * (d == ShortestPaths::kUnreachable ? far : d);
+    }
+    return e;
+  };
+  const Cell here = state.position();
+  const double now = expected(here);
+  for (Move m : kAllMoves) {
+    const Cell n = Neighbor(here, m);
+    if (area.IsFree(n)) f[static_cast<int>(m)] = static_cast<float>(expected(n) - now);
+  }
+  return f;
+}
+
 std::array<float, kNumMoves> DqnPolicy::QValues(const SearchState& state) {
   const float* input = NetworkInput(state);
   const float* q = network_->Forward(input, 1, &ScratchFor(network_).ws);
-  return {q[0], q[1], q[2], q[3]};
+  std::array<float, kNumMoves> out = {q[0], q[1], q[2], q[3]};
+  if (network_->spec().move_features > 0) {
+    const std::array<float, kNumMoves> f = MoveFeatures(state);
+    const float w = network_->MoveFeatureWeight();
+    for (int a = 0; a < kNumMoves; ++a)
+      out[static_cast<size_t>(a)] += w * f[static_cast<size_t>(a)];
+  }
+  return out;
 }
 
 std::optional<double> DqnPolicy::LearnedBackground(const SearchState& state) {

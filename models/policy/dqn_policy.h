@@ -72,6 +72,14 @@ class DqnPolicy final : public Policy {
   // when the model keeps a posterior).
   std::array<float, kNumMoves> QValues(const SearchState& state);
 
+  // The move features of a model that takes them (NetworkSpec::move_features), indexed by
+  // Move: E[D(n, s)] - E[D(here, s)] for the node n a move leads to, D the shortest path
+  // around walls to the source's node s, the expectation over the posterior (nodes that n
+  // cannot reach count at the longest path any node has); 0 for a move into a wall. A change
+  // in -1..1 moves: -1 where every unit of mass is one move nearer. Zeros for other models.
+  // Four BFS and four passes over the nodes.
+  std::array<float, kNumMoves> MoveFeatures(const SearchState& state);
+
   // The network input for `state`, as QValues gives it to the network (input_size()
   // floats; valid until the thread's next call).
   const float* NetworkInput(const SearchState& state);

@@ -22,7 +22,8 @@ nlohmann::json SpecToJson(const nn::NetworkSpec& s) {
           {"dense", dense},
           {"num_actions", s.num_actions},
           {"view", s.view == nn::InputView::kDetectorWindow ? "detector_window" : "whole_area"},
-          {"window_cell", s.window_cell}};
+          {"window_cell", s.window_cell},
+          {"move_features", s.move_features}};
 }
 
 nn::NetworkSpec SpecFromJson(const nlohmann::json& j) {
@@ -39,6 +40,7 @@ nn::NetworkSpec SpecFromJson(const nlohmann::json& j) {
     throw std::invalid_argument("network.view must be whole_area or detector_window");
   }
   s.window_cell = j.value("window_cell", s.window_cell);
+  s.move_features = j.value("move_features", s.move_features);
   if (j.contains("convs")) {
     s.convs.clear();
     for (const json& c : j.at("convs")) {

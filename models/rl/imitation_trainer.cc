@@ -127,6 +127,7 @@ nn::NetworkSpec DefaultWindowSpec() {
   s.convs = {{16, nn::Activation::kRelu, true}, {32, nn::Activation::kRelu, true}};
   s.dense = {{64, nn::Activation::kRelu}};
   s.num_actions = kNumMoves;
+  s.move_features = 1;
   return s;
 }
 
@@ -409,6 +410,7 @@ void ImitationTrainer::PlayEpisode(const std::shared_ptr<const nn::QNetwork>& sn
       s.planes[static_cast<size_t>(k)] =
           static_cast<std::uint8_t>(std::lround(std::clamp(input[k], 0.0f, 1.0f) * 255.0f));
     }
+    s.features = student.MoveFeatures(state);
     out->push_back(std::move(s));
     const Move mine = *student.NextMove(state);
     if (mine == *t) ++*agreed;
@@ -502,18 +504,30 @@ double ImitationTrainer::Update(int updates) {
       for (int k = 0; k < size; ++k) dst[k] = s.planes[static_cast<size_t>(k)] * scale;
     }
     const float* q = net_.Forward(input.data(), batch, &ws);
+    const bool features = net_.spec().move_features > 0;
+    const float w = net_.MoveFeatureWeight();
     double loss = 0.0;
+    double dw = 0.0;
     for (int i = 0; i < batch; ++i) {
       const Sample& s = *picked[static_cast<size_t>(i)];
       unsigned char allowed[kNumMoves];
       for (int a = 0; a < kNumMoves; ++a) allowed[a] = (s.allowed >> a) & 1;
       if (!allowed[s.teacher]) allowed[s.teacher] = 1;
+      float scores[kNumMoves];
+      for (int a = 0; a < kNumMoves; ++a) {
+        scores[a] = q[static_cast<size_t>(i) * kNumMoves + a] +
+                    (features ? w * s.features[static_cast<size_t>(a)] : 0.0f);
+      }
       float* d = dq.data() + static_cast<size_t>(i) * kNumMoves;
-      loss += CrossEntropy(q + static_cast<size_t>(i) * kNumMoves, allowed, s.teacher, d);
-      for (int a = 0; a < kNumMoves; ++a) d[a] /= static_cast<float>(batch);
+      loss += CrossEntropy(scores, allowed, s.teacher, d);
+      for (int a = 0; a < kNumMoves; ++a) {
+        d[a] /= static_cast<float>(batch);
+        dw += d[a] * s.features[static_cast<size_t>(a)];
+      }
     }
     std::fill(grads.begin(), grads.end(), 0.0f);
     net_.Backward(dq.data(), &ws, grads.data());
+    if (features) grads.back() = static_cast<float>(dw);
     adam_.Step(net_.params().data(), grads.data());
     total += loss / batch;
     ++progress_.updates;
@@ -565,6 +579,7 @@ absl::Status ImitationTrainer::SaveRound(const std::vector<Sample>& added, int p
     block.Raw(&s.teacher, 1);
     block.Raw(&s.allowed, 1);
     block.Raw(s.planes.data(), s.planes.size());
+    block.Raw(s.features.data(), sizeof(s.features));
   }
   block.U64(nn::Checksum64(block.data()));
   if (absl::Status s = AppendFile(dir + "/data.bin", block.data()); !s.ok()) return s;
@@ -636,7 +651,9 @@ absl::Status ImitationTrainer::Load() {
     b.U32(&magic);
     b.U32(&block_round);
     b.U64(&count);
-    const size_t length = 16 + count * (size + 2);
+    const size_t record = size + 2 + sizeof(Sample::features);
+    if (count > (data->size() - at) / record) break;
+    const size_t length = 16 + count * record;
     if (magic != kDataBlockMagic || at + length + 8 > data->size()) break;
     std::uint64_t sum = 0;
     std::memcpy(&sum, data->data() + at + length, 8);
@@ -648,7 +665,8 @@ absl::Status ImitationTrainer::Load() {
       s.teacher = static_cast<std::uint8_t>(p[0]);
       s.allowed = static_cast<std::uint8_t>(p[1]);
       s.planes.assign(p + 2, p + 2 + size);
-      p += size + 2;
+      std::memcpy(s.features.data(), p + 2 + size, sizeof(s.features));
+      p += record;
     }
     for (Sample& s : added) {
       if (static_cast<std::int64_t>(data_.size()) < config_.max_samples) {

@@ -3,6 +3,7 @@
 #ifndef RADSEARCH_MODELS_RL_IMITATION_TRAINER_H_
 #define RADSEARCH_MODELS_RL_IMITATION_TRAINER_H_
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -47,7 +48,8 @@ class NavigatorScenarios final : public ScenarioGenerator {
 };
 
 // The detector-window network of the shipped navigator: a 16 x 16 window with 4-node cells
-// -> conv 16 + ReLU -> pool -> conv 32 + ReLU -> pool -> dense 64 ReLU -> 4 move scores.
+// -> conv 16 + ReLU -> pool -> conv 32 + ReLU -> pool -> dense 64 ReLU -> 4 move scores, plus
+// a learned weight on each move's change of the expected path length (move_features 1).
 nn::NetworkSpec DefaultWindowSpec();
 
 struct ImitationConfig {
@@ -144,6 +146,7 @@ class ImitationTrainer {
     std::uint8_t teacher = 0;
     std::uint8_t allowed = 0;
     std::vector<std::uint8_t> planes;
+    std::array<float, kNumMoves> features = {0, 0, 0, 0};  // DqnPolicy::MoveFeatures.
   };
   ImitationTrainer(Options options, nn::QNetwork net);
   // Plays episode `index` of the current round with teacher share `beta`, the network's

@@ -56,6 +56,18 @@ TEST_F(ModelFileTest, ADetectorWindowModelRoundTripsAsVersion2) {
   EXPECT_EQ(back->spec().view, InputView::kDetectorWindow);
   EXPECT_EQ(back->spec().window_cell, 4);
   EXPECT_EQ(back->spec().max_area_width(), 64);
+  // With the move feature's weight, the last parameter.
+  NetworkSpec with = WindowSpec();
+  with.move_features = 1;
+  QNetwork f = *QNetwork::Create(with);
+  f.Init(7);
+  EXPECT_EQ(f.param_count(), net.param_count() + 1);
+  EXPECT_EQ(f.MoveFeatureWeight(), QNetwork::kInitialMoveFeatureWeight);
+  f.params().back() = -1.25f;
+  absl::StatusOr<QNetwork> fb = ParseModel(SerializeModel(f), "f.rsqn");
+  ASSERT_TRUE(fb.ok()) << fb.status();
+  EXPECT_EQ(fb->spec().move_features, 1);
+  EXPECT_EQ(fb->MoveFeatureWeight(), -1.25f);
   EXPECT_EQ(SerializeModel(*back), bytes);
   // A whole-area model is still written as version 1, which older releases read.
   EXPECT_EQ(VersionOf(SerializeModel(net_)), 1u);
@@ -67,7 +79,7 @@ TEST_F(ModelFileTest, AVersion2FileWithAnUnknownViewIsRefused) {
   WriteModelHeader(net.spec(), &w);
   std::string header = w.data();
   std::uint32_t view = 7;
-  std::memcpy(header.data() + header.size() - 8, &view, 4);
+  std::memcpy(header.data() + header.size() - 12, &view, 4);  // view, cell, move features
   ByteWriter file;
   file.Raw(header.data(), header.size());
   file.Floats(net.params());

@@ -238,6 +238,44 @@ TEST(DqnPolicyTest, AWindowModelSearchesEveryAreaUpTo64AndKeepsOneSmallPosterior
   }
 }
 
+TEST(DqnPolicyTest, TheMoveFeatureIsTheChangeOfTheExpectedPathAndWeighsInTheScores) {
+  nn::NetworkSpec spec = WindowNetwork(1)->spec();
+  spec.move_features = 1;
+  nn::QNetwork net = *nn::QNetwork::Create(spec);
+  net.Init(6);
+  const auto shared = std::make_shared<const nn::QNetwork>(net);
+  nn::NetworkSpec plain_spec = spec;
+  plain_spec.move_features = 0;
+  nn::QNetwork plain_net = *nn::QNetwork::Create(plain_spec);
+  std::copy(net.params().begin(), net.params().end() - 1, plain_net.params().begin());
+  // A wall row with a gap on the right: the mass behind it is nearer by the right.
+  const Area area = *Area::FromLayoutText(
+      "......\n"
+      "......\n"
+      "#####.\n"
+      "......\n");
+  DqnPolicy with(shared), without(std::make_shared<const nn::QNetwork>(plain_net));
+  ASSERT_TRUE(with.Reset(area, StartAt({2, 0})).ok());
+  ASSERT_TRUE(without.Reset(area, StartAt({2, 0})).ok());
+  SearchState s(area);
+  ASSERT_TRUE(s.Observe({{2, 0}, 25, 1}).ok());
+  const std::array<float, kNumMoves> f = with.MoveFeatures(s);
+  EXPECT_EQ(f[static_cast<int>(Move::kDown)], 0.0f);  // Off the area.
+  EXPECT_LT(f[static_cast<int>(Move::kRight)], 0.0f);
+  EXPECT_GT(f[static_cast<int>(Move::kLeft)], 0.0f);
+  EXPECT_GT(f[static_cast<int>(Move::kRight)], -1.0f - 1e-6f);
+  const std::array<float, kNumMoves> q = with.QValues(s);
+  const std::array<float, kNumMoves> base = without.QValues(s);
+  for (int a = 0; a < kNumMoves; ++a) {
+    EXPECT_NEAR(q[static_cast<size_t>(a)],
+                base[static_cast<size_t>(a)] +
+                    nn::QNetwork::kInitialMoveFeatureWeight * f[static_cast<size_t>(a)],
+                1e-5);
+  }
+  // A model without the feature has none.
+  EXPECT_EQ(without.MoveFeatures(s), (std::array<float, kNumMoves>{0, 0, 0, 0}));
+}
+
 TEST(DqnPolicyTest, AWindowModelLearnsABackgroundToldOnlyRoughly) {
   const Area area = Area::Empty(12, 12);
   DqnPolicy p(WindowNetwork(5));

@@ -102,8 +102,9 @@ class WindowFineTuneTest : public ::testing::Test {
     FineTuneOptions o;
     o.store_dir = dir_.str() + "/store";
     if (ModelStore(o.store_dir).List().empty()) {
-      ImitationConfig c;
-      nn::QNetwork net = *nn::QNetwork::Create(c.network);
+      nn::NetworkSpec spec = ImitationConfig().network;
+      spec.move_features = 0;  // Untrained and without the path term: it wanders.
+      nn::QNetwork net = *nn::QNetwork::Create(spec);
       net.Init(2);
       EXPECT_TRUE(ModelStore(o.store_dir).Publish("nav", net, nlohmann::json::object()).ok());
     }
