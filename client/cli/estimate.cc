@@ -20,7 +20,10 @@
 #include "models/estimate/source_plane.h"
 #include "models/eval/search_json.h"
 #include "models/eval/text_map.h"
+#include "models/policy/dqn_policy.h"
 #include "models/policy/policy_registry.h"
+#include "models/session/search_session.h"
+#include "models/store/model_store.h"
 
 namespace radsearch::client {
 namespace {
@@ -35,13 +38,34 @@ struct EstimateFlags {
   bool json = false;
 };
 
+// The posterior a survey's session kept: bayes's (no model), a whole-area model's source
+// plane, or a detector-window model's, which the session also took its estimate from.
+enum class SurveyPosterior { kBayes, kSourcePlane, kWindow };
+
+// Which one the model a log is pinned to kept, read from the shipped store (a model not found
+// there is taken as a whole-area one, as every model before the detector window was).
+SurveyPosterior PosteriorOf(const std::optional<PinnedModel>& pinned) {
+  if (!pinned) return SurveyPosterior::kBayes;
+  const ModelStore store(PretrainedStoreDir());
+  absl::StatusOr<ModelVersion> v = store.Find(pinned->model, pinned->version);
+  absl::StatusOr<nn::QNetwork> net = v.ok() ? store.Load(*v) : v.status();
+  return net.ok() && net->spec().view == nn::InputView::kDetectorWindow
+             ? SurveyPosterior::kWindow
+             : SurveyPosterior::kSourcePlane;
+}
+
 // The background a session told `background_cps` to within `uncertainty` learns from `walk`,
-// as the planner gives it to its estimates (Policy::LearnedBackground): from the source
-// plane's posterior where a model ran the survey (dqn; `ran_model`), else from bayes's.
+// as the planner gives it to its estimates (Policy::LearnedBackground): from the posterior the
+// survey's navigator kept (the weights do not change it).
 absl::StatusOr<double> LearnedBackground(const Area& area, const SearchState& walk,
                                          double background_cps, double uncertainty,
-                                         const std::vector<double>& range, bool ran_model) {
-  if (ran_model) {  // The plane's posterior does not depend on the network's weights.
+                                         const std::vector<double>& range, SurveyPosterior kind) {
+  if (kind == SurveyPosterior::kWindow) {
+    SourcePosterior posterior(area, DqnPolicy::WindowPosterior(background_cps, uncertainty));
+    for (const Measurement& m : walk.history()) posterior.Observe(m);
+    return posterior.BackgroundMean();
+  }
+  if (kind == SurveyPosterior::kSourcePlane) {
     SourcePlane plane;
     plane.Reset(area, background_cps, uncertainty);
     plane.CatchUp(walk);
@@ -104,13 +128,21 @@ int Estimate(const EstimateFlags& f, bool background_given, bool uncertainty_giv
     o.max_intensity_cps = range[1];
   }
   o.background_cps = told;
+  const SurveyPosterior kind = PosteriorOf(record->pinned);
   if (uncertainty > 0.0) {
-    absl::StatusOr<double> learned = LearnedBackground(*area, record->walk, told, uncertainty,
-                                                       range, record->pinned.has_value());
+    absl::StatusOr<double> learned =
+        LearnedBackground(*area, record->walk, told, uncertainty, range, kind);
     if (!learned.ok()) return Fail(learned.status());
     o.background_cps = *learned;
   }
-  const RunningEstimate running = EstimateRunning(CandidateGrid(*area), record->walk, o);
+  RunningEstimate running;
+  if (kind == SurveyPosterior::kWindow) {
+    SourcePosterior posterior(*area, DqnPolicy::WindowPosterior(told, uncertainty));
+    for (const Measurement& m : record->walk.history()) posterior.Observe(m);
+    running = EstimateFromPosterior(posterior, record->walk.position(), o);
+  } else {
+    running = EstimateRunning(CandidateGrid(*area), record->walk, o);
+  }
   absl::StatusOr<SourceEstimate> e = RefineEstimate(*area, record->walk.history(), o, &running);
   if (!e.ok()) return Fail(e.status());
   const int count = record->walk.steps() + 1;

@@ -74,7 +74,10 @@ Command AddFinetuneCommand(CLI::App& tool) {
       ->add_option("--layout", f->layouts,
                    LayoutHelp("a wall layout to fine-tune on (repeat for several)"))
       ->required();
-  finetune->add_option("--episodes", f->episodes, "training episodes; 0 = the trainer's 6000")
+  finetune
+      ->add_option("--episodes", f->episodes,
+                   "training episodes (searches played, for a detector-window base such as "
+                   "dqn-sites); 0 = the trainer's default: 6000, or 160 searches")
       ->capture_default_str()
       ->check(NonNegative());
   AddSeedOption(*finetune, &f->seed, "training seed; 0 = the recipe's")->capture_default_str();

@@ -291,12 +291,12 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
     std::error_code ec;
     std::filesystem::remove_all(o_.out_dir + "/trap2-finetune", ec);
     std::filesystem::create_directories(store, ec);
-    std::filesystem::copy(PretrainedStoreDir() + "/" + kDefaultModelName,
-                          store + "/" + kDefaultModelName, std::filesystem::copy_options::recursive,
+    std::filesystem::copy(PretrainedStoreDir() + "/" + kPaperModelName,
+                          store + "/" + kPaperModelName, std::filesystem::copy_options::recursive,
                           ec);
     rl::FineTuneOptions fo;
     fo.store_dir = store;
-    fo.base_model = kDefaultModelName;
+    fo.base_model = kPaperModelName;
     fo.layouts = {*trap2};
     fo.episodes = o_.quick ? 200 : 6000;
     finetune_episodes = fo.episodes;
@@ -314,7 +314,7 @@ absl::StatusOr<Section> Runner::Trap(bool second) {
     po.network = std::make_shared<const nn::QNetwork>(*std::move(net));
     navs.push_back({"dqn-finetuned", po});
     extra = absl::StrFormat(
-        "The fine-tuned model: %lld episodes from the shipped model (recipe "
+        "The fine-tuned model: %lld episodes from the shipped paper model dqn-10x10 (recipe "
         "`models/rl/configs/finetune-trap2.json`, seed %llu), %.0f s on this machine including "
         "its evaluation. It is not kept (the run folder `trap2-finetune/` is removed).\n\n",
         static_cast<long long>(fo.episodes),

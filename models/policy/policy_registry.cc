@@ -42,7 +42,9 @@ PolicyRegistry MakeBuiltins() {
                }
                return std::unique_ptr<Policy>(std::make_unique<BayesPolicy>(bo));
              });
-  r.Register({"dqn", "the learned double-Q-network navigator (the paper's QL)",
+  r.Register({"dqn",
+              "the learned navigator: dqn-sites (any area up to 64 x 64, learned from bayes), or "
+              "the paper's QL network dqn-10x10 by model name",
               /*evaluation_only=*/false, /*uses_model=*/true, /*takes_intensity_range=*/false,
               /*learns_background=*/true, DqnPolicy::Settings()},
              [](const PolicyOptions& o) -> absl::StatusOr<std::unique_ptr<Policy>> {

@@ -32,8 +32,11 @@ struct PolicyOptions {
   std::string model_path;
 };
 
-// The shipped model store (models/pretrained) and its default model.
-inline constexpr char kDefaultModelName[] = "dqn-10x10";
+// The shipped model store (models/pretrained) and its default model: the detector-window
+// navigator of any area up to 64 x 64 (docs/navigator.md). The paper's whole-area network,
+// which searches areas of at most 10 x 10, ships beside it as kPaperModelName.
+inline constexpr char kDefaultModelName[] = "dqn-sites";
+inline constexpr char kPaperModelName[] = "dqn-10x10";
 std::string PretrainedStoreDir();
 absl::StatusOr<nn::QNetwork> LoadDefaultModel();
 // A model file (.rsqn) or a store version folder (<store>/<name>/<version>).

@@ -215,6 +215,36 @@ absl::StatusOr<Trained> TrainByImitation(const FineTuneOptions& o, const nn::QNe
 
 }  // namespace
 
+absl::StatusOr<std::int64_t> FineTuneCheckpointEpisode(const std::string& work_dir) {
+  absl::StatusOr<std::int64_t> at = CheckpointEpisode(work_dir);
+  if (at.ok() || absl::IsNotFound(at.status())) return at;
+  absl::StatusOr<std::int64_t> imitation = ImitationCheckpointEpisodes(work_dir);
+  return imitation.ok() ? imitation : at;
+}
+
+absl::StatusOr<ImitationConfig> WindowFineTuneRecipeFromFile(const std::string& path) {
+  absl::StatusOr<std::string> text = nn::ReadFile(path);
+  if (!text.ok()) return text.status();
+  nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return absl::InvalidArgumentError(absl::StrCat(path, ": not a JSON object"));
+  if (j.contains("scenarios") && j["scenarios"].is_object() && j["scenarios"].contains("layouts")) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": a fine-tuning recipe has no scenarios.layouts (each job brings its own)"));
+  }
+  // Validated with a stand-in layout, which is then dropped.
+  j["scenarios"]["layouts"] = nlohmann::json::array({Area::Empty(10, 10).ToLayoutText()});
+  absl::StatusOr<ImitationConfig> c = ImitationConfig::FromJson(j);
+  if (!c.ok()) return absl::InvalidArgumentError(absl::StrCat(path, ": ", c.status().message()));
+  c->scenarios.layouts.clear();
+  return c;
+}
+
+absl::StatusOr<nn::InputView> BaseView(const FineTuneOptions& options) {
+  absl::StatusOr<Base> base = LoadBase(options);
+  if (!base.ok()) return base.status();
+  return base->network.spec().view;
+}
+
 absl::Status ValidateFineTune(const FineTuneOptions& options) {
   absl::StatusOr<Base> base = LoadBase(options);
   if (!base.ok()) return base.status();

@@ -84,6 +84,17 @@ struct FineTuneResult {
 // publishes once: where the store holds a version of job_id already, that one is the result.
 absl::StatusOr<FineTuneResult> FineTune(const FineTuneOptions& options);
 
+// The episodes a fine-tune in `work_dir` had done at its checkpoint (a double-DQN or an
+// imitation one): NOT_FOUND without one, DATA_LOSS for one that is corrupt.
+absl::StatusOr<std::int64_t> FineTuneCheckpointEpisode(const std::string& work_dir);
+
+// The recipe of detector-window bases from an imitation config JSON file (radsearch-train
+// --imitation --config format) without scenario layouts: each job brings its own.
+absl::StatusOr<ImitationConfig> WindowFineTuneRecipeFromFile(const std::string& path);
+
+// The input view of the options' base model (NOT_FOUND / DATA_LOSS as FineTune).
+absl::StatusOr<nn::InputView> BaseView(const FineTuneOptions& options);
+
 // Checks what FineTune would refuse, without training.
 absl::Status ValidateFineTune(const FineTuneOptions& options);
 

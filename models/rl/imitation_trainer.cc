@@ -604,6 +604,26 @@ absl::Status ImitationTrainer::SaveRound(const std::vector<Sample>& added, int p
   return nn::SaveModel(net_, dir + "/last.rsqn");
 }
 
+absl::StatusOr<std::int64_t> ImitationCheckpointEpisodes(const std::string& out_dir) {
+  absl::StatusOr<std::string> bytes = nn::ReadFile(out_dir + "/checkpoint.bin");
+  if (!bytes.ok()) return absl::NotFoundError(absl::StrCat("no checkpoint in ", out_dir));
+  std::uint64_t checksum = 0;
+  if (bytes->size() < 32 || bytes->compare(0, 4, std::string(kCheckpointMagic, 4)) != 0) {
+    return absl::DataLossError(absl::StrCat(out_dir, "/checkpoint.bin is not an imitation one"));
+  }
+  std::memcpy(&checksum, bytes->data() + bytes->size() - 8, 8);
+  if (checksum != nn::Checksum64(std::string_view(*bytes).substr(0, bytes->size() - 8))) {
+    return absl::DataLossError(absl::StrCat(out_dir, "/checkpoint.bin is corrupt"));
+  }
+  nn::ByteReader r(std::string_view(*bytes).substr(4));
+  std::uint32_t version = 0, round = 0;
+  std::uint64_t episodes = 0;
+  if (!r.U32(&version) || version != kCheckpointVersion || !r.U32(&round) || !r.U64(&episodes)) {
+    return absl::DataLossError(absl::StrCat(out_dir, "/checkpoint.bin is corrupt"));
+  }
+  return static_cast<std::int64_t>(episodes);
+}
+
 absl::Status ImitationTrainer::Load() {
   const std::string& dir = options_.out_dir;
   absl::StatusOr<std::string> bytes = nn::ReadFile(dir + "/checkpoint.bin");

@@ -111,6 +111,10 @@ struct ImitationProgress {
   bool done = false;
 };
 
+// The searches played by the run in `out_dir` at its checkpoint: where a resumed run goes on.
+// NOT_FOUND without one, DATA_LOSS for one that is corrupt or not an imitation checkpoint.
+absl::StatusOr<std::int64_t> ImitationCheckpointEpisodes(const std::string& out_dir);
+
 // Files in out_dir: config.json, curve.csv (a row per round), data.bin (the states, a
 // block per round), checkpoint.bin (weights, optimiser, round), last.rsqn, best.rsqn.
 // A resumed run (options.resume) reads them and goes on from the round after the last

@@ -25,6 +25,7 @@ namespace radsearch {
 // shares its posterior (Policy::SharesPosterior): the estimate, the probability near the
 // detector and the learned background are then read from that posterior (EstimateFromPosterior),
 // and the session keeps no estimate state of its own.
+// Its stopping rule is the one below with that estimate and probability.
 //
 // The stopping rule: a search has reached the source when its running estimate puts at
 // least kDefaultStopProbability (SearchSessionOptions::stop_probability) on the source lying

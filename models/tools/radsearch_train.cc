@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "absl/strings/ascii.h"
@@ -17,6 +18,7 @@
 #include "models/estimate/source_plane.h"
 #include "models/eval/evaluator.h"
 #include "models/eval/machine.h"
+#include "models/experiments/svg_plot.h"
 #include "models/nn/binary_io.h"
 #include "models/nn/model_file.h"
 #include "models/policy/policy_registry.h"
@@ -286,6 +288,40 @@ absl::Status WriteCommand(const std::string& out, int argc, char** argv) {
   return nn::WriteFileAtomic(out + "/command.txt", line + "\n");
 }
 
+// The learning curves of an imitation run from its curve.csv: curve.svg (the validation search
+// time of the network and of bayes per round) and curve-agreement.svg (the share of the round's
+// states where the network chose the teacher's move, before the round's updates).
+absl::Status PlotImitationCurves(const std::string& run) {
+  std::ifstream in(run + "/curve.csv");
+  if (!in) return absl::NotFoundError(absl::StrCat("no curve.csv in ", run));
+  std::string line;
+  std::getline(in, line);  // The header.
+  experiments::Series net("network"), teacher("bayes (the teacher)"), agree("agreement");
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::atof(cell.c_str()));
+    if (v.size() < 11) continue;
+    net.x.push_back(v[0]);
+    net.y.push_back(v[7]);
+    teacher.x.push_back(v[0]);
+    teacher.y.push_back(v[9]);
+    agree.x.push_back(v[0]);
+    agree.y.push_back(100 * v[6]);
+  }
+  experiments::LinePlot time("Validation searches: mean search time (failures at the limit)",
+                             "round", "moves");
+  time.series = {net, teacher};
+  experiments::LinePlot agreement("States where the network picks the teacher's move", "round", "%",
+                                  false, 0.0, 100.0);
+  agreement.series = {agree};
+  if (absl::Status s = nn::WriteFileAtomic(run + "/curve.svg", experiments::RenderLinePlot(time));
+      !s.ok()) {
+    return s;
+  }
+  return nn::WriteFileAtomic(run + "/curve-agreement.svg", experiments::RenderLinePlot(agreement));
+}
+
 // --imitation: a detector-window navigator learns from bayes (rl::ImitationTrainer).
 int TrainImitation(const std::string& config_path, const std::string& out, bool resume,
                    const std::string& base, std::optional<std::uint64_t> seed, int threads,
@@ -346,6 +382,7 @@ int TrainImitation(const std::string& config_path, const std::string& out, bool 
       !w.ok()) {
     return fail(w);
   }
+  if (absl::Status w = PlotImitationCurves(out); !w.ok()) return fail(w);
   return 0;
 }
 
@@ -374,6 +411,10 @@ int Main(int argc, char** argv) {
                  "Start from this model file (fine-tuning) instead of random weights; a config "
                  "without a \"network\" key takes the base's architecture");
   app.add_flag("--resume", resume, "Continue from --out/checkpoint.bin (the replay is refilled)");
+  std::string plot;
+  app.add_option("--plot", plot,
+                 "Draw an imitation run's learning curves (curve.svg, curve-agreement.svg) from "
+                 "its curve.csv and exit");
   bool imitation = false;
   app.add_flag("--imitation", imitation,
                "Train a detector-window navigator (any area up to 64 x 64) by imitation of "
@@ -397,6 +438,13 @@ int Main(int argc, char** argv) {
   if (std::optional<int> done = ParseCommandLine(app, argc, argv, "radsearch-train")) return *done;
   if (benchmark) return Benchmark(bench_seconds, threads > 0 ? threads : 2);
   if (!publish.empty()) return Publish(publish, store, model_name, publish_searches);
+  if (!plot.empty()) {
+    if (absl::Status s = PlotImitationCurves(plot); !s.ok()) {
+      std::fprintf(stderr, "radsearch-train: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
+    return 0;
+  }
   if (out.empty()) {
     std::fprintf(stderr, "radsearch-train: --out is required (see --help)\n");
     return 2;

@@ -46,7 +46,8 @@ absl::StatusOr<v1::FineTuneRequest> CheckedRequest(const v1::FineTuneRequest& re
   if (request.episodes() < 0 || request.episodes() > max_episodes) {
     return absl::InvalidArgumentError(absl::StrCat(
         "episodes must be in 1..", max_episodes,
-        " (this trainer's --max-episodes; 0 = ", kDefaultEpisodes, "), got ", request.episodes()));
+        " (this trainer's --max-episodes; 0 = ", kDefaultEpisodes, ", or ", kDefaultWindowEpisodes,
+        " searches for a detector-window base), got ", request.episodes()));
   }
   if (request.base_version() < 0) {
     return absl::InvalidArgumentError(
@@ -54,12 +55,17 @@ absl::StatusOr<v1::FineTuneRequest> CheckedRequest(const v1::FineTuneRequest& re
   }
   v1::FineTuneRequest r = request;
   if (r.base_model().empty()) r.set_base_model(options.default_model);
-  if (r.episodes() == 0) r.set_episodes(kDefaultEpisodes);
   rl::FineTuneOptions fo;
   fo.store_dir = options.store_dir;
   fo.base_model = r.base_model();
   fo.base_version = r.base_version();
   fo.layouts = *layouts;
+  if (r.episodes() == 0) {
+    absl::StatusOr<nn::InputView> view = rl::BaseView(fo);
+    if (!view.ok()) return view.status();
+    r.set_episodes(*view == nn::InputView::kDetectorWindow ? kDefaultWindowEpisodes
+                                                           : kDefaultEpisodes);
+  }
   fo.episodes = r.episodes();
   fo.output_model = r.output_model();
   if (absl::Status s = rl::ValidateFineTune(fo); !s.ok()) return s;
@@ -123,6 +129,7 @@ rl::FineTuneOptions TrainingOptions(const v1::Job& job, const JobOptions& option
   fo.published_by = job.owner();
   fo.publisher_role = job.owner_role();
   fo.recipe = options.recipe;
+  fo.window_recipe = options.window_recipe;
   fo.threads = options.threads;
   fo.eval_searches = options.eval_searches;
   return fo;

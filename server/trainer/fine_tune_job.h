@@ -21,8 +21,9 @@
 
 namespace radsearch::trainer {
 
-inline constexpr std::int64_t kDefaultEpisodes = 6000;  // A request's 0.
-inline constexpr int kDefaultPageSize = 100;            // ListJobs' 0.
+inline constexpr std::int64_t kDefaultEpisodes = 6000;       // A request's 0 ...
+inline constexpr std::int64_t kDefaultWindowEpisodes = 160;  // ... for a detector-window base.
+inline constexpr int kDefaultPageSize = 100;                 // ListJobs' 0.
 inline constexpr int kMaxPageSize = 1000;
 inline constexpr size_t kMaxPageBytes = 1 << 20;  // A ListJobs page holds about this much.
 inline constexpr char kTrainDir[] = "train";      // <jobs>/<id>/train: checkpoints and curves.
@@ -32,15 +33,16 @@ struct JobOptions {
   std::string jobs_dir;   // Journal and training files; empty = <store_dir>/.jobs.
   std::string default_model = kDefaultModelName;  // Base when a request names none.
   // Quotas; past them, RESOURCE_EXHAUSTED (or INVALID_ARGUMENT for a job too large).
-  int max_queued = 64;                 // Queued jobs at most, of everyone.
-  int max_jobs_per_identity = 4;       // Queued and running jobs of one identity.
-  std::int64_t max_episodes = 200000;  // Episodes of one job (about 50 min here).
-  int max_layouts = 64;                // Layouts of one job.
-  int keep_ended_jobs = 1000;          // Records of ended jobs kept; older ones go.
-  int keep_tagged_versions = 16;       // Per model: fine-tuned versions kept.
-  int threads = 2;                     // Learner threads of a running job.
-  rl::TrainConfig recipe = rl::FineTuneRecipe();
-  int eval_searches = 100;        // Per layout, base vs tuned.
+  int max_queued = 64;                            // Queued jobs at most, of everyone.
+  int max_jobs_per_identity = 4;                  // Queued and running jobs of one identity.
+  std::int64_t max_episodes = 200000;             // Episodes of one job (about 50 min here).
+  int max_layouts = 64;                           // Layouts of one job.
+  int keep_ended_jobs = 1000;                     // Records of ended jobs kept; older ones go.
+  int keep_tagged_versions = 16;                  // Per model: fine-tuned versions kept.
+  int threads = 2;                                // Learner threads of a running job.
+  rl::TrainConfig recipe = rl::FineTuneRecipe();  // Whole-area bases.
+  rl::ImitationConfig window_recipe = rl::WindowFineTuneRecipe();  // Detector-window bases.
+  int eval_searches = 100;                                         // Per layout, base vs tuned.
   double progress_seconds = 1.0;  // How often a running job's progress is updated.
   // Writes a journal file atomically (tests give one that fails, as a full disk would).
   std::function<absl::Status(const std::string& path, std::string_view bytes)> write_file =

@@ -88,7 +88,8 @@ absl::Status JobManager::Recover() {
       if (FoundPublished(options_.store_dir, &e.job)) {
       } else {
         // The checkpoint says where the job resumes: progress reports may have gone further.
-        absl::StatusOr<std::int64_t> at = rl::CheckpointEpisode(JobDir(id) + "/" + kTrainDir);
+        absl::StatusOr<std::int64_t> at =
+            rl::FineTuneCheckpointEpisode(JobDir(id) + "/" + kTrainDir);
         e.resume = at.ok();
         e.job.set_state(v1::JOB_STATE_QUEUED);
         e.job.set_episodes_done(at.ok() ? *at : 0);

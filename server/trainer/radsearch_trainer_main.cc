@@ -80,6 +80,12 @@ int Main(int argc, char** argv) {
                  "without layouts; each request sets the layouts, episodes and seed; default: "
                  "the recipe of models/rl/configs/finetune-trap2.json")
       ->check(CLI::ExistingFile);
+  std::string window_recipe;
+  app.add_option("--window-recipe", window_recipe,
+                 "fine-tuning recipe of detector-window bases (dqn-sites): an imitation config "
+                 "JSON (radsearch-train --imitation --config format) without scenario layouts; "
+                 "default: rl::WindowFineTuneRecipe (docs/navigator.md)")
+      ->check(CLI::ExistingFile);
   if (std::optional<int> done = radsearch::ParseCommandLine(app, argc, argv, "radsearch-trainer")) {
     return *done;
   }
@@ -92,6 +98,15 @@ int Main(int argc, char** argv) {
       return 2;
     }
     options.jobs.recipe = *config;
+  }
+  if (!window_recipe.empty()) {
+    absl::StatusOr<radsearch::rl::ImitationConfig> config =
+        radsearch::rl::WindowFineTuneRecipeFromFile(window_recipe);
+    if (!config.ok()) {
+      spdlog::critical("--window-recipe: {}", config.status().ToString());
+      return 2;
+    }
+    options.jobs.window_recipe = *config;
   }
   using radsearch::trainer::TrainerServer;
   return radsearch::server::ServeUntilSignal<TrainerServer>(

@@ -392,7 +392,7 @@ void SharedJobQueue::WorkerLoop() {
 void SharedJobQueue::Run(const std::string& entry, const std::string& id, bool taken_over) {
   const std::string& me = options_.worker_name;
   const std::string work_dir = options_.jobs.jobs_dir + "/" + id + "/" + kTrainDir;
-  absl::StatusOr<std::int64_t> at = rl::CheckpointEpisode(work_dir);
+  absl::StatusOr<std::int64_t> at = rl::FineTuneCheckpointEpisode(work_dir);
   bool run = false;
   absl::StatusOr<v1::Job> started = Update(id, [&](const Record& record, v1::Job* job) {
     run = false;

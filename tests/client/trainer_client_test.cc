@@ -20,6 +20,7 @@ std::unique_ptr<trainer::TrainerServer> StartTrainer(const std::string& store, i
   o.listen = "127.0.0.1:" + std::to_string(port);
   o.jobs.store_dir = store;
   o.jobs.recipe = testing::TinyRecipe();
+  o.jobs.window_recipe = testing::TinyWindowRecipe();
   o.jobs.threads = 1;
   o.jobs.eval_searches = 3;
   absl::StatusOr<std::unique_ptr<trainer::TrainerServer>> server =

@@ -94,17 +94,19 @@ class PlannerE2E(unittest.TestCase):
         status = health.Check(health_pb2.HealthCheckRequest(service="radsearch.v1.SearchPlanner"))
         self.assertEqual(status.status, health_pb2.HealthCheckResponse.SERVING)
         models = self.registry.ListModels(pb.ListModelsRequest()).models
-        # The shipped store: every version of dqn-10x10, the newest one the default.
+        # The shipped store: dqn-10x10 and dqn-sites, the newest dqn-sites the default.
         self.assertTrue(models)
-        self.assertTrue(all(m.name == "dqn-10x10" for m in models))
-        self.assertEqual([m.is_default for m in models], [False] * (len(models) - 1) + [True])
-        self.assertEqual(models[-1].version, max(m.version for m in models))
+        self.assertEqual({m.name for m in models}, {"dqn-10x10", "dqn-sites"})
+        sites = [m for m in models if m.name == "dqn-sites"]
+        self.assertEqual([m.is_default for m in models if m.name == "dqn-10x10"],
+                         [False] * (len(models) - len(sites)))
+        self.assertEqual([m.is_default for m in sites], [False] * (len(sites) - 1) + [True])
 
     def test_a_whole_search(self):
         rng = random.Random(7)
         source, intensity = (6.3, 7.1), 1000.0
         started = self.start()
-        self.assertEqual(started.model, "dqn-10x10")
+        self.assertEqual(started.model, "dqn-sites")
         pos = (0, 0)
         guidance = None
         for _ in range(100):

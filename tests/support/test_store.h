@@ -10,29 +10,45 @@
 #include <string>
 
 #include "models/policy/policy_registry.h"
+#include "models/rl/fine_tune.h"
 #include "models/rl/train_config.h"
 #include "models/store/model_store.h"
 #include "tests/support/scratch_dir.h"
 
 namespace radsearch::testing {
 
-// Makes `dir` (unless it exists) a store holding the shipped default model (the newest
-// version in models/pretrained, with its metadata) as version 1 of kDefaultModelName, so
-// that tests do not depend on how many versions ship; returns `dir`.
-inline std::string ShippedStoreCopy(const std::string& dir) {
-  if (!std::filesystem::exists(dir)) {
+// Puts into the store `dir` (unless it holds `name` already) the shipped model `name` (the
+// newest version in models/pretrained, with its metadata) as its version 1, so that tests do
+// not depend on how many versions ship; returns `dir`.
+inline std::string ShippedStoreCopy(const std::string& dir,
+                                    const std::string& name = kDefaultModelName) {
+  if (!std::filesystem::exists(std::filesystem::path(dir) / name)) {
     const ModelStore shipped(PretrainedStoreDir());
-    const absl::StatusOr<ModelVersion> newest = shipped.Find(kDefaultModelName);
+    const absl::StatusOr<ModelVersion> newest = shipped.Find(name);
     EXPECT_TRUE(newest.ok()) << newest.status();
     if (!newest.ok()) return dir;
     const absl::StatusOr<nn::QNetwork> net = shipped.Load(*newest);
     EXPECT_TRUE(net.ok()) << net.status();
     if (!net.ok()) return dir;
-    const absl::StatusOr<ModelVersion> v =
-        ModelStore(dir).Publish(kDefaultModelName, *net, newest->metadata);
+    const absl::StatusOr<ModelVersion> v = ModelStore(dir).Publish(name, *net, newest->metadata);
     EXPECT_TRUE(v.ok()) << v.status();
   }
   return dir;
+}
+
+// The imitation fine-tune of detector-window bases, small enough for a test: rounds of 4
+// searches with a few updates, the general share on 8 x 8 open areas, 2 validation searches.
+inline rl::ImitationConfig TinyWindowRecipe() {
+  rl::ImitationConfig c = rl::WindowFineTuneRecipe();
+  c.seed = 3;
+  c.episodes_per_round = 4;
+  c.updates_per_round = 10;
+  c.batch_size = 16;
+  c.validation_searches = 2;
+  c.scenarios.sizes = {8};
+  c.scenarios.families = {"open"};
+  c.threads = 1;
+  return c;
 }
 
 // A fine-tune that runs in a second or two: a few dozen episodes with small buffers and

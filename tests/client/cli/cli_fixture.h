@@ -60,6 +60,7 @@ class RadsearchCliTest : public ::testing::Test {
     to.listen = "127.0.0.1:0";
     to.jobs.store_dir = store_;
     to.jobs.recipe = testing::TinyRecipe();
+    to.jobs.window_recipe = testing::TinyWindowRecipe();
     to.jobs.threads = 1;
     to.jobs.eval_searches = 3;
     to.tls = tls;

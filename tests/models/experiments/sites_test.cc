@@ -17,14 +17,14 @@ TEST(SitesTest, AQuickRunMeasuresEveryFamilyAndTheGoals) {
   absl::StatusOr<SitesReport> r = RunSites(o);
   ASSERT_TRUE(r.ok()) << r.status();
   const std::string& csv = r->files.at("sites.csv");
-  // Header, bayes and oracle on 4 families, the scenes (bayes, oracle), 3 strong rows: the
-  // shipped dqn model takes only 10 x 10 areas and has no row.
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 2 + 2 + 3) << csv;
-  EXPECT_EQ(csv.find(",dqn,"), std::string::npos);
+  // Header, bayes, dqn and oracle on 4 families, the scenes (each of them), 3 strong rows
+  // each: the shipped dqn model searches every area up to 64 x 64.
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 3 + 3 + 3) << csv;
+  EXPECT_NE(csv.find("floor,20,dqn,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("floor,20,bayes,1,3,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("rad-a2c,20,oracle,"), std::string::npos) << csv;
   EXPECT_NE(r->markdown.find("| floor | 20 |"), std::string::npos);
-  EXPECT_NE(r->markdown.find("n/a"), std::string::npos);  // dqn's cells.
+  EXPECT_EQ(r->markdown.find("n/a"), std::string::npos);  // Every navigator searched.
   for (const char* plot : {"sites-open.svg", "sites-obstacles.svg", "sites-floor.svg",
                            "sites-warehouse.svg", "sites-failures.svg"}) {
     EXPECT_NE(r->files.at(plot).find("<svg"), std::string::npos) << plot;

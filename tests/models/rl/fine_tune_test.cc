@@ -14,8 +14,8 @@ class FineTuneTest : public ::testing::Test {
  protected:
   FineTuneOptions Options() {
     FineTuneOptions o;
-    o.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store");
-    o.base_model = kDefaultModelName;
+    o.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store", kPaperModelName);
+    o.base_model = kPaperModelName;
     o.layouts = {OneWallArea()};
     o.episodes = 40;
     o.work_dir = dir_.str() + "/work";
@@ -32,15 +32,16 @@ TEST_F(FineTuneTest, PublishesATaggedVersionWithItsEvaluation) {
   const FineTuneOptions o = Options();
   absl::StatusOr<FineTuneResult> r = FineTune(o);
   ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_EQ(r->published.name, kDefaultModelName);
+  EXPECT_EQ(r->published.name, kPaperModelName);
   EXPECT_EQ(r->published.version, 2);
   const nlohmann::json& m = r->published.metadata;
-  EXPECT_EQ(m["base"]["name"], kDefaultModelName);
+  EXPECT_EQ(m["base"]["name"], kPaperModelName);
   EXPECT_EQ(m["base"]["version"], 1);
   EXPECT_EQ(m["layout_hashes"][0], OneWallArea().Hash());
   EXPECT_EQ(m["job_id"], "job-test");
   EXPECT_EQ(m["training"]["episodes"], 40);
   ASSERT_EQ(m["evaluation"].size(), 2u);  // The submitted layout, then the empty area.
+  EXPECT_TRUE(m["evaluation"][0].contains("bayes"));
   EXPECT_EQ(m["evaluation"][0]["hash"], OneWallArea().Hash());
   EXPECT_TRUE(m["evaluation"][0].contains("base"));
   EXPECT_TRUE(m["evaluation"][0].contains("tuned"));

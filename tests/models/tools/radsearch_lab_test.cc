@@ -204,12 +204,12 @@ TEST(RadsearchLabTest, DqnUsesTheShippedModelByDefault) {
   // The default is the newest shipped version.
   int newest = 0;
   for (const auto& e :
-       std::filesystem::directory_iterator(std::string(RADSEARCH_PRETRAINED_DIR) + "/dqn-10x10")) {
+       std::filesystem::directory_iterator(std::string(RADSEARCH_PRETRAINED_DIR) + "/dqn-sites")) {
     newest = std::max(newest, std::atoi(e.path().filename().c_str()));
   }
   const RunResult named = RunLab(std::string("simulate --layout empty --source 6.2,7.1 --intensity "
                                              "3000 --policy dqn --json --model ") +
-                                 RADSEARCH_PRETRAINED_DIR + "/dqn-10x10/" + std::to_string(newest));
+                                 RADSEARCH_PRETRAINED_DIR + "/dqn-sites/" + std::to_string(newest));
   ASSERT_EQ(named.exit_code, 0) << named.out;
   EXPECT_EQ(nlohmann::json::parse(named.out)["path"], j["path"]);
   const RunResult missing = RunLab(

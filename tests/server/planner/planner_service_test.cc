@@ -31,6 +31,7 @@ class PlannerServiceTest : public ::testing::Test {
   void SetUp() override {
     server::RefillAnswerLogBudgets();  // Each test's refusals are logged from a full budget.
     store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
+    testing::ShippedStoreCopy(store_dir_, kPaperModelName);
     PlannerOptions o;
     o.store_dir = store_dir_;
     o.poll_seconds = 0.05;
@@ -474,6 +475,10 @@ TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
       const Scenario s = sc.Generate(static_cast<std::uint64_t>(i));
       client::RemoteSearchOptions o;
       o.refine_estimate = false;
+      // The paper's model, whose session keeps the running estimate of its own: its rule stops
+      // on nearly every search within the 100 moves (the stop from dqn-sites's node-level
+      // posterior fires later: docs/navigator.md).
+      o.model = kPaperModelName;
       absl::StatusOr<client::RemoteSearch> r = client::RunRemoteSearch(c, s.area, s.spec, o);
       if (!r.ok()) {
         ++failed;
@@ -523,7 +528,7 @@ TEST_F(PlannerServiceTest, RegistryCalls) {
   const v1::ModelInfo& m = models->models(0);
   EXPECT_EQ(m.name(), kDefaultModelName);
   EXPECT_TRUE(m.is_default());
-  EXPECT_EQ(m.input_width(), 10);
+  EXPECT_EQ(m.input_width(), 64);  // The largest area the default model takes.
   EXPECT_FALSE(m.evaluation_json().empty());
   absl::StatusOr<v1::ModelInfo> got = client_->GetModel("", 0);
   ASSERT_TRUE(got.ok());

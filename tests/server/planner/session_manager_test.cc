@@ -26,6 +26,7 @@ class SessionManagerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
+    testing::ShippedStoreCopy(dir_.str() + "/store", kPaperModelName);
     ModelRegistry::Options ro;
     ro.store_dir = store_dir_;
     ro.poll_seconds = 0;
@@ -176,7 +177,11 @@ TEST_F(SessionManagerTest, BadStartsAreRefusedPrecisely) {
        absl::StatusCode::kInvalidArgument, "got 1073741824"},
       {"negative max_steps", [](StartParams& p) { p.max_steps = -5; },
        absl::StatusCode::kInvalidArgument, "max_steps must be in 1..100000 (0 = 100), got -5"},
-      {"area too large for dqn", [](StartParams& p) { p.area = Area::Empty(20, 20); },
+      {"area too large for the paper's model",
+       [](StartParams& p) {
+         p.area = Area::Empty(20, 20);
+         p.model = kPaperModelName;
+       },
        absl::StatusCode::kInvalidArgument, "area is 20 x 20 nodes"},
   };
   auto m = Make();

@@ -32,6 +32,7 @@ class JobManagerTest : public ::testing::Test {
     JobManager::Options o;
     o.store_dir = store_dir_;
     o.recipe = testing::TinyRecipe();
+    o.window_recipe = testing::TinyWindowRecipe();
     o.threads = 1;
     o.eval_searches = 5;
     return o;
@@ -121,7 +122,8 @@ TEST_F(JobManagerTest, BadRequestsAreRefused) {
     r = Request();
     r.set_episodes(episodes);
     refused(r, absl::StatusCode::kInvalidArgument,
-            "episodes must be in 1..200000 (this trainer's --max-episodes; 0 = 6000), got " +
+            "episodes must be in 1..200000 (this trainer's --max-episodes; 0 = 6000, or 160 "
+            "searches for a detector-window base), got " +
                 std::to_string(episodes));
   }
   r = Request();
@@ -201,7 +203,8 @@ TEST_F(JobManagerTest, AStoppedTrainerResumesItsJobFromTheCheckpoint) {
   std::string json;
   ASSERT_TRUE(google::protobuf::util::MessageToJsonString(killed, &json).ok());
   ASSERT_TRUE(nn::WriteFileAtomic(journal, json).ok());
-  const std::int64_t checkpoint = *rl::CheckpointEpisode(store_dir_ + "/.jobs/" + id + "/train");
+  const std::int64_t checkpoint =
+      *rl::FineTuneCheckpointEpisode(store_dir_ + "/.jobs/" + id + "/train");
   ASSERT_LT(checkpoint, 119);
   auto m = *JobManager::Create(Options());
   const v1::Job before = *m->Get(id, kOps);

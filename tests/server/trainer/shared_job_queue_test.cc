@@ -30,6 +30,7 @@ class SharedJobQueueTest : public ::testing::Test {
     SharedJobQueue::Options o;
     o.jobs.store_dir = store_dir_;
     o.jobs.recipe = testing::TinyRecipe();
+    o.jobs.window_recipe = testing::TinyWindowRecipe();
     o.jobs.threads = 1;
     o.jobs.eval_searches = 5;
     o.lease_seconds = lease;

@@ -33,7 +33,8 @@ class TrainerProcess {
       dup2(fd, 1);
       dup2(fd, 2);
       execl(RADSEARCH_TRAINER_BIN, RADSEARCH_TRAINER_BIN, "--store", store.c_str(), "--listen",
-            listen.c_str(), "--recipe", recipe.c_str(), "--threads", "1", "--eval-searches", "5",
+            listen.c_str(), "--recipe", recipe.c_str(), "--window-recipe",
+            (recipe + ".window").c_str(), "--threads", "1", "--eval-searches", "5",
             static_cast<char*>(nullptr));
       _exit(127);
     }
@@ -96,6 +97,9 @@ TEST(TrainerServerTest, KilledMidJobAndRestartedLosesNothing) {
   nlohmann::json tiny = testing::TinyRecipe().ToJson();
   tiny.erase("layouts");
   std::ofstream(recipe) << tiny.dump();
+  nlohmann::json window = testing::TinyWindowRecipe().ToJson();
+  window["scenarios"].erase("layouts");
+  std::ofstream(recipe + ".window") << window.dump();
   const std::string log = dir.str() + "/trainer.log";
   v1::FineTuneRequest request;
   *request.add_layouts() = server::AreaToProto(OneWallArea());

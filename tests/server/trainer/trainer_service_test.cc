@@ -29,6 +29,7 @@ class TrainerServiceTest : public ::testing::Test {
     o.listen = "127.0.0.1:0";
     o.jobs.store_dir = testing::ShippedStoreCopy(dir_.str() + "/store");
     o.jobs.recipe = testing::TinyRecipe();
+    o.jobs.window_recipe = testing::TinyWindowRecipe();
     o.jobs.threads = 1;
     o.jobs.eval_searches = 5;
     server_ = *TrainerServer::Create(o);
@@ -68,6 +69,7 @@ TEST(TrainerAuthTest, OnlyOperatorsSubmitAndEachSeesItsOwnJobs) {
   o.auth_file = write("auth.json", R"({"identities": [)" + identities + "]}");
   o.jobs.store_dir = testing::ShippedStoreCopy(dir.str() + "/store");
   o.jobs.recipe = testing::TinyRecipe();
+  o.jobs.window_recipe = testing::TinyWindowRecipe();
   o.jobs.threads = 1;
   absl::StatusOr<std::unique_ptr<TrainerServer>> trainer = TrainerServer::Create(o);
   ASSERT_TRUE(trainer.ok()) << trainer.status();
