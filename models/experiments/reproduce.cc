@@ -604,7 +604,8 @@ absl::Status Reproduce(const ReproduceOptions& options) {
       "near-tie between two moves can then break the other way, and a row can move within its "
       "interval.\n\n"
       "Navigators: %s. `oracle` walks the shortest path to the true source (the lower bound); "
-      "`dqn` is the shipped model, the paper's QL; `gradient` the paper's GS; `bayes` the "
+      "`dqn` is the shipped default model (dqn-sites, learned from bayes; the paper's QL is "
+      "dqn-10x10); `gradient` the paper's GS; `bayes` the "
       "Bayesian planner. Every navigator meets the same sources (paired by seed).\n\n",
       options.command, static_cast<unsigned long long>(options.seed),
       options.quick ? " (--quick: reduced runs, not the full protocol)" : "", model,
