@@ -31,7 +31,6 @@ class PlannerServiceTest : public ::testing::Test {
   void SetUp() override {
     server::RefillAnswerLogBudgets();  // Each test's refusals are logged from a full budget.
     store_dir_ = testing::ShippedStoreCopy(dir_.str() + "/store");
-    testing::ShippedStoreCopy(store_dir_, kPaperModelName);
     PlannerOptions o;
     o.store_dir = store_dir_;
     o.poll_seconds = 0.05;
@@ -465,6 +464,8 @@ TEST_F(PlannerServiceTest, StoppingEndsSurveysThatAreInTheMiddleOfAnAnswer) {
 }
 
 TEST_F(PlannerServiceTest, SixtyFourConcurrentSearches) {
+  testing::ShippedStoreCopy(store_dir_, kPaperModelName);
+  WaitForVersions(2);
   std::vector<std::thread> threads;
   threads.reserve(64);
   std::atomic<int> reached{0}, failed{0};  // reached: declared, and truly within reach.
