@@ -119,7 +119,8 @@ rl::FineTuneOptions TrainingOptions(const v1::Job& job, const JobOptions& option
   fo.store_dir = options.store_dir;
   fo.base_model = r.base_model();
   fo.base_version = r.base_version();
-  fo.layouts = *Layouts(r);  // Checked at Submit.
+  // Checked at Submit; a journal that lost them leaves none, which FineTune refuses.
+  if (absl::StatusOr<std::vector<Area>> layouts = Layouts(r); layouts.ok()) fo.layouts = *layouts;
   fo.episodes = r.episodes();
   fo.seed = r.seed();
   fo.output_model = r.output_model();
