@@ -604,6 +604,15 @@ absl::Status ImitationTrainer::SaveRound(const std::vector<Sample>& added, int p
   return nn::SaveModel(net_, dir + "/last.rsqn");
 }
 
+void ImitationTrainer::Keep(Sample s) {
+  if (static_cast<std::int64_t>(data_.size()) < config_.max_samples) {
+    data_.push_back(std::move(s));
+  } else {
+    data_[static_cast<size_t>(next_slot_)] = std::move(s);
+    next_slot_ = (next_slot_ + 1) % config_.max_samples;
+  }
+}
+
 absl::StatusOr<std::int64_t> ImitationCheckpointEpisodes(const std::string& out_dir) {
   absl::StatusOr<std::string> bytes = nn::ReadFile(out_dir + "/checkpoint.bin");
   if (!bytes.ok()) return absl::NotFoundError(absl::StrCat("no checkpoint in ", out_dir));
@@ -688,14 +697,7 @@ absl::Status ImitationTrainer::Load() {
       std::memcpy(s.features.data(), p + 2 + size, sizeof(s.features));
       p += record;
     }
-    for (Sample& s : added) {
-      if (static_cast<std::int64_t>(data_.size()) < config_.max_samples) {
-        data_.push_back(std::move(s));
-      } else {
-        data_[static_cast<size_t>(next_slot_)] = std::move(s);
-        next_slot_ = (next_slot_ + 1) % config_.max_samples;
-      }
-    }
+    for (Sample& s : added) Keep(std::move(s));
     kept.append(*data, at, length + 8);
     at += length + 8;
   }
@@ -752,14 +754,7 @@ absl::Status ImitationTrainer::Run() {
     }
     progress_.accuracy = added.empty() ? 0.0 : static_cast<double>(agree) / added.size();
     progress_.episodes += config_.episodes_per_round;
-    for (const Sample& s : added) {
-      if (static_cast<std::int64_t>(data_.size()) < config_.max_samples) {
-        data_.push_back(s);
-      } else {
-        data_[static_cast<size_t>(next_slot_)] = s;
-        next_slot_ = (next_slot_ + 1) % config_.max_samples;
-      }
-    }
+    for (const Sample& s : added) Keep(s);
     progress_.samples = static_cast<std::int64_t>(data_.size());
     progress_.loss = Update(config_.updates_per_round);
     const Validation v = Validate(/*teacher=*/false);

@@ -161,6 +161,8 @@ class ImitationTrainer {
   // The rollouts' move for `student` (of the search in `state`) on `env_area`.
   Move RolloutLabel(DqnPolicy& student, const SearchState& state, Rng& rng) const;
   bool Improving() const { return progress_.round >= config_.rounds; }
+  // Adds `s` to the data, over the oldest once it holds config.max_samples.
+  void Keep(Sample s);
   double Update(int updates);
   struct Validation {
     double steps = 0.0;
